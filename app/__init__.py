@@ -1,0 +1,1 @@
+"""The web app: lays out and calls what ``model`` does."""

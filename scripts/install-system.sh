@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# System packages the project needs on Debian/Ubuntu: cairo for cairosvg, the DejaVu fonts
+# (test inputs and a default font) and URW base35 (a Type 1 font for the tests; it is part
+# of the training corpus). Installs only what is missing; needs root for that.
+set -euo pipefail
+need=()
+for pkg in libcairo2 fonts-dejavu-core fonts-urw-base35; do
+  dpkg -s "$pkg" >/dev/null 2>&1 || need+=("$pkg")
+done
+if [ ${#need[@]} -gt 0 ]; then
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends "${need[@]}"
+fi

@@ -1,0 +1,112 @@
+"""Real, small inputs for the tests: the DejaVu fonts every machine has, and OpenType/CFF
+fonts built here with fontTools' FontBuilder from DejaVu's own outlines."""
+from __future__ import annotations
+
+import glob
+import os
+import shutil
+
+import pytest
+from fontTools.fontBuilder import FontBuilder
+from fontTools.pens.t2CharStringPen import T2CharStringPen
+from fontTools.pens.transformPen import TransformPen
+from fontTools.ttLib import TTFont
+
+from model.glyph import CHARS
+
+DEJAVU_DIRS = ["/usr/share/fonts/truetype/dejavu", "/usr/share/fonts/dejavu",
+               "/usr/local/share/fonts"]
+
+
+def find_font(name: str) -> str:
+    for d in DEJAVU_DIRS:
+        p = os.path.join(d, name)
+        if os.path.exists(p):
+            return p
+    hits = glob.glob(f"/usr/share/fonts/**/{name}", recursive=True)
+    if hits:
+        return hits[0]
+    pytest.fail(f"{name} not found: install fonts-dejavu-core")
+
+
+@pytest.fixture(scope="session")
+def dejavu_sans():
+    return find_font("DejaVuSans.ttf")
+
+
+@pytest.fixture(scope="session")
+def dejavu_serif():
+    return find_font("DejaVuSerif.ttf")
+
+
+def build_cff_font(path: str, source: str, chars: str = CHARS, empty: str = "",
+                   family: str = "Test Cff", style: str = "Regular", slant: float = 0.0) -> str:
+    """An OpenType/CFF font whose letters are the source font's outlines (cubic, reversed
+    to PostScript orientation by the CFF pen's conventions), optionally slanted; letters in
+    ``empty`` get an empty outline, letters outside ``chars`` are left out."""
+    src = TTFont(source)
+    gs = src.getGlyphSet()
+    cmap = src.getBestCmap()
+    upm = src["head"].unitsPerEm
+    names = [".notdef", "space"] + [("u_" + c if c.isupper() else c) for c in chars]
+    charstrings, metrics = {}, {}
+    pen = T2CharStringPen(upm // 2, None)
+    charstrings[".notdef"] = pen.getCharString()
+    metrics[".notdef"] = (upm // 2, 0)
+    pen = T2CharStringPen(upm // 3, None)
+    charstrings["space"] = pen.getCharString()
+    metrics["space"] = (upm // 3, 0)
+    out_cmap = {32: "space"}
+    for c, gname in zip(chars, names[2:]):
+        src_name = cmap[ord(c)]
+        adv, lsb = src["hmtx"][src_name]
+        pen = T2CharStringPen(adv, gs)
+        if c not in empty:
+            gs[src_name].draw(TransformPen(pen, (1, 0, slant, 1, 0, 0)))
+        charstrings[gname] = pen.getCharString()
+        metrics[gname] = (adv, lsb)
+        out_cmap[ord(c)] = gname
+    fb = FontBuilder(upm, isTTF=False)
+    fb.setupGlyphOrder(names)
+    fb.setupCharacterMap(out_cmap)
+    fb.setupCFF(f"{family.replace(' ', '')}-{style}", {"FullName": f"{family} {style}"}, charstrings, {})
+    fb.setupHorizontalMetrics(metrics)
+    fb.setupHorizontalHeader(ascent=int(upm * 0.9), descent=-int(upm * 0.25))
+    fb.setupNameTable({"familyName": family, "styleName": style})
+    fb.setupOS2(sTypoAscender=int(upm * 0.9), usWinAscent=int(upm * 0.9), usWinDescent=int(upm * 0.25))
+    fb.setupPost()
+    fb.save(path)
+    return path
+
+
+@pytest.fixture(scope="session")
+def cff_font(tmp_path_factory, dejavu_sans):
+    return build_cff_font(str(tmp_path_factory.mktemp("cff") / "TestCff-Regular.otf"), dejavu_sans)
+
+
+def type1_font() -> str | None:
+    """A Type 1 font if one is installed (CI installs fonts-urw-base35, part of the corpus)."""
+    for pattern in ("/usr/share/fonts/X11/Type1/*.pfb", "/usr/share/fonts/type1/**/*.pfb",
+                    "/usr/share/fonts/type1/**/*.t1", "/usr/share/fonts/**/*.pfa"):
+        for hit in sorted(glob.glob(pattern, recursive=True)):
+            if "NimbusRoman-Regular" in hit or "NimbusSans-Regular" in hit:
+                return hit
+    return None
+
+
+@pytest.fixture
+def font_folder(tmp_path, dejavu_sans, dejavu_serif):
+    """A folder as the builder sees the corpus: two good TrueType fonts, a good CFF font, a
+    duplicate of one of them under another name, and every kind of bad file."""
+    d = tmp_path / "fonts"
+    (d / "sub").mkdir(parents=True)
+    shutil.copy(dejavu_sans, d / "DejaVuSans.ttf")
+    shutil.copy(dejavu_serif, d / "sub" / "DejaVuSerif.ttf")
+    shutil.copy(dejavu_sans, d / "sub" / "CopyOfSans.ttf")  # duplicate outlines
+    build_cff_font(str(d / "Slanted-Regular.otf"), dejavu_sans, family="Slanted Test", slant=0.2)
+    build_cff_font(str(d / "Missing-Regular.otf"), dejavu_sans, chars=CHARS[:40], family="Missing Test")
+    build_cff_font(str(d / "Empty-Regular.otf"), dejavu_sans, empty="q", family="Empty Test")
+    (d / "notes.ttf").write_text("this is a text file, not a font\n")
+    data = open(dejavu_serif, "rb").read()
+    (d / "Truncated.ttf").write_bytes(data[: len(data) // 3])
+    return d

@@ -1,0 +1,117 @@
+"""The dataset builder on a small real corpus with every kind of bad file in it."""
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+from model.data import build, family_key, load_index, load_split, split_of
+from model.glyph import CHARS, GlyphTensor, path_data, render
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def test_build_counts_keeps_and_drops(font_folder, tmp_path):
+    out = tmp_path / "ds"
+    s = build([str(font_folder)], str(out), workers=2, progress=False)
+    assert s["scanned_files"] == 8
+    assert s["kept"] == 3
+    d = s["dropped"]
+    assert d["duplicate"] == 1 and d["missing-letters"] == 1 and d["empty-glyph"] == 1
+    assert d["unreadable"] == 1 and d["corrupt"] == 1
+    assert s["train"] + s["test"] == 3
+    index = load_index(str(out))
+    names = {f["full_name"] for f in index["fonts"]}
+    assert names == {"DejaVu Sans", "DejaVu Serif", "Slanted Test Regular"}
+    for f in index["fonts"]:
+        for key in ("path", "family", "style", "full_name", "weight_class", "italic_angle",
+                    "width_class", "serif_hint", "license", "lengths", "split"):
+            assert key in f, key
+        assert len(f["lengths"]) == 52
+    sans = next(f for f in index["fonts"] if f["full_name"] == "DejaVu Sans")
+    assert sans["serif_hint"] == "sans" and sans["weight_class"] == 400
+    assert "DejaVu" in sans["license"] or "Bitstream" in sans["license"]
+
+
+def test_shards_hold_what_the_font_draws(font_folder, tmp_path):
+    out = tmp_path / "ds"
+    build([str(font_folder)], str(out), workers=1, progress=False)
+    rows = []
+    for split in ("train", "test"):
+        sp = load_split(str(out), split)
+        for r in range(len(sp)):
+            rows.append((sp, r))
+    assert len(rows) == 3
+    for sp, r in rows:
+        types, args, pos = sp.get("types", r), sp.get("args", r), sp.get("pos", r)
+        images = sp.get("images", r)
+        assert images.shape == (52, 64, 64) and images.dtype == np.uint8
+        assert isinstance(images, np.memmap)
+        assert list(sp.get("lengths", r)) == sp.fonts[r]["lengths"]
+        again = render([path_data(GlyphTensor(types[i], args[i], pos[i])) for i in range(52)], 64)
+        assert np.abs(again - images / 255.0).max() <= 1 / 255 + 1e-6
+        assert (sp.get("advance", r) > 0.2).all()
+
+
+def test_split_is_by_family_and_deterministic():
+    assert family_key("Foo Sans Condensed") == family_key("Foo Sans") == "foo sans"
+    assert family_key("Bar Serif Bold Italic") == "bar serif"
+    families = [f"Family {i}" for i in range(400)]
+    splits = [split_of(f) for f in families]
+    assert splits == [split_of(f) for f in families]
+    share = splits.count("test") / len(splits)
+    assert 0.05 < share < 0.15
+    for f in families[:50]:
+        assert split_of(f + " Light") == split_of(f + " Bold") == split_of(f)
+
+
+def test_stats_cli_prints_the_summary(font_folder, tmp_path):
+    out = tmp_path / "ds"
+    r = subprocess.run([sys.executable, "-m", "model.data", "build", "--fonts", str(font_folder),
+                        "--out", str(out), "--workers", "2"], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "kept      3" in r.stdout
+    s = subprocess.run([sys.executable, "-m", "model.data", "stats", str(out)], cwd=ROOT,
+                       capture_output=True, text=True)
+    assert s.returncode == 0
+    assert s.stdout.strip() == r.stdout.strip()
+
+
+def test_build_cli_refuses_missing_folder(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "model.data", "build", "--fonts", str(tmp_path / "nope"),
+                        "--out", str(tmp_path / "o")], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 2 and "not a folder" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_unicase_font_is_dropped(tmp_path, dejavu_sans):
+    """A font whose lower case is its upper case (a real unicase design's structure)."""
+    from fontTools.fontBuilder import FontBuilder
+    from fontTools.pens.t2CharStringPen import T2CharStringPen
+    from fontTools.ttLib import TTFont
+
+    src = TTFont(dejavu_sans)
+    gs, cmap = src.getGlyphSet(), src.getBestCmap()
+    names = [".notdef"] + [f"g{i}" for i in range(52)]
+    cs, metrics, out_cmap = {}, {}, {}
+    p = T2CharStringPen(500, None)
+    cs[".notdef"], metrics[".notdef"] = p.getCharString(), (500, 0)
+    for i, c in enumerate(CHARS):
+        upper = c.upper()
+        pen = T2CharStringPen(src["hmtx"][cmap[ord(upper)]][0], gs)
+        gs[cmap[ord(upper)]].draw(pen)
+        cs[f"g{i}"], metrics[f"g{i}"] = pen.getCharString(), src["hmtx"][cmap[ord(upper)]]
+        out_cmap[ord(c)] = f"g{i}"
+    fb = FontBuilder(src["head"].unitsPerEm, isTTF=False)
+    fb.setupGlyphOrder(names)
+    fb.setupCharacterMap(out_cmap)
+    fb.setupCFF("Uni-Regular", {"FullName": "Uni Regular"}, cs, {})
+    fb.setupHorizontalMetrics(metrics)
+    fb.setupHorizontalHeader(ascent=1600, descent=-400)
+    fb.setupNameTable({"familyName": "Uni", "styleName": "Regular"})
+    fb.setupOS2()
+    fb.setupPost()
+    d = tmp_path / "f"
+    d.mkdir()
+    fb.save(str(d / "Uni.otf"))
+    s = build([str(d)], str(tmp_path / "ds"), workers=1, progress=False)
+    assert s["dropped"]["unicase"] == 1 and s["kept"] == 0
