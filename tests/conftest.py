@@ -110,3 +110,23 @@ def font_folder(tmp_path, dejavu_sans, dejavu_serif):
     data = open(dejavu_serif, "rb").read()
     (d / "Truncated.ttf").write_bytes(data[: len(data) // 3])
     return d
+
+
+@pytest.fixture(scope="session")
+def dejavu_dataset(tmp_path_factory, dejavu_sans):
+    """A dataset built from the machine's DejaVu fonts plus slanted CFF versions of them."""
+    from model.data import build
+
+    root = tmp_path_factory.mktemp("dejavu_ds")
+    fonts = root / "fonts"
+    fonts.mkdir()
+    srcs = sorted(glob.glob(os.path.join(os.path.dirname(dejavu_sans), "DejaVu*.ttf")))
+    for s in srcs:
+        shutil.copy(s, fonts / os.path.basename(s))
+    for i, slant in enumerate((0.15, 0.3)):
+        for s in srcs[:3]:
+            build_cff_font(str(fonts / f"Slant{i}-{os.path.basename(s)[:-4]}.otf"), s,
+                           family=f"Slant{i} {os.path.basename(s)[:-4]}", slant=slant)
+    out = root / "ds"
+    build([str(fonts)], str(out), max_commands=50, workers=2, progress=False)
+    return str(out)

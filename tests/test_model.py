@@ -1,0 +1,196 @@
+"""The networks, their losses, training and checkpoints, on tiny configs and real fonts."""
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch
+
+from model.deepvecfont import (DeepVecFont, NeuralRasterizer, SuperResolution, load_checkpoint,
+                               make_config, mdn_nll, sample_mdn, save_checkpoint)
+from model.glyph import CHARS, END, MOVE, N_CHARS
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def train_args(data, run, **kw):
+    a = dict(data=data, run=run, preset="tiny", config=None, minutes=0, steps=0, max_steps=40,
+             resume=False, device="cpu", ndr=None, seed=0, log_every=1, val_every=1000,
+             val_fonts=4, checkpoint_minutes=10.0)
+    a.update(kw)
+    return argparse.Namespace(**a)
+
+
+def read_log(run):
+    return [json.loads(line) for line in open(os.path.join(run, "log.jsonl"))]
+
+
+def test_every_loss_term_goes_down(dejavu_dataset, tmp_path):
+    from model.train import train
+
+    ndr_run = str(tmp_path / "ndr")
+    train("ndr", train_args(dejavu_dataset, ndr_run, max_steps=60, config='{"lr": 3e-3}'))
+    ndr_log = [r for r in read_log(ndr_run) if "l1" in r]
+    assert np.mean([r["l1"] for r in ndr_log[-5:]]) < 0.8 * ndr_log[0]["l1"]
+
+    run = str(tmp_path / "main")
+    train("main", train_args(dejavu_dataset, run, max_steps=60, ndr=os.path.join(ndr_run, "last.pt"),
+                             config='{"lr": 3e-3}'))
+    log = [r for r in read_log(run) if "total" in r]
+    first = log[0]
+    for term in ("l1", "ce", "mdn", "kl", "ras", "total"):
+        late = np.mean([r[term] for r in log[-8:]])
+        assert late < first[term], f"{term}: first {first[term]:.4f}, last steps {late:.4f}"
+
+    sr_run = str(tmp_path / "sr")
+    train("sr", train_args(dejavu_dataset, sr_run, max_steps=25, config='{"lr": 3e-3}'))
+    sr_log = [r for r in read_log(sr_run) if "l1" in r]
+    assert np.mean([r["l1"] for r in sr_log[-5:]]) < sr_log[0]["l1"]
+
+
+def test_resume_continues_where_it_stopped(dejavu_dataset, tmp_path):
+    """Ten steps in one go equal five steps, a stop, and five more after --resume."""
+    from model.train import train
+
+    full, split = str(tmp_path / "full"), str(tmp_path / "split")
+    cfg = '{"w_ras": 0.0}'
+    a = train("main", train_args(dejavu_dataset, full, max_steps=10, config=cfg))
+    train("main", train_args(dejavu_dataset, split, max_steps=5, config=cfg))
+    b = train("main", train_args(dejavu_dataset, split, max_steps=10, config=cfg, resume=True))
+    assert b["step"] == 10
+    for (k, pa), (_, pb) in zip(a["module"].state_dict().items(), b["module"].state_dict().items()):
+        assert torch.allclose(pa, pb, atol=1e-5), k
+
+
+def test_checkpoint_round_trip_in_a_fresh_process(tmp_path):
+    cfg = make_config("tiny")
+    torch.manual_seed(0)
+    mods = {"main": DeepVecFont(cfg).eval(), "sr": SuperResolution(cfg).eval()}
+    path = str(tmp_path / "ck.pt")
+    save_checkpoint(path, mods, cfg)
+    torch.manual_seed(1)
+    z = torch.randn(3, cfg.latent)
+    chars = torch.tensor([0, 27, 51])
+    with torch.no_grad():
+        want_img = mods["main"].decode_image(z, chars)
+        want_sr = mods["sr"](want_img)
+    torch.save({"z": z, "chars": chars}, tmp_path / "inp.pt")
+    script = (
+        "import torch,sys; from model.deepvecfont import load_checkpoint\n"
+        f"cfg, m, _ = load_checkpoint({path!r})\n"
+        f"inp = torch.load({str(tmp_path / 'inp.pt')!r}, weights_only=True)\n"
+        "with torch.no_grad():\n"
+        "    img = m['main'].decode_image(inp['z'], inp['chars']); sr = m['sr'](img)\n"
+        f"torch.save({{'img': img, 'sr': sr, 'latent': cfg.latent}}, {str(tmp_path / 'out.pt')!r})\n")
+    r = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    got = torch.load(tmp_path / "out.pt", weights_only=True)
+    assert got["latent"] == cfg.latent
+    assert torch.equal(got["img"], want_img) and torch.equal(got["sr"], want_sr)
+
+
+def test_checkpoint_refuses_pickled_code(tmp_path):
+    import pickle
+
+    class Boom:
+        def __reduce__(self):
+            return (os.system, ("echo pwned > " + str(tmp_path / "pwned"),))
+
+    path = tmp_path / "evil.pt"
+    torch.save({"config": {}, "state": {}, "x": Boom()}, path)
+    with pytest.raises(pickle.UnpicklingError):
+        load_checkpoint(str(path))
+    assert not (tmp_path / "pwned").exists()
+
+
+def test_mdn_loss_matches_hand_computation():
+    # two components: weights softmax([0, ln 3]) = (1/4, 3/4), means (0, 1), sigmas (1, 0.5)
+    pi = torch.tensor([[0.0, math.log(3.0)]])
+    mu = torch.tensor([[0.0, 1.0]])
+    log_sigma = torch.log(torch.tensor([[1.0, 0.5]]))
+    x = torch.tensor([0.5])
+
+    def normal(v, m, s):
+        return math.exp(-0.5 * ((v - m) / s) ** 2) / (s * math.sqrt(2 * math.pi))
+
+    want = -math.log(0.25 * normal(0.5, 0.0, 1.0) + 0.75 * normal(0.5, 1.0, 0.5))
+    assert abs(mdn_nll(pi, mu, log_sigma, x).item() - want) < 1e-6
+
+
+def test_sampling_near_zero_temperature_takes_the_most_likely_mode():
+    pi = torch.tensor([[[0.0, 2.0, -1.0]] * 6])  # (1, 6, 3): component 1 heaviest
+    mu = torch.tensor([[[-3.0, 0.7, 5.0]] * 6])
+    ls = torch.zeros(1, 6, 3)
+    out = sample_mdn(pi, mu, ls, 1e-6)
+    assert torch.allclose(out, torch.full((1, 6), 0.7))
+    gen = torch.Generator().manual_seed(0)
+    spread = torch.stack([sample_mdn(pi, mu, ls, 1.0, gen) for _ in range(200)])
+    assert spread.std() > 0.5  # at temperature 1 it really samples
+
+
+def test_any_number_of_references_any_characters():
+    cfg = make_config("tiny")
+    torch.manual_seed(0)
+    model = DeepVecFont(cfg).eval()
+    T, S = cfg.rows, cfg.image_size
+    rng = np.random.default_rng(0)
+    latents = []
+    for R in range(1, 9):
+        chars = torch.from_numpy(rng.choice(N_CHARS, (2, R))).long()
+        images = torch.rand(2, R, S, S)
+        types = torch.full((2, R, T), END)
+        types[:, :, 0] = MOVE
+        types[:, :, 1:4] = 1
+        args = torch.randn(2, R, T, 6) * 0.05
+        lengths = torch.full((2, R), 4)
+        mask = torch.ones(2, R, dtype=torch.bool)
+        with torch.no_grad():
+            mu, logvar = model.encode(images, types, args, chars, lengths, mask)
+            assert mu.shape == (2, cfg.latent) and logvar.shape == (2, cfg.latent)
+            img = model.decode_image(mu, torch.tensor([5, 40]))
+            assert img.shape == (2, S, S)
+            ty, ar = model.sample_sequences(mu, torch.tensor([5, 40]), n=3, temperature=0.5)
+            assert ty.shape == (2, 3, T) and ar.shape == (2, 3, T, 6)
+            assert (ty[:, :, 0] == MOVE).all() and (ty[:, :, -1] == END).all()
+        latents.append(mu)
+        # padding references (mask False) must not change the code
+        pad_mask = torch.cat([mask, torch.zeros(2, 1, dtype=torch.bool)], 1)
+        with torch.no_grad():
+            mu_pad, _ = model.encode(torch.cat([images, torch.rand(2, 1, S, S)], 1),
+                                     torch.cat([types, types[:, :1]], 1), torch.cat([args, args[:, :1]], 1),
+                                     torch.cat([chars, chars[:, :1]], 1), torch.cat([lengths, lengths[:, :1]], 1),
+                                     pad_mask)
+        assert torch.allclose(mu, mu_pad, atol=1e-5)
+    assert not torch.allclose(latents[0], latents[-1])
+
+
+def test_ndr_reads_soft_types():
+    from model.deepvecfont import gumbel_sequence
+
+    cfg = make_config("tiny")
+    ndr = NeuralRasterizer(cfg)
+    logits = torch.randn(2, cfg.rows, 4, requires_grad=True)
+    pi = torch.randn(2, cfg.rows, 6, cfg.n_gauss, requires_grad=True)
+    mu = torch.randn(2, cfg.rows, 6, cfg.n_gauss, requires_grad=True)
+    ls = torch.zeros(2, cfg.rows, 6, cfg.n_gauss, requires_grad=True)
+    img = ndr(gumbel_sequence(logits, pi, mu, ls))
+    img.mean().backward()
+    for t in (logits, pi, mu, ls):
+        assert t.grad is not None and t.grad.abs().sum() > 0
+
+
+def test_ddp_two_cpu_ranks_end_with_identical_weights(dejavu_dataset, tmp_path):
+    run = tmp_path / "ddp"
+    cmd = [sys.executable, "-m", "torch.distributed.run", "--nproc_per_node", "2", "--master_port", "29517",
+           "-m", "model.train", "main", "--data", dejavu_dataset, "--run-dir", str(run), "--preset", "tiny",
+           "--max-steps", "4", "--config", '{"w_ras": 0.0}', "--val-fonts", "4"]
+    r = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    ddp = [x["ddp"] for x in read_log(str(run)) if "ddp" in x]
+    assert ddp and ddp[-1]["ranks"] == 2
+    assert ddp[-1]["max_weight_diff"] == 0.0
+    assert ddp[-1]["rows_per_rank"][0] > 0 and ddp[-1]["rows_disjoint"]
