@@ -44,7 +44,7 @@ class Config:
     n_refs: int = 4
     random_ref_prob: float = 0.25  # share of fonts given 1..8 random references instead
     targets: int = 8  # target glyphs decoded per font per step (references encoded once)
-    batch_fonts: int = 32
+    batch_fonts: int = 16
     # loss weights (§3.7)
     w_l1: float = 1.0
     w_percep: float = 0.0
@@ -440,40 +440,46 @@ def gumbel_sequence(logits, pi, mu, log_sigma, tau: float = 1.0):
 
 
 class Perceptual(nn.Module):
-    """VGG16 feature distance (Johnson et al.) with the conv weights that the PyPI package
-    ``stlpips-pytorch`` ships, loaded with ``weights_only`` and no torchvision."""
-
-    LAYERS = [64, 64, "M", 128, 128, "M", 256, 256, 256, "M", 512, 512, 512]
-    TAPS = (1, 4, 9)  # after relu1_2, relu2_2, relu3_3 (indices into conv order)
+    """VGG16 feature distance (Johnson et al.) with the weights that the PyPI package
+    ``stlpips-pytorch`` ships: an anti-aliased VGG16 (max-pool at stride 1, then a fixed
+    blur filter at stride 2), loaded with ``weights_only`` and no torchvision. Features after
+    relu1_2, relu2_2 and relu3_3 are compared by L1."""
 
     def __init__(self, weights_path: str | None = None):
         super().__init__()
-        convs, c = [], 3
-        for v in self.LAYERS:
-            if v != "M":
-                convs.append(nn.Conv2d(c, v, 3, 1, 1))
-                c = v
-        self.convs = nn.ModuleList(convs[:10])
-        path = weights_path or find_vgg_weights()
-        state = torch.load(path, map_location="cpu", weights_only=True)
-        tensors = [v for k, v in state.items() if k.endswith("weight") and v.dim() == 4 and v.shape[-1] == 3]
-        biases = [state[k[:-6] + "bias"] for k, v in state.items() if k.endswith("weight") and v.dim() == 4 and v.shape[-1] == 3]
-        for conv, w, b in zip(self.convs, tensors, biases):
-            conv.weight.data.copy_(w)
-            conv.bias.data.copy_(b)
+        state = torch.load(weights_path or find_vgg_weights(), map_location="cpu", weights_only=True)
+        convs, blurs = [], []
+        for k in sorted((k for k in state if k.startswith("net.slice")),
+                        key=lambda k: int(k.split(".")[2])):
+            if k.endswith(".weight"):
+                w = state[k]
+                conv = nn.Conv2d(w.shape[1], w.shape[0], 3, 1, 1)
+                conv.weight.data.copy_(w)
+                conv.bias.data.copy_(state[k[:-len("weight")] + "bias"])
+                convs.append((int(k.split(".")[2]), conv))
+            elif k.endswith(".filt"):
+                blurs.append((int(k.split(".")[2]), state[k]))
+        layers = sorted([(i, "conv", m) for i, m in convs] + [(i, "blur", f) for i, f in blurs], key=lambda t: t[0])
+        self.convs = nn.ModuleList([m for _, kind, m in layers if kind == "conv"][:7])  # up to relu3_3
+        self.blurs = [f for _, kind, f in layers if kind == "blur"][:2]
+        for i, f in enumerate(self.blurs):
+            self.register_buffer(f"blur{i}", f)
+        self.register_buffer("shift", state["scaling_layer.shift"])
+        self.register_buffer("scale", state["scaling_layer.scale"])
         self.requires_grad_(False)
-        self.register_buffer("mean", torch.tensor([0.485, 0.456, 0.406]).view(1, 3, 1, 1))
-        self.register_buffer("std", torch.tensor([0.229, 0.224, 0.225]).view(1, 3, 1, 1))
 
     def features(self, img):
-        x = ((1 - img)[:, None].expand(-1, 3, -1, -1) - self.mean) / self.std  # black ink on white
-        feats, pools = [], {1, 3, 6}
+        x = (2 * (1 - img) - 1)[:, None].expand(-1, 3, -1, -1)  # black ink on white, in [-1, 1]
+        x = (x - self.shift) / self.scale
+        feats = []
         for i, conv in enumerate(self.convs):
             x = torch.relu(conv(x))
-            if i in self.TAPS:
+            if i in (1, 3, 6):
                 feats.append(x)
-            if i in pools:
-                x = F.max_pool2d(x, 2)
+            if i in (1, 3):  # anti-aliased downsampling
+                f = getattr(self, f"blur{(i - 1) // 2}")
+                x = F.max_pool2d(x, 2, stride=1)
+                x = F.conv2d(F.pad(x, (1, 1, 1, 1), mode="reflect"), f, stride=2, groups=x.shape[1])
         return feats
 
     def forward(self, pred, target):

@@ -130,3 +130,32 @@ def dejavu_dataset(tmp_path_factory, dejavu_sans):
     out = root / "ds"
     build([str(fonts)], str(out), max_commands=50, workers=2, progress=False)
     return str(out)
+
+
+@pytest.fixture(scope="session")
+def tiny_checkpoint(tmp_path_factory, dejavu_dataset):
+    """A tiny model trained here for a few dozen steps (rasterizer, main, SR), exported as
+    the app ships it, with its style map: (checkpoint path, style map path)."""
+    import argparse
+
+    from model.export import export
+    from model.latent_map import compute
+    from model.train import train
+
+    root = tmp_path_factory.mktemp("tiny_ckpt")
+
+    def args(run, steps, **kw):
+        a = dict(data=dejavu_dataset, run=str(root / run), preset="tiny", config='{"lr": 3e-3}', minutes=0,
+                 steps=0, max_steps=steps, resume=False, device="cpu", ndr=None, seed=0, log_every=50,
+                 val_every=1000, val_fonts=4, checkpoint_minutes=10.0)
+        a.update(kw)
+        return argparse.Namespace(**a)
+
+    train("ndr", args("ndr", 40))
+    train("main", args("main", 120, ndr=str(root / "ndr" / "last.pt")))
+    train("sr", args("sr", 10))
+    ckpt = str(root / "tiny.pt")
+    export(str(root / "main" / "last.pt"), str(root / "sr" / "last.pt"), ckpt, half=True)
+    smap = str(root / "style_map.npz")
+    compute(ckpt, dejavu_dataset).save(smap)
+    return ckpt, smap

@@ -1,0 +1,119 @@
+"""Benchmarks that print numbers (never timed tests).
+
+    python -m model.bench train [--data DIR] [--steps N]
+        target glyphs per second of a training step (forward + backward + Adam) for the
+        default layout (each font's references encoded once, K targets decoded) and for the
+        plain loop (one target per font), same number of targets per step, one run.
+    python -m model.bench percep [--data DIR]
+        seconds per main-model step with and without the VGG perceptual term.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+import torch
+
+
+def bench_train(data: str, steps: int, preset: str = "small") -> dict:
+    from .data import load_index, load_split
+    from .deepvecfont import DeepVecFont, NeuralRasterizer, make_config
+    from .train import Batcher
+
+    torch.set_num_threads(os.cpu_count() or 1)
+    index = load_index(data)
+    split = load_split(data, "train")
+    base = make_config(preset)
+    base.arg_mean, base.arg_std = index["arg_stats"]["mean"], index["arg_stats"]["std"]
+    targets_per_step = base.batch_fonts * base.targets
+    layouts = {
+        "default": dict(batch_fonts=base.batch_fonts, targets=base.targets),
+        "one-target-per-font": dict(batch_fonts=targets_per_step, targets=1),
+    }
+    results = {"preset": preset, "targets_per_step": targets_per_step, "threads": torch.get_num_threads()}
+    for name, layout in layouts.items():
+        cfg = make_config(preset, **layout)
+        cfg.arg_mean, cfg.arg_std = base.arg_mean, base.arg_std
+        torch.manual_seed(0)
+        model, ndr = DeepVecFont(cfg), NeuralRasterizer(cfg).requires_grad_(False)
+        opt = torch.optim.Adam(model.parameters(), lr=1e-4)
+        batcher = Batcher(split, cfg, seed=0)
+        times = []
+        for i in range(steps + 1):
+            t = time.perf_counter()
+            batch = batcher.batch()
+            losses = model(batch, ndr)
+            opt.zero_grad()
+            losses["total"].backward()
+            opt.step()
+            if i:  # the first step warms up allocators
+                times.append(time.perf_counter() - t)
+        sec = sum(times) / len(times)
+        results[name] = {"seconds_per_step": round(sec, 3), "target_glyphs_per_second": round(targets_per_step / sec, 1)}
+    results["speedup"] = round(results["default"]["target_glyphs_per_second"]
+                               / results["one-target-per-font"]["target_glyphs_per_second"], 2)
+    return results
+
+
+def bench_percep(data: str, steps: int, preset: str = "small") -> dict:
+    """Seconds per main-model training step with and without the perceptual term."""
+    from .data import load_index, load_split
+    from .deepvecfont import DeepVecFont, NeuralRasterizer, Perceptual, make_config
+    from .train import Batcher
+
+    torch.set_num_threads(os.cpu_count() or 1)
+    index = load_index(data)
+    split = load_split(data, "train")
+    percep = Perceptual()
+    out = {}
+    for name, w in (("without", 0.0), ("with", 1e-3)):
+        cfg = make_config(preset, w_percep=w)
+        cfg.arg_mean, cfg.arg_std = index["arg_stats"]["mean"], index["arg_stats"]["std"]
+        torch.manual_seed(0)
+        model, ndr = DeepVecFont(cfg), NeuralRasterizer(cfg).requires_grad_(False)
+        opt = torch.optim.Adam(model.parameters(), lr=1e-4)
+        batcher = Batcher(split, cfg, seed=0)
+        times = []
+        for i in range(steps + 1):
+            t = time.perf_counter()
+            losses = model(batcher.batch(), ndr, percep)
+            opt.zero_grad()
+            losses["total"].backward()
+            opt.step()
+            if i:
+                times.append(time.perf_counter() - t)
+        out[name] = round(sum(times) / len(times), 3)
+    out["cost_ratio"] = round(out["with"] / out["without"], 2)
+    return out
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="python -m model.bench")
+    sub = p.add_subparsers(dest="cmd", required=True)
+    t = sub.add_parser("train")
+    t.add_argument("--data", default="data/corpus50")
+    t.add_argument("--steps", type=int, default=5)
+    t.add_argument("--preset", default="small")
+    pc = sub.add_parser("percep")
+    pc.add_argument("--data", default="data/corpus50")
+    pc.add_argument("--steps", type=int, default=3)
+    a = p.parse_args(argv)
+    if a.cmd == "percep":
+        r = bench_percep(a.data, a.steps)
+        print(f"main step without perceptual: {r['without']} s, with: {r['with']} s ({r['cost_ratio']}x)")
+        print(json.dumps(r))
+    if a.cmd == "train":
+        r = bench_train(a.data, a.steps, a.preset)
+        for name in ("default", "one-target-per-font"):
+            print(f"{name:>22}: {r[name]['target_glyphs_per_second']:8.1f} target glyphs/s "
+                  f"({r[name]['seconds_per_step']} s/step, {r['targets_per_step']} targets/step)")
+        print(f"{'speedup':>22}: {r['speedup']}x   ({r['threads']} threads)")
+        print(json.dumps(r))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,173 @@
+"""Refinement (paper §3.8): candidate vector glyphs are pulled onto the synthesized image.
+
+A candidate outline becomes a set of free points (on-curve points, shared where contours
+close, and curve handles); lines are cubics whose handles sit at thirds of the line, so
+they stay straight. The command types are fixed. Adam moves the points to lower the L1
+between the differentiable rendering (``model.raster``) and the target image, with a small
+penalty against points drifting from where they started and against handles collapsing
+onto their end points. Coarse to fine: most steps at a low resolution, the last ones at the
+target's. Afterwards skia-pathops removes self-intersections and overlaps, keeping the fill.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from .glyph import CURVE, LINE, OutlinePen, canonicalize, draw_outline
+
+
+@dataclass
+class Parametrised:
+    points: np.ndarray  # (P, 2) canvas units
+    segs: np.ndarray  # (S, 4) point indices: start, c1, c2, end; c1 = c2 = -1 for lines
+    contour_of_seg: np.ndarray  # (S,)
+
+    @property
+    def n_segments(self):
+        return len(self.segs)
+
+
+def parametrise(outline) -> Parametrised:
+    points, segs, owner = [], [], []
+    for ci, (start, segments) in enumerate(outline):
+        s_idx = len(points)
+        points.append(start)
+        cur = s_idx
+        for k, (kind, c1, c2, p) in enumerate(segments):
+            last = k == len(segments) - 1
+            if kind == CURVE:
+                points.append(c1)
+                points.append(c2)
+                i1, i2 = len(points) - 2, len(points) - 1
+            else:
+                i1 = i2 = -1
+            if last:
+                end = s_idx  # the contour closes on its own start: one shared point
+            else:
+                points.append(p)
+                end = len(points) - 1
+            segs.append((cur, i1, i2, end))
+            owner.append(ci)
+            cur = end
+    return Parametrised(np.asarray(points, np.float32).reshape(-1, 2), np.asarray(segs, np.int64).reshape(-1, 4),
+                        np.asarray(owner, np.int64))
+
+
+def segments_from_points(points: torch.Tensor, segs: torch.Tensor) -> torch.Tensor:
+    """(P, 2) points + (S, 4) indices → (S, 4, 2) cubic control points, differentiably."""
+    a = points[segs[:, 0]]
+    b = points[segs[:, 3]]
+    line = segs[:, 1] < 0
+    c1 = torch.where(line[:, None], a + (b - a) / 3, points[segs[:, 1].clamp(min=0)])
+    c2 = torch.where(line[:, None], a + 2 * (b - a) / 3, points[segs[:, 2].clamp(min=0)])
+    return torch.stack([a, c1, c2, b], 1)
+
+
+def to_outline(par: Parametrised, points: np.ndarray):
+    """Points back into an outline with the original structure."""
+    outline = []
+    for ci in np.unique(par.contour_of_seg):
+        rows = par.segs[par.contour_of_seg == ci]
+        start = tuple(map(float, points[rows[0, 0]]))
+        segments = []
+        for s, i1, i2, e in rows:
+            end = tuple(map(float, points[e]))
+            if i1 < 0:
+                segments.append((LINE, None, None, end))
+            else:
+                segments.append((CURVE, tuple(map(float, points[i1])), tuple(map(float, points[i2])), end))
+        outline.append((start, segments))
+    return outline
+
+
+def merge_ends(outline, tol: float = 0.02):
+    """Sampled contours rarely end exactly on their start: when the last end point is near
+    the start, move it there (dropping the closing line the decoder added)."""
+    out = []
+    for start, segments in outline:
+        segs = list(segments)
+        if len(segs) >= 3 and segs[-1][0] == LINE:
+            prev_end = segs[-2][3]
+            if abs(prev_end[0] - start[0]) + abs(prev_end[1] - start[1]) < tol:
+                k, c1, c2, _ = segs[-2]
+                segs = segs[:-2] + [(k, c1, c2, start)]
+        if len(segs) >= 2:
+            out.append((start, segs))
+    return out
+
+
+def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), sizes=(64, 128, 256),
+                 lr: float = 0.004, drift: float = 0.5, handle: float = 0.05):
+    """Refine several outlines at once against their target images (B, H, W) in [0, 1].
+
+    Returns (refined outlines, final L1 per outline at the last size, L1 before)."""
+    from . import raster
+
+    pars = [parametrise(o) for o in outlines]
+    P = max(len(p.points) for p in pars)
+    S = max(p.n_segments for p in pars)
+    B = len(pars)
+    pts0 = torch.zeros(B, P, 2)
+    seg_idx = torch.zeros(B, S, 4, dtype=torch.long)
+    seg_mask = torch.zeros(B, S, dtype=torch.bool)
+    for b, p in enumerate(pars):
+        pts0[b, :len(p.points)] = torch.from_numpy(p.points)
+        seg_idx[b, :p.n_segments] = torch.from_numpy(p.segs).clamp(min=-1)
+        seg_idx[b, p.n_segments:] = 0
+        seg_mask[b, :p.n_segments] = True
+    is_line = seg_idx[..., 1] < 0
+    pts = pts0.clone().requires_grad_(True)
+    opt = torch.optim.Adam([pts], lr=lr)
+
+    def segments():
+        flat = pts.reshape(-1, 2)
+        offs = (torch.arange(B) * P)[:, None, None]
+        idx = torch.where(seg_idx < 0, seg_idx, seg_idx + offs).reshape(-1, 4)
+        return segments_from_points(flat, idx).view(B, S, 4, 2)
+
+    def target_at(size):
+        if targets.shape[-1] == size:
+            return targets
+        return torch.nn.functional.interpolate(targets[:, None], size=(size, size), mode="area")[:, 0]
+
+    with torch.no_grad():
+        before = (raster.rasterize(segments(), seg_mask, sizes[-1]) - target_at(sizes[-1])).abs().mean((1, 2))
+    for n, size in zip(steps, sizes):
+        tgt = target_at(size)
+        for _ in range(n):
+            seg = segments()
+            img = raster.rasterize(seg, seg_mask, size)
+            l1 = (img - tgt).abs().mean((1, 2))
+            move = ((pts - pts0) ** 2).sum(-1).mean(-1)
+            # handles collapsing onto their end points make cusps: keep them ≥ ~1 px out
+            h1 = (seg[:, :, 1] - seg[:, :, 0]).norm(dim=-1)
+            h2 = (seg[:, :, 2] - seg[:, :, 3]).norm(dim=-1)
+            curve = (seg_mask & ~is_line).float()
+            collapse = ((torch.relu(1.0 / 256 - h1) + torch.relu(1.0 / 256 - h2)) * curve).sum(-1)
+            loss = (l1 + drift * move + handle * collapse).sum()
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+    with torch.no_grad():
+        final = (raster.rasterize(segments(), seg_mask, sizes[-1]) - target_at(sizes[-1])).abs().mean((1, 2))
+    result = [to_outline(p, pts[b, :len(p.points)].detach().numpy()) for b, p in enumerate(pars)]
+    return result, final.numpy(), before.numpy()
+
+
+def remove_overlaps(outline):
+    """Resolve self-intersections and overlapping contours with skia-pathops (nonzero fill
+    kept), then back to a canonical outline. Falls back to the input if pathops fails."""
+    import pathops
+
+    try:
+        path = pathops.Path()
+        draw_outline(outline, path.getPen())
+        path.simplify(fix_winding=True, keep_starting_points=False)
+        pen = OutlinePen()
+        path.draw(pen)
+        result = canonicalize(pen.outline())
+        return result or outline
+    except Exception:
+        return outline
