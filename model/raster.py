@@ -2,25 +2,28 @@
 
 This module owns turning glyph outlines (flat lists of cubic segments on the canvas of
 ``model.glyph``: (0, 0) top-left, (1, 1) bottom-right, y down) into coverage images whose
-gradients reach every control point, so that refinement can fit outlines to an image.
-It also owns the conversion from command tensors (``segments_from_tensor``), batching
+gradients reach every control point, so that refinement can fit outlines to an image. It
+also owns the conversion from command tensors (``segments_from_tensor``), batching
 (``batch_segments``), a convenience renderer (``render_tensor_glyphs``) and its benchmark
 (``bench_raster``).
 
-Method. Every cubic is sampled at a fixed number of points; the polyline edges carry the
-geometry. A pixel's coverage is ``sigmoid(signed distance / softness)``: the distance to
-the nearest *boundary* edge, positive where the nonzero winding number says ink. The
-search for that edge and the winding are discrete decisions, so they run without autograd;
-only the distance to the chosen edge is recomputed with gradients, which gives the same
-gradients as differentiating the brute-force minimum at a fraction of the cost.
+Method. Every cubic is sampled at a fixed number of points; the polyline's edges carry
+the geometry. A pixel's coverage is ``sigmoid(signed distance / softness)``: the distance
+to the nearest *boundary* edge, positive where the nonzero winding number says ink. The
+search for that edge and the winding are discrete decisions, so they run without
+autograd; only the distance to the chosen edge is recomputed with gradients, which gives
+the gradients of the brute-force minimum at a fraction of its cost.
 
-To keep the search cheap at 256², the image is cut into tiles: a tile whose centre is far
-from every edge is saturated (coverage is exactly its winding indicator), and the pixels
-of the other tiles only look at the edges that can possibly be nearest to them (a bound
-from the tile's centre, checked, never assumed). Winding numbers come from a scanline
-count per pixel row, and edges with ink on both sides (overlapping contours, a contour
-inside another of the same orientation) are dropped from the distance search, since they
-draw no boundary under the nonzero rule.
+The no-grad passes never form pixels × edges. Each pass enumerates only the pairs that
+can matter, found from bounding boxes, so the work grows with the outline's length:
+- winding: each edge is paired with the pixel rows it crosses; the signed crossings are
+  accumulated along each row (a scanline count);
+- boundary: edges with ink on both sides (overlapping contours, a contour inside another
+  of the same orientation, coincident edges) draw no boundary under the nonzero rule and
+  are dropped, found by the winding number at a probe either side of each edge;
+- nearest edge: each boundary edge is paired with the pixels of its bounding box grown by
+  the saturation band; a pixel outside every such box is farther than the band from all
+  edges, where the sigmoid is saturated and coverage is its winding indicator.
 """
 from __future__ import annotations
 
@@ -34,23 +37,22 @@ import torch
 
 from .glyph import CURVE, END, LINE, MOVE
 
-DEFAULT_SAMPLES = 16  # points per cubic; 16 keeps the flattening error < 0.05 px at 256²
-DEFAULT_SOFTNESS = 0.3  # in pixels; chosen against cairo's antialiasing (see bench/tests)
-_SATURATION = 16.0  # sigmoid(-16) ≈ 1e-7: beyond this many softnesses coverage is exact
-_CHUNK = 1 << 21  # elements per no-grad temporary: bounds memory at any batch size
-_EPS_LEN2 = 1e-20
+DEFAULT_SAMPLES = 16  # points per cubic; flattening error < 0.05 px at 256² on real glyphs
+DEFAULT_SOFTNESS = 0.2  # pixels; the best match to cairo's antialiasing (see bench_raster)
+_SATURATION = 12.0  # sigmoid(-12) ≈ 6e-6: beyond this many softnesses coverage is 0 or 1
+_Y_BANDS = 1024  # horizontal bands filing edges for point-in-glyph queries
+_CHUNK = 1 << 21  # pairs per no-grad pass: bounds memory whatever the batch or outline
+_EPS_LEN2 = 1e-30
 _PROBE = 1e-5  # canvas units either side of an edge when asking which side has ink
-
-_compile_failed = False
-_compiled: dict = {}
 
 
 # ---------------------------------------------------------------------------- kernels
+# Pair kernels: gathers and arithmetic over one flat list of pairs, the part worth fusing.
 
 
 def _dist2(px, py, ax, ay, bx, by):
-    """Squared distance from points to segments, broadcasting; zero-length segments are
-    points."""
+    """Squared distance from points to segments, elementwise; a zero-length segment is a
+    point."""
     ex, ey = bx - ax, by - ay
     qx, qy = px - ax, py - ay
     t = ((qx * ex + qy * ey) / (ex * ex + ey * ey).clamp_min(_EPS_LEN2)).clamp(0.0, 1.0)
@@ -58,55 +60,136 @@ def _dist2(px, py, ax, ay, bx, by):
     return dx * dx + dy * dy
 
 
-def _nearest(px, py, ax, ay, bx, by, bad):
-    """Minimum squared distance over the last axis and its index; ``bad`` edges never win."""
-    d = _dist2(px, py, ax, ay, bx, by).masked_fill(bad, math.inf)
-    return d.min(dim=-1)
-
-
-def _winding_at(px, py, ax, ay, bx, by, ok):
-    """Nonzero-rule winding number of points (..., 1) against edges (..., E), summed over
-    the last axis. A half-open rule in y counts a vertex on the ray exactly once."""
+def _crossing(py, ax, ay, bx, by):
+    """Signed crossing (+1 downward, −1 upward, else 0) of edge a→b with the horizontal
+    line y = py, and the crossing's x. The half-open rule in y counts a vertex on the line
+    exactly once, so sums over closed contours are winding numbers."""
     up = (ay <= py) & (py < by)
     down = (by <= py) & (py < ay)
     dy = by - ay
-    # the crossing's x; the division is only used where the edge spans py, so dy != 0
+    # only read where the edge spans py, so dy != 0 there
     xc = ax + (py - ay) * (bx - ax) / torch.where(dy == 0, torch.ones_like(dy), dy)
-    right = xc > px
-    w = (up & right & ok).to(torch.int32) - (down & right & ok).to(torch.int32)
-    return w.sum(dim=-1)
+    return up.to(torch.int32) - down.to(torch.int32), xc
 
 
-def _kernel(name):
-    """Kernel ``name``, compiled when asked and possible, else the eager function. A
-    failure to compile is remembered so the machine pays for it once."""
-    fn = {"nearest": _nearest, "winding": _winding_at}[name]
-    if not _want_compile() or _compile_failed:
-        return fn
-    if name not in _compiled:
-        _compiled[name] = torch.compile(fn, dynamic=True)
-    return _compiled[name]
+def _row_pairs(item, rank, r0, glyph, ax, ay, bx, by, size: int):
+    """(edge, pixel row) pairs → histogram key and signed crossing: the crossing counts
+    for every pixel of the row whose centre lies to its right."""
+    e = item
+    row = r0[e] + rank
+    py = (row.to(ax.dtype) + 0.5) / size
+    sign, xc = _crossing(py, ax[e], ay[e], bx[e], by[e])
+    first = torch.floor(xc * size - 0.5) + 1  # first pixel i with (i + 0.5) / size > xc
+    first = torch.where(sign != 0, first, torch.zeros_like(first)).clamp(0, size).long()
+    return (glyph[e] * size + row) * (size + 1) + first, sign
 
 
-_compile_flag: list = [None]
+def _point_pairs(ip, je, px, py, ax, ay, bx, by):
+    """(point, edge) pairs → the edge's contribution to the point's winding number."""
+    x = px[ip]
+    sign, xc = _crossing(py[ip], ax[je], ay[je], bx[je], by[je])
+    return torch.where(xc > x, sign, torch.zeros_like(sign))
+
+
+def _splat_pairs(item, rank, x0, y0, w, glyph, ax, ay, bx, by, size: int):
+    """(edge, pixel of its grown box) pairs → flat pixel key and squared distance."""
+    e = item
+    we = w[e]
+    px = x0[e] + rank % we
+    py = y0[e] + torch.div(rank, we, rounding_mode="floor")
+    key = glyph[e] * (size * size) + py * size + px
+    d = _dist2((px.to(ax.dtype) + 0.5) / size, (py.to(ax.dtype) + 0.5) / size,
+               ax[e], ay[e], bx[e], by[e])
+    return key, d
+
+
+_EAGER = {"rows": _row_pairs, "points": _point_pairs, "splat": _splat_pairs}
+_compiled: dict = {}  # kernel name -> its torch.compile'd version
+_compile_failed = [False]
+_compile_override: list = [None]  # set for the duration of one rasterize(compile=...) call
 
 
 def _want_compile() -> bool:
-    if _compile_flag[0] is not None:
-        return _compile_flag[0]
+    if _compile_override[0] is not None:
+        return _compile_override[0]
     return os.environ.get("RASTER_COMPILE", "0").lower() not in ("0", "", "false", "no", "off")
 
 
+def compile_available() -> bool:
+    """Whether the pair kernels run compiled on this machine (after a first attempt)."""
+    return not _compile_failed[0]
+
+
 def _call(name, *args):
-    global _compile_failed
-    fn = _kernel(name)
-    if fn is _nearest or fn is _winding_at:
-        return fn(*args)
+    """Kernel ``name``, compiled when asked and possible, else eager. A failed compile is
+    remembered, so a machine without a working compiler pays for trying once."""
+    if not _want_compile() or _compile_failed[0]:
+        return _EAGER[name](*args)
     try:
-        return fn(*args)
+        if name not in _compiled:
+            _compiled[name] = torch.compile(_EAGER[name], dynamic=True)
+        return _compiled[name](*args)
     except Exception:  # no compiler, an unsupported op, a backend bug: eager is correct
-        _compile_failed = True
-        return {"nearest": _nearest, "winding": _winding_at}[name](*args)
+        _compile_failed[0] = True
+        return _EAGER[name](*args)
+
+
+# ------------------------------------------------------------------- sparse plumbing
+
+
+def _expand(counts):
+    """Items with ``counts[i]`` slots each → (item, rank within the item) per slot."""
+    total = int(counts.sum())
+    item = torch.repeat_interleave(torch.arange(len(counts), device=counts.device), counts,
+                                   output_size=total)
+    start = torch.cumsum(counts, 0) - counts
+    return item, torch.arange(total, device=counts.device) - start[item]
+
+
+def _pairs_by_key(key_a, key_b, n_keys):
+    """All (i, j) with key_a[i] == key_b[j]."""
+    order = torch.argsort(key_b)
+    counts = torch.bincount(key_b, minlength=n_keys)
+    start = torch.cumsum(counts, 0) - counts
+    ia, rank = _expand(counts[key_a])
+    return ia, order[start[key_a[ia]] + rank]
+
+
+def _chunks(counts):
+    """Consecutive ranges of items holding about _CHUNK slots each."""
+    if len(counts) == 0:
+        return []
+    cum = torch.cumsum(counts, 0)
+    total = int(cum[-1])
+    if total <= _CHUNK:
+        return [(0, len(counts))]
+    cuts = torch.searchsorted(cum, torch.arange(_CHUNK, total, _CHUNK, device=cum.device), right=True)
+    bounds = sorted({0, len(counts), *(int(c) for c in cuts)})
+    return list(zip(bounds[:-1], bounds[1:]))
+
+
+class _Edges:
+    """The polyline edges of a batch that take part in a pass, as flat coordinate columns
+    (gathers from 1-D columns are what the pair kernels do most)."""
+
+    def __init__(self, a, b, flat_index, per_glyph):
+        self.index = flat_index  # into the (B * E) edge table
+        self.glyph = torch.div(flat_index, per_glyph, rounding_mode="floor")
+        a2, b2 = a.reshape(-1, 2)[flat_index], b.reshape(-1, 2)[flat_index]
+        self.ax, self.ay = a2[:, 0].contiguous(), a2[:, 1].contiguous()
+        self.bx, self.by = b2[:, 0].contiguous(), b2[:, 1].contiguous()
+
+    def __len__(self):
+        return len(self.index)
+
+    def subset(self, keep):
+        out = _Edges.__new__(_Edges)
+        for k in ("index", "glyph", "ax", "ay", "bx", "by"):
+            setattr(out, k, getattr(self, k)[keep])
+        return out
+
+    def columns(self):
+        return self.ax, self.ay, self.bx, self.by
 
 
 # ---------------------------------------------------------------------------- geometry
@@ -129,183 +212,137 @@ def _polyline(segments, mask, samples):
     return a, b, ok
 
 
-def _rows_per_chunk(rows: int, per_row: int) -> int:
-    return max(1, min(rows, _CHUNK // max(1, per_row)))
+def _pixel_winding(edges: _Edges, B, size):
+    """Nonzero-rule inside test at every pixel centre, flat (B * size * size,) bool."""
+    hist = torch.zeros(B * size * (size + 1), dtype=torch.int32, device=edges.ax.device)
+    lo = torch.minimum(edges.ay, edges.by) * size - 0.5
+    hi = torch.maximum(edges.ay, edges.by) * size - 0.5
+    # a row of slack either side: the exact half-open test in the kernel decides
+    r0 = torch.floor(lo).clamp(min=0).long()
+    r1 = torch.ceil(hi).clamp(max=size - 1).long()
+    counts = (r1 - r0 + 1).clamp(min=0)
+    for s, e in _chunks(counts):
+        item, rank = _expand(counts[s:e])
+        key, sign = _call("rows", item + s, rank, r0, edges.glyph, *edges.columns(), size)
+        hist.index_add_(0, key, sign)
+    wind = hist.view(B, size, size + 1).cumsum(dim=2)[:, :, :size]
+    return (wind != 0).reshape(-1)
 
 
-def _pixel_winding(a, b, ok, size):
-    """Winding number of every pixel centre (B, size, size) by counting, per pixel row,
-    where each edge crosses the row and accumulating the signed crossings along x."""
-    B, E, _ = a.shape
-    y = (torch.arange(size, dtype=a.dtype, device=a.device) + 0.5) / size
-    out = torch.empty(B, size, size, dtype=torch.int32, device=a.device)
-    step = _rows_per_chunk(B, size * E)
-    for s in range(0, B, step):
-        ax, ay = a[s:s + step, None, :, 0], a[s:s + step, None, :, 1]
-        bx, by = b[s:s + step, None, :, 0], b[s:s + step, None, :, 1]
-        o = ok[s:s + step, None, :]
-        py = y[None, :, None]
-        up = (ay <= py) & (py < by) & o
-        down = (by <= py) & (py < ay) & o
-        dy = by - ay
-        xc = ax + (py - ay) * (bx - ax) / torch.where(dy == 0, torch.ones_like(dy), dy)
-        # a crossing at xc lies left of pixel i when (i + 0.5) / size > xc
-        first = torch.floor(xc * size - 0.5) + 1
-        first = torch.nan_to_num(first, nan=0.0).clamp(0, size).long()
-        sign = up.to(torch.int32) - down.to(torch.int32)
-        hist = torch.zeros(*sign.shape[:2], size + 1, dtype=torch.int32, device=a.device)
-        hist.scatter_add_(2, first, sign)
-        out[s:s + step] = hist.cumsum(dim=2)[:, :, :size]
-    return out
+def _winding_at_points(px, py, pglyph, edges: _Edges, B):
+    """Winding numbers at arbitrary points: edges are filed into horizontal bands, each
+    point is paired with the edges of its band."""
+    nb = _Y_BANDS
+
+    def band(y):  # bands 0 and nb + 1 collect everything above and below the canvas
+        return (torch.floor(y * nb).clamp(-1, nb) + 1).long()
+
+    lo = band(torch.minimum(edges.ay, edges.by))
+    hi = band(torch.maximum(edges.ay, edges.by))
+    item, rank = _expand(hi - lo + 1)
+    edge_key = edges.glyph[item] * (nb + 2) + lo[item] + rank
+    point_key = pglyph * (nb + 2) + band(py)
+    ip, j = _pairs_by_key(point_key, edge_key, B * (nb + 2))
+    sign = _call("points", ip, item[j], px, py, *edges.columns())
+    return torch.zeros(len(px), dtype=torch.int32, device=px.device).index_add_(0, ip, sign)
 
 
-def _boundary_edges(a, b, ok):
-    """Edges with ink on exactly one side; the others (inside another contour of the fill,
-    degenerate) draw no boundary under the nonzero rule, so they are not distance targets."""
-    B, E, _ = a.shape
-    e = b - a
-    length = e.norm(dim=-1, keepdim=True)
-    n = torch.stack([-e[..., 1], e[..., 0]], dim=-1) / length.clamp_min(1e-12)
-    mid = 0.5 * (a + b)
-    probes = torch.cat([mid + _PROBE * n, mid - _PROBE * n], dim=1)  # (B, 2E, 2)
-    wind = torch.empty(B, 2 * E, dtype=torch.int32, device=a.device)
-    step = _rows_per_chunk(2 * E, B * E)
-    for s in range(0, 2 * E, step):
-        p = probes[:, s:s + step]
-        wind[:, s:s + step] = _call("winding", p[..., 0:1], p[..., 1:2],
-                                    a[:, None, :, 0], a[:, None, :, 1],
-                                    b[:, None, :, 0], b[:, None, :, 1], ok[:, None, :])
-    left, right = wind[:, :E] != 0, wind[:, E:] != 0
-    return ok & (left != right) & (length[..., 0] > 0)
+def _boundary(edges: _Edges, B):
+    """Mask of the edges with ink on exactly one side (see the module docstring)."""
+    ex, ey = edges.bx - edges.ax, edges.by - edges.ay
+    length = torch.sqrt(ex * ex + ey * ey)
+    nx, ny = -ey / length.clamp_min(1e-30), ex / length.clamp_min(1e-30)
+    mx, my = 0.5 * (edges.ax + edges.bx), 0.5 * (edges.ay + edges.by)
+    px = torch.cat([mx + _PROBE * nx, mx - _PROBE * nx])
+    py = torch.cat([my + _PROBE * ny, my - _PROBE * ny])
+    w = _winding_at_points(px, py, torch.cat([edges.glyph, edges.glyph]), edges, B)
+    n = len(edges)
+    return ((w[:n] != 0) != (w[n:] != 0)) & (length > 0)
 
 
-def _tiles(size: int, tile: int, dtype, device):
-    n = -(-size // tile)
-    k = torch.arange(tile, dtype=dtype, device=device)
-    j = torch.arange(n, dtype=dtype, device=device)
-    # pixel centres of tile (ty, tx), pixel (ky, kx): ((t * tile + k + 0.5) / size)
-    centre = (j * tile + (tile - 1) / 2.0 + 0.5) / size
-    cy, cx = torch.meshgrid(centre, centre, indexing="ij")
-    off = (k - (tile - 1) / 2.0) / size
-    oy, ox = torch.meshgrid(off, off, indexing="ij")
-    radius = math.sqrt(2.0) * (tile - 1) / 2.0 / size
-    return n, cx.reshape(-1), cy.reshape(-1), ox.reshape(-1), oy.reshape(-1), radius
+def _nearest(edges: _Edges, B, size, band):
+    """For every pixel closer than ``band`` to some edge: (flat pixel index, flat edge
+    index) of its nearest edge. Each edge is paired with the pixels of its bounding box
+    grown by ``band``, which holds every pixel within ``band`` of it."""
+    def span(u, v):
+        lo = torch.floor((torch.minimum(u, v) - band) * size - 0.5).long().clamp(min=0)
+        hi = torch.ceil((torch.maximum(u, v) + band) * size - 0.5).long().clamp(max=size - 1)
+        return lo, (hi - lo + 1).clamp(min=0)
 
+    x0, w = span(edges.ax, edges.bx)
+    y0, h = span(edges.ay, edges.by)
+    counts = w * h
+    dev, dt = edges.ax.device, edges.ax.dtype
+    dmin = torch.full((B * size * size,), math.inf, dtype=dt, device=dev)
+    chunks = _chunks(counts)
 
-def _search(a, b, target, size, band, tile, k_edges):
-    """Index of the nearest target edge for every pixel that can be unsaturated.
+    def pairs(s, e):
+        item, rank = _expand(counts[s:e])
+        item = item + s
+        key, d = _call("splat", item, rank, x0, y0, w, edges.glyph, *edges.columns(), size)
+        return item, key, d
 
-    Returns (batch index, flat pixel index, edge index) of those pixels; every other pixel
-    is farther than ``band`` from all target edges."""
-    B, E, _ = a.shape
-    dev, dt = a.device, a.dtype
-    n, cx, cy, ox, oy, radius = _tiles(size, tile, dt, dev)
-    T = n * n
-    bad = ~target
-    # lower bound on the nearest distance in each tile, from its centre
-    cmin = torch.empty(B, T, dtype=dt, device=dev)
-    step = _rows_per_chunk(T, B * E)
-    for s in range(0, T, step):
-        d, _ = _call("nearest", cx[None, s:s + step, None], cy[None, s:s + step, None],
-                     a[:, None, :, 0], a[:, None, :, 1], b[:, None, :, 0], b[:, None, :, 1],
-                     bad[:, None, :])
-        cmin[:, s:s + step] = d
-    cmin = cmin.sqrt()
-    active = (cmin - radius) <= band
-    tb, tt = active.nonzero(as_tuple=True)
-    empty = torch.zeros(0, dtype=torch.long, device=dev)
-    if tb.numel() == 0:
-        return empty, empty, empty
-    m = cmin[tb, tt]
-    need = torch.minimum(m + 2 * radius, torch.full_like(m, band) + radius)
-    n_target = target.sum(dim=1)[tb]
-    ea = a.reshape(B * E, 2)
-    eb = b.reshape(B * E, 2)
-    bad_flat = bad.reshape(B * E)
-    # candidates per tile: the k nearest to its centre; grown until every edge that could be
-    # nearest to some pixel of the tile (centre distance <= need) is among them
-    k = min(k_edges, E)
-    while True:
-        cd = torch.empty(len(tb), k, dtype=dt, device=dev)
-        ci = torch.empty(len(tb), k, dtype=torch.long, device=dev)
-        step = _rows_per_chunk(len(tb), E)
-        for s in range(0, len(tb), step):
-            bb, tt_ = tb[s:s + step], tt[s:s + step]
-            d = _dist2(cx[tt_, None], cy[tt_, None], a[bb, :, 0], a[bb, :, 1], b[bb, :, 0], b[bb, :, 1])
-            d = d.masked_fill(bad[bb], math.inf)
-            v, i = d.topk(k, dim=1, largest=False, sorted=True)
-            cd[s:s + step], ci[s:s + step] = v, i
-        kth = cd[:, -1].sqrt()
-        if k == E or bool(((kth > need) | (n_target <= k)).all()):
-            break
-        k = min(E, 2 * k)
-    gi = ci + (tb * E)[:, None]  # rows of the flattened edge table
-    P = ox.numel()
-    px = cx[tt, None] + ox[None, :]  # (N, P)
-    py = cy[tt, None] + oy[None, :]
-    best = torch.empty(len(tb), P, dtype=torch.long, device=dev)
-    step = _rows_per_chunk(len(tb), P * k)
-    for s in range(0, len(tb), step):
-        g = gi[s:s + step, None, :]
-        _, i = _call("nearest", px[s:s + step, :, None], py[s:s + step, :, None],
-                     ea[g, 0], ea[g, 1], eb[g, 0], eb[g, 1], bad_flat[g])
-        best[s:s + step] = torch.gather(ci[s:s + step], 1, i)
-    # tiles overhang the image when tile does not divide size: drop those pixels
-    kx = torch.arange(P, device=dev) % tile
-    ky = torch.arange(P, device=dev) // tile
-    x = (tt % n)[:, None] * tile + kx[None, :]
-    y = (tt // n)[:, None] * tile + ky[None, :]
-    inside = (x < size) & (y < size)
-    bidx = tb[:, None].expand_as(x)[inside]
-    return bidx, (y * size + x)[inside], best[inside]
+    # the minimum first (over all chunks), then which edge attains it
+    cached = None
+    for s, e in chunks:
+        item, key, d = pairs(s, e)
+        dmin.scatter_reduce_(0, key, d, "amin")
+        if len(chunks) == 1:
+            cached = item, key, d
+    # only pixels with a pair are read back, so ``best`` needs no initial value
+    best = torch.empty(B * size * size, dtype=torch.long, device=dev)
+    for s, e in chunks:
+        item, key, d = cached if cached is not None else pairs(s, e)
+        hit = d <= dmin[key]
+        best.scatter_reduce_(0, key[hit], item[hit], "amax", include_self=False)
+    pix = (dmin <= band * band).nonzero(as_tuple=True)[0]
+    return pix, edges.index[best[pix]]
 
 
 def rasterize(segments: torch.Tensor, mask: torch.Tensor | None = None, size: int = 64,
               softness: float = DEFAULT_SOFTNESS, samples: int = DEFAULT_SAMPLES,
-              tile: int | None = None, k_edges: int = 64, compile: bool | None = None) -> torch.Tensor:
+              compile: bool | None = None) -> torch.Tensor:
     """Soft coverage (B, size, size) in [0, 1], ink = 1, of glyphs given as cubics.
 
     ``segments`` (B, S, 4, 2) control points in canvas units (or (S, 4, 2) for one glyph);
     ``mask`` (B, S) bool marks real segments (padding has no effect). The segments of a
     glyph form closed contours; the fill is nonzero. ``softness`` is in pixels. Pixel
     (row j, column i) has its centre at ((i + 0.5) / size, (j + 0.5) / size). Gradients
-    flow to ``segments``; dtype follows it (float64 works). ``compile`` overrides the
-    RASTER_COMPILE environment variable (off by default: the first compile costs ~20 s)."""
+    flow to ``segments``; the dtype follows it (float64 works). ``compile`` overrides the
+    RASTER_COMPILE environment variable (off unless set: a first compile costs ~20 s)."""
     single = segments.dim() == 3
     if single:
         segments = segments[None]
         mask = None if mask is None else mask[None]
     if mask is None:
         mask = torch.ones(segments.shape[:2], dtype=torch.bool, device=segments.device)
-    mask = mask.to(torch.bool)
+    mask = mask.to(device=segments.device, dtype=torch.bool)
     B = segments.shape[0]
+    a, b, ok = _polyline(segments, mask, samples)
+    s_canvas = softness / size
+    previous = _compile_override[0]
     if compile is not None:
-        _compile_flag[0] = bool(compile)
+        _compile_override[0] = bool(compile)
     try:
-        a, b, ok = _polyline(segments, mask, samples)
-        s_canvas = softness / size
         with torch.no_grad():
-            ad, bd = a.detach(), b.detach()
-            wind = _pixel_winding(ad, bd, ok, size)
-            target = _boundary_edges(ad, bd, ok)
-            tile_px = tile if tile is not None else max(4, size // 32)
-            bi, pi, ei = _search(ad, bd, target, size, _SATURATION * s_canvas, tile_px, k_edges)
-            inside = wind.reshape(B, size * size) != 0
-            sign = inside[bi, pi].to(segments.dtype) * 2 - 1
-        base = inside.to(segments.dtype)
-        if len(bi) == 0:
-            out = base + 0.0 * segments.sum()  # keeps the graph connected for backward
-        else:
-            px = ((pi % size).to(segments.dtype) + 0.5) / size
-            py = ((pi // size).to(segments.dtype) + 0.5) / size
-            ea, eb = a[bi, ei], b[bi, ei]
-            d = _dist2(px, py, ea[:, 0], ea[:, 1], eb[:, 0], eb[:, 1])
-            # the tiny floor keeps sqrt's gradient finite for a pixel centre on an edge
-            cov = torch.sigmoid(sign * (d + 1e-14).sqrt() / s_canvas)
-            out = base.index_put((bi, pi), cov)
+            edges = _Edges(a.detach(), b.detach(), ok.reshape(-1).nonzero(as_tuple=True)[0], a.shape[1])
+            inside = _pixel_winding(edges, B, size)
+            target = edges.subset(_boundary(edges, B)) if len(edges) else edges
+            pix, edge = _nearest(target, B, size, _SATURATION * s_canvas)
+            sign = inside[pix].to(segments.dtype) * 2 - 1
     finally:
-        if compile is not None:
-            _compile_flag[0] = None
+        _compile_override[0] = previous
+    base = inside.to(segments.dtype)
+    if len(pix) == 0:
+        out = base + 0.0 * segments.sum()  # keeps the graph connected for backward
+    else:
+        col = (pix % size).to(segments.dtype)
+        row = (torch.div(pix, size, rounding_mode="floor") % size).to(segments.dtype)
+        ea, eb = a.reshape(-1, 2)[edge], b.reshape(-1, 2)[edge]
+        d = _dist2((col + 0.5) / size, (row + 0.5) / size, ea[:, 0], ea[:, 1], eb[:, 0], eb[:, 1])
+        # the tiny floor keeps sqrt's gradient finite for a pixel centre on an edge
+        cov = torch.sigmoid(sign * (d + 1e-14).sqrt() / s_canvas)
+        out = base.index_put((pix,), cov)
     out = out.reshape(B, size, size)
     return out[0] if single else out
 

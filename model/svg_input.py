@@ -22,6 +22,8 @@ Public API
   ``uni0041.svg`` → "A", ``glyph-A.svg`` → "A", AGL names (``ampersand.svg`` → "&").
 - ``typical_extent(char) -> (top_em, bottom_em, description)``: where the ink of a letter
   usually lies relative to the baseline; the basis of the placement.
+- Helpers others may use: ``parse_transform(text) -> fontTools Transform`` (an SVG transform
+  list) and ``outline_bounds(outline) -> (xmin, ymin, xmax, ymax) | None`` (exact bounds).
 
 Every refusal or failure is a ``model.glyph.GlyphError`` whose ``reason`` is one of
 ``too-large``, ``unreadable``, ``hostile-svg`` (entity declarations, external references,
@@ -74,14 +76,17 @@ from .glyph import CANVAS_EM, TOP_EM, GlyphError, OutlinePen, canonicalize, draw
 
 DEFAULT_MAX_BYTES = 5_000_000
 MAX_DEPTH = 256  # element nesting; far beyond any real export, well below Python's stack
-MAX_ELEMENTS = 50_000  # elements visited after expanding <use>; guards against <use> bombs
+MAX_ELEMENTS = 20_000  # elements visited after expanding <use>; guards against <use> bombs
 MAX_USE_DEPTH = 16
+MAX_COORDINATE = 1e12
 
 SVG_NS = "http://www.w3.org/2000/svg"
 XLINK_NS = "http://www.w3.org/1999/xlink"
 
-# Typical vertical extents, in em above the baseline, from the median of 41 regular text
-# faces of the machine's font collection (rescaled to a 0.70 em cap height).
+# Typical vertical extents, in em above the baseline. The three heights are the usual
+# typographic round figures; overshoots, descender depths and the odd letters (Q's tail,
+# t, i, j) follow the medians measured over 41 regular text faces, where cap height was
+# 0.69 em, x-height 0.48 em (0.49 at round tops), ascenders 0.72 em, descenders 0.21-0.22 em.
 CAP_EM = 0.70
 XHEIGHT_EM = 0.50
 ASCENDER_EM = 0.72
@@ -107,14 +112,14 @@ _set("Q", CAP_EM + OVERSHOOT_EM, -0.15, f"cap height {CAP_EM:.2f} em down to a t
 _set("vwxz", XHEIGHT_EM, 0.0, f"x-height {XHEIGHT_EM:.2f} em")
 _set("mnr", XHEIGHT_EM + OVERSHOOT_EM, 0.0, f"x-height {XHEIGHT_EM:.2f} em (arched, with overshoot)")
 _set("aceosu", XHEIGHT_EM + OVERSHOOT_EM, -OVERSHOOT_EM, f"x-height {XHEIGHT_EM:.2f} em (round, with overshoot)")
-_set("hkl", ASCENDER_EM, 0.0, f"ascender {ASCENDER_EM:.2f} em")
-_set("f", ASCENDER_EM, 0.0, f"ascender {ASCENDER_EM:.2f} em")
+_set("fhkl", ASCENDER_EM, 0.0, f"ascender {ASCENDER_EM:.2f} em")
 _set("bd", ASCENDER_EM, -OVERSHOOT_EM, f"ascender {ASCENDER_EM:.2f} em")
 _set("i", 0.71, 0.0, "dot top 0.71 em")
 _set("t", 0.64, -OVERSHOOT_EM, "stem top 0.64 em")
 _set("pq", XHEIGHT_EM + OVERSHOOT_EM, -0.21, f"x-height {XHEIGHT_EM:.2f} em down to a descender 0.21 em")
-_set("g", XHEIGHT_EM + OVERSHOOT_EM, DESCENDER_EM, f"x-height {XHEIGHT_EM:.2f} em down to a descender {-DESCENDER_EM:.2f} em")
-_set("y", XHEIGHT_EM, DESCENDER_EM, f"x-height {XHEIGHT_EM:.2f} em down to a descender {-DESCENDER_EM:.2f} em")
+_DESCENDS = f"x-height {XHEIGHT_EM:.2f} em down to a descender {-DESCENDER_EM:.2f} em"
+_set("g", XHEIGHT_EM + OVERSHOOT_EM, DESCENDER_EM, _DESCENDS)
+_set("y", XHEIGHT_EM, DESCENDER_EM, _DESCENDS)
 _set("j", 0.71, DESCENDER_EM, f"dot top 0.71 em down to a descender {-DESCENDER_EM:.2f} em")
 _set("0123456789", CAP_EM, 0.0, f"figure height {CAP_EM:.2f} em")
 
@@ -361,9 +366,8 @@ def _viewbox_transform(vb, width: float, height: float, par: str | None) -> Tran
 
 _CSS_RULE = re.compile(r"([^{}]+)\{([^{}]*)\}")
 _SIMPLE_SELECTOR = re.compile(r"(\*|[A-Za-z][\w-]*)?((?:[.#][\w-]+)*)")
-_PROPERTIES = {"fill", "fill-rule", "fill-opacity", "opacity", "stroke", "stroke-width", "display",
-               "visibility", "color"}
-_INHERITED = ("fill", "fill-rule", "fill-opacity", "stroke", "stroke-width", "visibility", "color")
+_PROPERTIES = {"fill", "fill-rule", "fill-opacity", "opacity", "stroke", "display", "visibility", "color"}
+_INHERITED = ("fill", "fill-rule", "fill-opacity", "stroke", "visibility", "color")
 
 
 def _declarations(text: str) -> dict[str, str]:
@@ -541,7 +545,6 @@ class _Layer:
     contours: list
     evenodd: bool
     paper: bool
-    element: str
     background: bool = False
 
 
@@ -734,7 +737,7 @@ class _Reader:
             self._count("hidden")
             return
         if paint == "none":
-            self._count("stroked-only" if stroked else "unfilled")
+            self._count("stroked-only" if stroked or local == "line" else "unfilled")
             return
         if stroked:
             self._count("stroke-ignored")
@@ -783,12 +786,17 @@ class _Reader:
         except GlyphError:
             raise
         except (ValueError, IndexError, ZeroDivisionError, OverflowError) as e:
-            raise GlyphError("bad-svg", f"{name}: cannot read the <{local}> {'path data' if local == 'path' else 'shape'}"
-                             f" ({e})") from None
+            what = "path data" if local == "path" else "shape"
+            raise GlyphError("bad-svg", f"{name}: cannot read the <{local}> {what} ({e})") from None
         contours = pen.outline()
         if not contours:
             return
-        layer = _Layer(contours, style.get("fill-rule", "nonzero").strip() == "evenodd", paint == "paper", local)
+        b = outline_bounds(contours)
+        if not all(math.isfinite(v) and abs(v) < MAX_COORDINATE for v in b):
+            # beyond this, boolean operations in float32 and placement lose the shape
+            raise GlyphError("bad-svg", f"{name}: a <{local}> has coordinates beyond ±{MAX_COORDINATE:g} "
+                             "after its transforms")
+        layer = _Layer(contours, style.get("fill-rule", "nonzero").strip() == "evenodd", paint == "paper")
         if not self.layers and local == "rect" and self.viewport is not None and not layer.paper:
             layer.background = self._covers_viewport(contours)
         self.layers.append(layer)
@@ -844,7 +852,7 @@ def _combine(layers: list[_Layer], name: str) -> tuple[list, list[str]]:
 _COUNT_NOTES = {
     "stroked-only": "stroked-only shape{s} ignored (no fill; only filled outlines are read)",
     "unfilled": "shape{s} with fill=\"none\" ignored",
-    "stroke-ignored": "stroke{s} ignored on filled shapes (only fills are read)",
+    "stroke-ignored": "stroke{s} of filled shapes ignored (only fills are read)",
     "text": "text element{s} not read (convert text to outlines/paths before exporting)",
     "image": "embedded image{s} not read (trace bitmaps to paths)",
     "foreign-object": "foreignObject element{s} not read",
@@ -853,6 +861,14 @@ _COUNT_NOTES = {
     "use-external": "<use> of another file not followed",
     "use-missing": "<use> of a missing id ignored",
     "css": "CSS rules with complex selectors not applied",
+}
+
+_EMPTY_WHY = {
+    "stroked-only": "its shapes are only stroked, turn strokes into outlines (Stroke to Path)",
+    "unfilled": 'its shapes have fill="none"',
+    "text": "text is not read, convert it to paths",
+    "image": "embedded images are not read",
+    "hidden": "hidden elements are skipped",
 }
 
 
@@ -886,13 +902,10 @@ def read_svg_outline(data: bytes | str, name: str = "glyph.svg", max_bytes: int 
     b = outline_bounds(outline) if outline else None
     if not outline or b is None or b[2] - b[0] <= 0 or b[3] - b[1] <= 0 or area <= 1e-9 * max(
             (b[2] - b[0]) * (b[3] - b[1]), 1e-300):
-        why = []
-        for key in ("stroked-only", "unfilled", "text", "image", "hidden"):
-            if counts.get(key):
-                why.append(_COUNT_NOTES[key].format(s="s" if counts[key] > 1 else ""))
+        why = [text for key, text in _EMPTY_WHY.items() if counts.get(key)]
         if any(layer.paper for layer in reader.layers):
-            why.append("white shapes are read as paper, not ink")
-        detail = f" ({'; '.join(why)})" if why else ""
+            why.append("white shapes count as paper, not ink")
+        detail = f": {'; '.join(why)}" if why else ""
         raise GlyphError("empty-glyph", f"{name}: no filled outline to read{detail}")
     vb = _viewbox(root, name)
     frame = (vb, (root.get("width") or "").strip(), (root.get("height") or "").strip(),
@@ -942,10 +955,12 @@ def _estimate(bounds, char) -> _Estimate:
     top, bottom, what = typical_extent(char)
     scale = (bounds[3] - bounds[1]) / (top - bottom)
     baseline = bounds[3] + bottom * scale
-    if bottom > -0.05:
-        where = "baseline at the bottom" if bottom == 0 else "baseline at the bottom (less overshoot)"
+    if bottom == 0:
+        where = "baseline at the bottom"
+    elif bottom > -0.05:
+        where = f"baseline {-bottom:.2f} em above the bottom (overshoot)"
     else:
-        where = f"baseline {-bottom:.2f} em above the bottom"
+        where = f"baseline {-bottom:.2f} em above the bottom (descender)"
     return _Estimate(scale, baseline, f"{where}; scale from {what}")
 
 
