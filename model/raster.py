@@ -24,6 +24,11 @@ can matter, found from bounding boxes, so the work grows with the outline's leng
 - nearest edge: each boundary edge is paired with the pixels of its bounding box grown by
   the saturation band; a pixel outside every such box is farther than the band from all
   edges, where the sigmoid is saturated and coverage is its winding indicator.
+The pair kernels run through ``torch.compile`` with RASTER_COMPILE=1 (or
+``compile=True``), and fall back to eager, with identical results, where compiling fails.
+
+Measured against cairosvg (``model.glyph.render``) on the 52 letters of DejaVu Sans:
+mean |diff| 0.0024 at 64², 0.00054 at 256² (DejaVu Serif 0.0030, 0.00067).
 """
 from __future__ import annotations
 
@@ -37,13 +42,14 @@ import torch
 
 from .glyph import CURVE, END, LINE, MOVE
 
-DEFAULT_SAMPLES = 16  # points per cubic; flattening error < 0.05 px at 256² on real glyphs
-DEFAULT_SOFTNESS = 0.2  # pixels; the best match to cairo's antialiasing (see bench_raster)
-_SATURATION = 12.0  # sigmoid(-12) ≈ 6e-6: beyond this many softnesses coverage is 0 or 1
+DEFAULT_SAMPLES = 16  # per cubic; 8, 16, 24 match cairo equally on DejaVu: 16 is margin
+DEFAULT_SOFTNESS = 0.18  # pixels; the best match to cairo's antialiasing (see bench_raster)
+_SATURATION = 12.0  # softnesses; beyond, coverage is 0 or 1 (sigmoid(-12) ≈ 6e-6), no gradient
 _Y_BANDS = 1024  # horizontal bands filing edges for point-in-glyph queries
 _CHUNK = 1 << 21  # pairs per no-grad pass: bounds memory whatever the batch or outline
 _EPS_LEN2 = 1e-30
 _PROBE = 1e-5  # canvas units either side of an edge when asking which side has ink
+_COMPILE_MIN = 4096  # pairs below which a kernel runs eager
 
 
 # ---------------------------------------------------------------------------- kernels
@@ -72,16 +78,17 @@ def _crossing(py, ax, ay, bx, by):
     return up.to(torch.int32) - down.to(torch.int32), xc
 
 
-def _row_pairs(item, rank, r0, glyph, ax, ay, bx, by, size: int):
+def _row_pairs(item, rank, ftab, itab, size: int):
     """(edge, pixel row) pairs → histogram key and signed crossing: the crossing counts
-    for every pixel of the row whose centre lies to its right."""
-    e = item
-    row = r0[e] + rank
-    py = (row.to(ax.dtype) + 0.5) / size
-    sign, xc = _crossing(py, ax[e], ay[e], bx[e], by[e])
+    for every pixel of the row whose centre lies to its right. ``ftab`` holds the edges'
+    (ax, ay, bx, by), ``itab`` their (first row, glyph)."""
+    f, i = ftab.index_select(0, item), itab.index_select(0, item)
+    row = i[:, 0] + rank
+    py = (row.to(f.dtype) + 0.5) / size
+    sign, xc = _crossing(py, f[:, 0], f[:, 1], f[:, 2], f[:, 3])
     first = torch.floor(xc * size - 0.5) + 1  # first pixel i with (i + 0.5) / size > xc
     first = torch.where(sign != 0, first, torch.zeros_like(first)).clamp(0, size).long()
-    return (glyph[e] * size + row) * (size + 1) + first, sign
+    return (i[:, 1] * size + row) * (size + 1) + first, sign
 
 
 def _point_pairs(ip, je, px, py, ax, ay, bx, by):
@@ -91,39 +98,38 @@ def _point_pairs(ip, je, px, py, ax, ay, bx, by):
     return torch.where(xc > x, sign, torch.zeros_like(sign))
 
 
-def _splat_pairs(item, rank, x0, y0, w, glyph, ax, ay, bx, by, size: int):
-    """(edge, pixel of its grown box) pairs → flat pixel key and squared distance."""
-    e = item
-    we = w[e]
-    px = x0[e] + rank % we
-    py = y0[e] + torch.div(rank, we, rounding_mode="floor")
-    key = glyph[e] * (size * size) + py * size + px
-    d = _dist2((px.to(ax.dtype) + 0.5) / size, (py.to(ax.dtype) + 0.5) / size,
-               ax[e], ay[e], bx[e], by[e])
+def _splat_pairs(item, rank, ftab, itab, size: int):
+    """(edge, pixel of its grown box) pairs → flat pixel key and squared distance.
+    ``ftab`` holds the edges' (ax, ay, bx, by), ``itab`` their box (x0, y0, width) and
+    glyph."""
+    f, i = ftab.index_select(0, item), itab.index_select(0, item)
+    w = i[:, 2]
+    px = i[:, 0] + rank % w
+    py = i[:, 1] + torch.div(rank, w, rounding_mode="floor")
+    key = i[:, 3] * (size * size) + py * size + px
+    d = _dist2((px.to(f.dtype) + 0.5) / size, (py.to(f.dtype) + 0.5) / size,
+               f[:, 0], f[:, 1], f[:, 2], f[:, 3])
     return key, d
 
 
 _EAGER = {"rows": _row_pairs, "points": _point_pairs, "splat": _splat_pairs}
 _compiled: dict = {}  # kernel name -> its torch.compile'd version
 _compile_failed = [False]
-_compile_override: list = [None]  # set for the duration of one rasterize(compile=...) call
 
 
-def _want_compile() -> bool:
-    if _compile_override[0] is not None:
-        return _compile_override[0]
+def _want_compile(compile: bool | None) -> bool:
+    if compile is not None:
+        return bool(compile)
+    # opt-in: a first compile costs ~20–30 s per process on 2 cores and saves at most
+    # ~0.7 ms a glyph-step (64², batched), so it pays only in long refinement runs
     return os.environ.get("RASTER_COMPILE", "0").lower() not in ("0", "", "false", "no", "off")
 
 
-def compile_available() -> bool:
-    """Whether the pair kernels run compiled on this machine (after a first attempt)."""
-    return not _compile_failed[0]
-
-
-def _call(name, *args):
-    """Kernel ``name``, compiled when asked and possible, else eager. A failed compile is
-    remembered, so a machine without a working compiler pays for trying once."""
-    if not _want_compile() or _compile_failed[0]:
+def _call(name, compile: bool, *args):
+    """Kernel ``name``, compiled when wanted and possible, else eager. Small inputs stay
+    eager: fusing them gains nothing, and sizes 0 and 1 would each cost a recompile. A
+    failed compile is remembered, so a machine without a working compiler pays once."""
+    if not compile or _compile_failed[0] or args[0].numel() < _COMPILE_MIN:
         return _EAGER[name](*args)
     try:
         if name not in _compiled:
@@ -179,6 +185,9 @@ class _Edges:
         self.ax, self.ay = a2[:, 0].contiguous(), a2[:, 1].contiguous()
         self.bx, self.by = b2[:, 0].contiguous(), b2[:, 1].contiguous()
 
+    def table(self):
+        return torch.stack([self.ax, self.ay, self.bx, self.by], dim=1)
+
     def __len__(self):
         return len(self.index)
 
@@ -212,7 +221,7 @@ def _polyline(segments, mask, samples):
     return a, b, ok
 
 
-def _pixel_winding(edges: _Edges, B, size):
+def _pixel_winding(edges: _Edges, B, size, compile):
     """Nonzero-rule inside test at every pixel centre, flat (B * size * size,) bool."""
     hist = torch.zeros(B * size * (size + 1), dtype=torch.int32, device=edges.ax.device)
     lo = torch.minimum(edges.ay, edges.by) * size - 0.5
@@ -221,15 +230,16 @@ def _pixel_winding(edges: _Edges, B, size):
     r0 = torch.floor(lo).clamp(min=0).long()
     r1 = torch.ceil(hi).clamp(max=size - 1).long()
     counts = (r1 - r0 + 1).clamp(min=0)
+    ftab, itab = edges.table(), torch.stack([r0, edges.glyph], dim=1)
     for s, e in _chunks(counts):
         item, rank = _expand(counts[s:e])
-        key, sign = _call("rows", item + s, rank, r0, edges.glyph, *edges.columns(), size)
+        key, sign = _call("rows", compile, item + s, rank, ftab, itab, size)
         hist.index_add_(0, key, sign)
-    wind = hist.view(B, size, size + 1).cumsum(dim=2)[:, :, :size]
+    wind = hist.view(B, size, size + 1).cumsum(dim=2, dtype=torch.int32)[:, :, :size]
     return (wind != 0).reshape(-1)
 
 
-def _winding_at_points(px, py, pglyph, edges: _Edges, B):
+def _winding_at_points(px, py, pglyph, edges: _Edges, B, compile):
     """Winding numbers at arbitrary points: edges are filed into horizontal bands, each
     point is paired with the edges of its band."""
     nb = _Y_BANDS
@@ -243,11 +253,11 @@ def _winding_at_points(px, py, pglyph, edges: _Edges, B):
     edge_key = edges.glyph[item] * (nb + 2) + lo[item] + rank
     point_key = pglyph * (nb + 2) + band(py)
     ip, j = _pairs_by_key(point_key, edge_key, B * (nb + 2))
-    sign = _call("points", ip, item[j], px, py, *edges.columns())
+    sign = _call("points", compile, ip, item[j], px, py, *edges.columns())
     return torch.zeros(len(px), dtype=torch.int32, device=px.device).index_add_(0, ip, sign)
 
 
-def _boundary(edges: _Edges, B):
+def _boundary(edges: _Edges, B, compile):
     """Mask of the edges with ink on exactly one side (see the module docstring)."""
     ex, ey = edges.bx - edges.ax, edges.by - edges.ay
     length = torch.sqrt(ex * ex + ey * ey)
@@ -255,23 +265,24 @@ def _boundary(edges: _Edges, B):
     mx, my = 0.5 * (edges.ax + edges.bx), 0.5 * (edges.ay + edges.by)
     px = torch.cat([mx + _PROBE * nx, mx - _PROBE * nx])
     py = torch.cat([my + _PROBE * ny, my - _PROBE * ny])
-    w = _winding_at_points(px, py, torch.cat([edges.glyph, edges.glyph]), edges, B)
+    w = _winding_at_points(px, py, torch.cat([edges.glyph, edges.glyph]), edges, B, compile)
     n = len(edges)
     return ((w[:n] != 0) != (w[n:] != 0)) & (length > 0)
 
 
-def _nearest(edges: _Edges, B, size, band):
+def _nearest(edges: _Edges, B, size, band, compile):
     """For every pixel closer than ``band`` to some edge: (flat pixel index, flat edge
     index) of its nearest edge. Each edge is paired with the pixels of its bounding box
     grown by ``band``, which holds every pixel within ``band`` of it."""
-    def span(u, v):
-        lo = torch.floor((torch.minimum(u, v) - band) * size - 0.5).long().clamp(min=0)
-        hi = torch.ceil((torch.maximum(u, v) + band) * size - 0.5).long().clamp(max=size - 1)
+    def span(u, v):  # pixel centres (i + 0.5) / size within [min - band, max + band]
+        lo = torch.ceil((torch.minimum(u, v) - band) * size - 0.5).long().clamp(min=0)
+        hi = torch.floor((torch.maximum(u, v) + band) * size - 0.5).long().clamp(max=size - 1)
         return lo, (hi - lo + 1).clamp(min=0)
 
     x0, w = span(edges.ax, edges.bx)
     y0, h = span(edges.ay, edges.by)
     counts = w * h
+    ftab, itab = edges.table(), torch.stack([x0, y0, w, edges.glyph], dim=1)
     dev, dt = edges.ax.device, edges.ax.dtype
     dmin = torch.full((B * size * size,), math.inf, dtype=dt, device=dev)
     chunks = _chunks(counts)
@@ -279,7 +290,7 @@ def _nearest(edges: _Edges, B, size, band):
     def pairs(s, e):
         item, rank = _expand(counts[s:e])
         item = item + s
-        key, d = _call("splat", item, rank, x0, y0, w, edges.glyph, *edges.columns(), size)
+        key, d = _call("splat", compile, item, rank, ftab, itab, size)
         return item, key, d
 
     # the minimum first (over all chunks), then which edge attains it
@@ -289,12 +300,11 @@ def _nearest(edges: _Edges, B, size, band):
         dmin.scatter_reduce_(0, key, d, "amin")
         if len(chunks) == 1:
             cached = item, key, d
-    # only pixels with a pair are read back, so ``best`` needs no initial value
-    best = torch.empty(B * size * size, dtype=torch.long, device=dev)
+    best = torch.full((B * size * size,), -1, dtype=torch.long, device=dev)
     for s, e in chunks:
         item, key, d = cached if cached is not None else pairs(s, e)
         hit = d <= dmin[key]
-        best.scatter_reduce_(0, key[hit], item[hit], "amax", include_self=False)
+        best.scatter_reduce_(0, key[hit], item[hit], "amax")
     pix = (dmin <= band * band).nonzero(as_tuple=True)[0]
     return pix, edges.index[best[pix]]
 
@@ -309,7 +319,9 @@ def rasterize(segments: torch.Tensor, mask: torch.Tensor | None = None, size: in
     glyph form closed contours; the fill is nonzero. ``softness`` is in pixels. Pixel
     (row j, column i) has its centre at ((i + 0.5) / size, (j + 0.5) / size). Gradients
     flow to ``segments``; the dtype follows it (float64 works). ``compile`` overrides the
-    RASTER_COMPILE environment variable (off unless set: a first compile costs ~20 s)."""
+    RASTER_COMPILE environment variable (RASTER_COMPILE=1 turns torch.compile on; off by
+    default, since the first compiled call costs ~20–30 s per process). Results are the
+    same either way."""
     single = segments.dim() == 3
     if single:
         segments = segments[None]
@@ -320,21 +332,16 @@ def rasterize(segments: torch.Tensor, mask: torch.Tensor | None = None, size: in
     B = segments.shape[0]
     a, b, ok = _polyline(segments, mask, samples)
     s_canvas = softness / size
-    previous = _compile_override[0]
-    if compile is not None:
-        _compile_override[0] = bool(compile)
-    try:
-        with torch.no_grad():
-            edges = _Edges(a.detach(), b.detach(), ok.reshape(-1).nonzero(as_tuple=True)[0], a.shape[1])
-            inside = _pixel_winding(edges, B, size)
-            target = edges.subset(_boundary(edges, B)) if len(edges) else edges
-            pix, edge = _nearest(target, B, size, _SATURATION * s_canvas)
-            sign = inside[pix].to(segments.dtype) * 2 - 1
-    finally:
-        _compile_override[0] = previous
+    fuse = _want_compile(compile)
+    with torch.no_grad():
+        edges = _Edges(a.detach(), b.detach(), ok.reshape(-1).nonzero(as_tuple=True)[0], a.shape[1])
+        inside = _pixel_winding(edges, B, size, fuse)
+        target = edges.subset(_boundary(edges, B, fuse)) if len(edges) else edges
+        pix, edge = _nearest(target, B, size, _SATURATION * s_canvas, fuse)
+        sign = inside[pix].to(segments.dtype) * 2 - 1
     base = inside.to(segments.dtype)
     if len(pix) == 0:
-        out = base + 0.0 * segments.sum()  # keeps the graph connected for backward
+        out = base + 0.0 * segments[mask].sum()  # keeps the graph connected for backward
     else:
         col = (pix % size).to(segments.dtype)
         row = (torch.div(pix, size, rounding_mode="floor") % size).to(segments.dtype)
@@ -368,18 +375,13 @@ def segments_from_tensor(types, args, pos=None, always_close: bool = False) -> t
     n = int(ends[0]) if len(ends) else len(t)
     t = t[:n]
     args = args[:n]
-    zero = args.new_zeros(1, 2)
-    if pos is not None:
-        end = pos[:n]
-        before = torch.cat([zero, end[:-1]], dim=0)  # the pen before each command
-    else:
-        end = torch.cumsum(args[:, 4:6], dim=0)
-        before = torch.cat([zero, end[:-1]], dim=0)
+    end = pos[:n] if pos is not None else torch.cumsum(args[:, 4:6], dim=0)
+    before = torch.cat([args.new_zeros(1, 2), end], dim=0)[:n]  # the pen before each command
     c1 = before + args[:, 0:2]
     c2 = before + args[:, 2:4]
     line_c1 = before + (end - before) / 3.0
     line_c2 = before + (end - before) * (2.0 / 3.0)
-    is_curve = torch.as_tensor(t == CURVE)[:, None]
+    is_curve = torch.as_tensor(t == CURVE, device=args.device)[:, None]
     c1 = torch.where(is_curve, c1, line_c1)
     c2 = torch.where(is_curve, c2, line_c2)
     cubic = torch.stack([before, c1, c2, end], dim=1)  # (n, 4, 2)
@@ -422,9 +424,9 @@ def batch_segments(segment_list: Sequence) -> tuple[torch.Tensor, torch.Tensor]:
     segs = [torch.as_tensor(s) for s in segment_list]
     if not segs:
         return torch.zeros(0, 1, 4, 2), torch.zeros(0, 1, dtype=torch.bool)
-    dtype = torch.promote_types(segs[0].dtype, torch.float32) if not segs[0].is_floating_point() else segs[0].dtype
-    S = max(1, max(s.shape[0] for s in segs))
-    out, mask = [], torch.zeros(len(segs), S, dtype=torch.bool)
+    dtype = segs[0].dtype if segs[0].is_floating_point() else torch.float32
+    S = max(1, max(s.shape[0] for s in segs))  # S >= 1 keeps an all-empty batch well-formed
+    out, mask = [], torch.zeros(len(segs), S, dtype=torch.bool, device=segs[0].device)
     for i, s in enumerate(segs):
         s = s.to(dtype).reshape(-1, 4, 2)
         mask[i, :s.shape[0]] = True
@@ -445,18 +447,40 @@ def render_tensor_glyphs(glyphs: Sequence, size: int = 64, **kwargs) -> torch.Te
 # ---------------------------------------------------------------------------- bench
 
 
-def _dejavu_glyphs(path="/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"):
+def _dejavu_glyphs(name="DejaVuSans.ttf"):
+    import glob
+
     from .fonts import open_font
     from .glyph import CHARS, encode
 
+    path = f"/usr/share/fonts/truetype/dejavu/{name}"
+    if not os.path.exists(path):
+        hits = glob.glob(f"/usr/share/fonts/**/{name}", recursive=True)
+        if not hits:
+            raise FileNotFoundError(f"{name} not found: install fonts-dejavu-core")
+        path = hits[0]
     face = open_font(path)[0]
     return [encode(face.outline(c), 200) for c in CHARS]
 
 
-def bench_raster(repeats: int = 3) -> dict:
-    """ms per glyph of forward + backward at 64² and 256², one glyph ('g') and a batch of
-    the 52 letters of DejaVu Sans, eager and compiled (when this machine compiles), next
-    to cairosvg's forward time per glyph; plus the mean |difference| from cairosvg."""
+def bench_raster(repeats: int = 3, threads: int | None = None) -> dict:
+    """Forward + backward ms per glyph at 64² and 256², one glyph ('g') and the 52 letters
+    of DejaVu Sans as one batch, eager and compiled (compiled rows run eager where this
+    machine cannot compile; ``compiled`` says which), next to cairosvg's forward ms per
+    glyph (``model.glyph.render``, the 52 letters on one sheet), with the mean |diff|
+    from cairosvg. Best of ``repeats`` after a warm-up; the first compile is reported.
+    ``threads`` sets torch's intra-op threads for the run (restored after): on a machine
+    shared with a training job, 1 thread gives steadier numbers than oversubscribing."""
+    previous = torch.get_num_threads()
+    if threads:
+        torch.set_num_threads(threads)
+    try:
+        return _bench(repeats)
+    finally:
+        torch.set_num_threads(previous)
+
+
+def _bench(repeats: int) -> dict:
     from .glyph import CHARS, path_data, render
 
     glyphs = _dejavu_glyphs()
@@ -464,34 +488,37 @@ def bench_raster(repeats: int = 3) -> dict:
     batch, mask = batch_segments(segs)
     one = segs[CHARS.index("g")][None]
     paths = [path_data(g) for g in glyphs]
-    result = {"threads": torch.get_num_threads(), "segments": int(mask.sum()), "ms_per_glyph": {}}
+    result = {"threads": torch.get_num_threads(), "segments_52": int(mask.sum()),
+              "segments_g": int(one.shape[1]), "samples": DEFAULT_SAMPLES,
+              "softness_px": DEFAULT_SOFTNESS}
 
     def timed(fn, n):
-        fn()  # warm-up (and the compile, for the compiled mode)
+        t0 = time.perf_counter()
+        fn()  # warm-up, and the compile in compiled mode
+        first = time.perf_counter() - t0
         best = math.inf
         for _ in range(repeats):
             t0 = time.perf_counter()
             fn()
             best = min(best, time.perf_counter() - t0)
-        return 1000.0 * best / n
+        return 1000.0 * best / n, first
 
-    for size in (64, 256):
-        ref = render(paths, size)
-        with torch.no_grad():
-            img = rasterize(batch, mask, size, compile=False)
-        result[f"mean_abs_diff_{size}"] = round(float(np.abs(img.numpy() - ref).mean()), 5)
-        row = {"cairosvg_forward": round(timed(lambda: render(paths, size), len(paths)), 3)}
-        modes = [("eager", False), ("compiled", True)]
-        for mode, comp in modes:
-            for name, (x, m) in {"single": (one, None), "batch52": (batch, mask)}.items():
+    for comp in (False, True):
+        for size in (64, 256):
+            row = result.setdefault(f"{size}px", {})
+            for name, (x, m) in (("single", (one, None)), ("batch52", (batch, mask))):
                 def step(x=x, m=m):
                     x = x.clone().requires_grad_(True)
                     rasterize(x, m, size, compile=comp).sum().backward()
-                try:
-                    row[f"{mode}_{name}"] = round(timed(step, x.shape[0]), 3)
-                except Exception as e:  # a compile failure must not lose the eager numbers
-                    row[f"{mode}_{name}"] = f"failed: {type(e).__name__}"
-            if comp and _compile_failed:
-                row["compiled_note"] = "torch.compile failed here; the compiled rows ran eager"
-        result["ms_per_glyph"][size] = row
+                ms, first = timed(step, x.shape[0])
+                row[f"{'compiled' if comp else 'eager'}_{name}_ms"] = round(ms, 3)
+                if comp:  # the compiles happen in these warm-ups (none left once cached)
+                    result.setdefault("compiled_warmup_s", {})[f"{size}px_{name}"] = round(first, 1)
+    result["compiled"] = bool(_compiled) and not _compile_failed[0]
+    for size in (64, 256):
+        row = result[f"{size}px"]
+        row["cairosvg_forward_ms"] = round(timed(lambda: render(paths, size), len(paths))[0], 3)
+        with torch.no_grad():
+            img = rasterize(batch, mask, size, compile=False).numpy()
+        row["mean_abs_diff_vs_cairosvg"] = round(float(np.abs(img - render(paths, size)).mean()), 5)
     return result

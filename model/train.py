@@ -179,7 +179,10 @@ class Run:
                 self.device = torch.device("cuda", int(os.environ.get("LOCAL_RANK", 0)))
                 torch.cuda.set_device(self.device)
         if self.device.type == "cpu":
-            torch.set_num_threads(max(1, (os.cpu_count() or 1) // self.world))
+            # DVF_THREADS overrides: on a shared, busy machine one thread beats two that
+            # spin-wait on each other
+            default = max(1, (os.cpu_count() or 1) // self.world)
+            torch.set_num_threads(int(os.environ.get("DVF_THREADS", default)))
         os.makedirs(args.run, exist_ok=True)
         self.ckpt_path = os.path.join(args.run, "last.pt")
         self.log_path = os.path.join(args.run, "log.jsonl")
@@ -261,6 +264,13 @@ def train(kind: str, args) -> dict:
             save_checkpoint(run.ckpt_path, {kind: module}, cfg, {"val": history, "kind": kind},
                             optimizer=opt.state_dict(), step=step, elapsed=elapsed, rng=rngs, np_rng=nps)
 
+    # SIGTERM (a stop, a kill) ends the run cleanly: validate, save, exit
+    import signal
+    import threading
+
+    stop = {"flag": False}
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, lambda *_: stop.__setitem__("flag", True))
     budget = args.minutes * 60 if args.minutes else float("inf")
     max_steps = args.max_steps or float("inf")
     t_start = time.time()
@@ -271,7 +281,7 @@ def train(kind: str, args) -> dict:
     module.train()
     while True:
         elapsed = start_elapsed + (time.time() - t_start)
-        if elapsed - start_elapsed >= budget or step >= max_steps:
+        if elapsed - start_elapsed >= budget or step >= max_steps or stop["flag"]:
             break
         batch = batcher.batch()
         target256 = render_targets(batch).to(run.device) if kind == "sr" else None
