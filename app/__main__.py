@@ -1,26 +1,52 @@
-"""python -m app [--host 127.0.0.1] [--port 7860] [--checkpoint PATH] [--share]"""
+"""python -m app [--host 127.0.0.1] [--port 7860] [--checkpoint PATH] [--style-map PATH] [--share]
+
+Starts the studio on the shipped checkpoint, bound to this machine only unless --host
+says otherwise; a public Gradio share link only with --share."""
 import argparse
 import os
+import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m app")
-    p.add_argument("--host", default="127.0.0.1")
+def launch(checkpoint: str, style_map: str | None, host: str = "127.0.0.1", port: int | None = 7860,
+           share: bool = False, block: bool = True):
+    """Load the model, build the page and serve it; → (demo, local url)."""
+    import torch
+
+    from model.generate import Studio
+
+    from .ui import MAX_UPLOAD_BYTES, build
+
+    # Half the cores for torch: generation runs in one queue and the live previews in
+    # another, so a refinement never starves the slider (2 cores: one each).
+    torch.set_num_threads(max(1, (os.cpu_count() or 2) // 2))
+    studio = Studio(checkpoint, style_map)
+    demo, kw = build(studio)
+    _, url, _ = demo.launch(server_name=host, server_port=port, share=share, prevent_thread_lock=not block,
+                            max_file_size=MAX_UPLOAD_BYTES, show_error=True, **kw)
+    return demo, url
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m app", description="DeepVecFont studio (web app)")
+    p.add_argument("--host", default="127.0.0.1", help="address to bind (default: this machine only)")
     p.add_argument("--port", type=int, default=7860)
     p.add_argument("--checkpoint", default=os.path.join(ROOT, "assets", "deepvecfont.pt"))
+    p.add_argument("--style-map", default=os.path.join(ROOT, "assets", "style_map.npz"))
     p.add_argument("--share", action="store_true", help="ask Gradio for a public share link")
-    a = p.parse_args(argv)
-    import gradio as gr
+    return p
 
-    with gr.Blocks(title="DeepVecFont studio") as demo:
-        gr.Markdown("# DeepVecFont studio")
-        if not os.path.exists(a.checkpoint):
-            gr.Markdown(f"The model is not there yet: no checkpoint at `{a.checkpoint}`. "
-                        "Train one with `python -m model.train` (see the README).")
-    demo.launch(server_name=a.host, server_port=a.port, share=a.share)
+
+def main(argv=None):
+    a = parser().parse_args(argv)
+    if not os.path.exists(a.checkpoint):
+        print(f"error: no checkpoint at {a.checkpoint}; train one with `python -m model.train` "
+              "or pass --checkpoint (see the README)", file=sys.stderr)
+        return 2
+    launch(a.checkpoint, a.style_map, a.host, a.port, a.share)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

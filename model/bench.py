@@ -4,6 +4,11 @@
         target glyphs per second of a training step (forward + backward + Adam) for the
         default layout (each font's references encoded once, K targets decoded) and for the
         plain loop (one target per font), same number of targets per step, one run.
+    python -m model.bench raster [--threads N]
+        ms per glyph forward+backward of the differentiable rasterizer at 64² and 256², one
+        glyph and 52 batched, eager and compiled, next to cairosvg's forward per glyph.
+    python -m model.bench generate [--checkpoint …] [--font FILE] [--samples 20]
+        encode / decode / score / refine / total seconds for one 52-glyph font.
     python -m model.bench percep [--data DIR]
         seconds per main-model step with and without the VGG perceptual term.
 """
@@ -15,6 +20,7 @@ import os
 import sys
 import time
 
+import numpy as np
 import torch
 
 
@@ -90,6 +96,27 @@ def bench_percep(data: str, steps: int, preset: str = "small") -> dict:
     return out
 
 
+def bench_generate(checkpoint: str, style_map: str, font: str, samples: int, repeats: int = 1) -> dict:
+    """Seconds per stage for a whole 52-glyph few-shot font (A B a b from ``font``)."""
+    from .generate import Studio
+
+    torch.set_num_threads(os.cpu_count() or 1)
+    studio = Studio(checkpoint, style_map)
+    runs = []
+    for i in range(repeats + 1):  # the first run warms up
+        t = time.perf_counter()
+        refs = studio.references_from_font(font, "ABab")
+        z = studio.encode(refs)
+        enc = time.perf_counter() - t
+        res = studio.generate(z, refs, samples=samples, refine=True, seed=i)
+        sec = dict(res.seconds)
+        sec["encode"] = round(enc, 3)
+        sec["total"] = round(sec["total"] + enc, 3)
+        if i:
+            runs.append(sec)
+    return {k: round(float(np.mean([r[k] for r in runs])), 3) for k in runs[0]}
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m model.bench")
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -100,7 +127,24 @@ def main(argv=None):
     pc = sub.add_parser("percep")
     pc.add_argument("--data", default="data/corpus50")
     pc.add_argument("--steps", type=int, default=3)
+    r_ = sub.add_parser("raster")
+    r_.add_argument("--threads", type=int, default=None)
+    g = sub.add_parser("generate")
+    g.add_argument("--checkpoint", default=os.path.join(os.path.dirname(os.path.dirname(__file__)), "assets", "deepvecfont.pt"))
+    g.add_argument("--style-map", default=os.path.join(os.path.dirname(os.path.dirname(__file__)), "assets", "style_map.npz"))
+    g.add_argument("--font", default="/usr/share/fonts/truetype/dejavu/DejaVuSerif.ttf")
+    g.add_argument("--samples", type=int, default=20)
+    g.add_argument("--repeats", type=int, default=1)
     a = p.parse_args(argv)
+    if a.cmd == "raster":
+        from .raster import bench_raster
+
+        r = bench_raster(threads=a.threads)
+        print(json.dumps(r, indent=1))
+    if a.cmd == "generate":
+        r = bench_generate(a.checkpoint, a.style_map, a.font, a.samples, a.repeats)
+        print("  ".join(f"{k} {v:.2f} s" for k, v in r.items()))
+        print(json.dumps(r))
     if a.cmd == "percep":
         r = bench_percep(a.data, a.steps)
         print(f"main step without perceptual: {r['without']} s, with: {r['with']} s ({r['cost_ratio']}x)")

@@ -76,6 +76,12 @@ class Studio:
         self.model = mods["main"]
         self.sr = mods.get("sr")
         self.style_map = StyleMap.load(style_map) if style_map and os.path.exists(style_map) else None
+        self.warnings = []
+        if self.style_map is not None and self.style_map.latents.shape[1] != self.cfg.latent:
+            # a map made with another checkpoint would name the wrong neighbours
+            self.warnings.append(f"style map {style_map} was made for a {self.style_map.latents.shape[1]}-d "
+                                 f"latent, this checkpoint has {self.cfg.latent}: map ignored")
+            self.style_map = None
 
     # ------------------------------------------------------------------ references
 
@@ -227,21 +233,30 @@ class Studio:
         t2 = time.perf_counter()
         final, glyph_scores = dict(raw), {}
         if refine and best_k:
+            # coarse to fine, and only the survivor goes fine: the best `keep` candidates per
+            # glyph are refined at 64², the best of them then at 128² and 256²
             chars = list(best_k)
             batch, who = [], []
             for ch in chars:
                 for o in best_k[ch]:
                     batch.append(o)
                     who.append(ch)
-            targets = torch.from_numpy(img256[[CHARS.index(ch) for ch in who]])
-            refined, after, before = refine_batch(batch, targets)
+            t64 = torch.from_numpy(img256[[CHARS.index(ch) for ch in who]])
+            coarse, after64, _ = refine_batch(batch, t64, steps=(30,), sizes=(64,))
+            survivors = []
             for ch in chars:
                 ids = [i for i, w in enumerate(who) if w == ch]
-                j = min(ids, key=lambda i: after[i])
-                final[ch] = remove_overlaps(refined[j])
-                glyph_scores[ch] = {"raw_l1": float(before[ids[0]]), "refined_l1": float(after[j])}
-                if progress:
-                    progress(len(glyph_scores) / len(chars))
+                survivors.append(coarse[min(ids, key=lambda i: after64[i])])
+            if progress:
+                progress(0.5)
+            t256 = torch.from_numpy(img256[[CHARS.index(ch) for ch in chars]])
+            raw_l1 = (torch.from_numpy(render([path_data(raw[ch]) for ch in chars], 256)) - t256).abs().mean((1, 2))
+            fine, after, _ = refine_batch(survivors, t256, steps=(20, 10), sizes=(128, 256))
+            for j, ch in enumerate(chars):
+                final[ch] = remove_overlaps(fine[j])
+                glyph_scores[ch] = {"raw_l1": round(float(raw_l1[j]), 5), "refined_l1": round(float(after[j]), 5)}
+            if progress:
+                progress(1.0)
         seconds["refine"] = time.perf_counter() - t2
         seconds["total"] = time.perf_counter() - t0
         res = Result(np.asarray(z), img64, img256, raw, final, self.advances(z, final, refs),

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # System packages the project needs on Debian/Ubuntu: cairo for cairosvg, the DejaVu fonts
-# (test inputs and a default font) and URW base35 (a Type 1 font for the tests; it is part
-# of the training corpus). Installs only what is missing; needs root for that.
+# (test inputs and a default font), URW base35 (a Type 1 font for the tests; it is part
+# of the training corpus) and Chromium (the browser test drives it headless through
+# Playwright; Playwright's own browser download is not used). Installs only what is
+# missing; needs root for that.
 set -euo pipefail
 need=()
-for pkg in libcairo2 fonts-dejavu-core fonts-urw-base35; do
+for pkg in libcairo2 fonts-dejavu-core fonts-urw-base35 chromium; do
   dpkg -s "$pkg" >/dev/null 2>&1 || need+=("$pkg")
 done
 if [ ${#need[@]} -gt 0 ]; then

@@ -152,7 +152,7 @@ def tiny_checkpoint(tmp_path_factory, dejavu_dataset):
         return argparse.Namespace(**a)
 
     train("ndr", args("ndr", 40))
-    train("main", args("main", 120, ndr=str(root / "ndr" / "last.pt")))
+    train("main", args("main", 80, ndr=str(root / "ndr" / "last.pt")))
     train("sr", args("sr", 10))
     ckpt = str(root / "tiny.pt")
     export(str(root / "main" / "last.pt"), str(root / "sr" / "last.pt"), ckpt, half=True)

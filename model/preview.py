@@ -1,0 +1,450 @@
+"""Previews of generated fonts: what a person looks at and takes away, as pure functions.
+
+This module owns every picture and bundle made *from* a generated alphabet, never the
+generation itself (``model.generate``) nor the page around it (``app/``):
+
+- ``command_svg``: one glyph with each drawing command stroked in its own colour of a
+  periodic palette and its points marked (the paper's "detailed graphics" figure);
+  ``glyph_svg``: the glyph as it will be printed; ``image_png``: a synthesized image.
+- ``preview_sheet``: the live view of a latent code (synthesized image next to the raw,
+  coloured vector glyph, for every character asked for), cheap enough for a slider.
+- ``contact_sheet``: a PNG of a whole result, synthesized | raw coloured | refined per
+  glyph, references marked.
+- ``typeset`` / ``typeset_png``: a text set in the generated glyphs with their advances.
+- ``interpolate``, ``interpolation_steps``, ``strip_svg``: the paper's interpolation figure.
+- ``random_latent``: the draw of ``python -m model.generate random``.
+- ``bundle``: the download, a zip of the output-contract folder plus the contact sheet.
+- ``thumb_png``: the style map's hover thumbnails.
+- ``bench_interpolate``: the cost of one slider update, as ``python -m model.bench`` prints it.
+
+Everything is drawn on the canvas of ``docs/glyph-canvas.md`` (``viewBox="0 0 1 1"``, y
+down, baseline at 0.75); SVG goes to the browser as is and through cairosvg to PNG.
+"""
+from __future__ import annotations
+
+import base64
+import html
+import io
+import math
+import os
+import tempfile
+import time
+import zipfile
+from dataclasses import dataclass
+
+import numpy as np
+
+from .glyph import CANVAS_EM, CHARS, CURVE, TOP_EM, path_data, svg_filename
+
+# A periodic palette of ten colours that stay apart from each other on white and from the
+# grey glyph body, so that neighbouring commands never share a hue.
+PALETTE = ("#e6194b", "#3cb44b", "#4363d8", "#f58231", "#911eb4",
+           "#0fa3b1", "#d6338a", "#9a6324", "#2f7d32", "#7a5cff")
+BASELINE = TOP_EM / CANVAS_EM  # the baseline's height on the canvas, from the top
+INK = "#16181d"
+GUIDE = "#c9ced8"
+BODY = "#e4e7ee"
+REFERENCE = "#d9480f"
+SVG_NS = 'xmlns="http://www.w3.org/2000/svg"'
+
+
+def _n(v: float) -> str:
+    # a thousandth of the canvas is a fifth of a pixel even in the largest cells drawn here
+    s = f"{v:.3f}".rstrip("0").rstrip(".")
+    return "0" if s in ("", "-0") else s
+
+
+def _pt(p) -> str:
+    return f"{_n(p[0])} {_n(p[1])}"
+
+
+def _esc(text) -> str:
+    return html.escape(str(text), quote=True)
+
+
+# ----------------------------------------------------------------------------- glyphs
+
+
+def _guides() -> str:
+    return (f'<line x1="0" y1="{_n(BASELINE)}" x2="1" y2="{_n(BASELINE)}" stroke="{GUIDE}" '
+            f'stroke-width="0.006" stroke-dasharray="0.02 0.015"/>')
+
+
+def _empty_mark() -> str:
+    # a crossed-out cell: the model drew nothing for this character, and that is worth seeing
+    return (f'<path d="M0.3 0.3L0.7 0.7M0.7 0.3L0.3 0.7" stroke="{GUIDE}" stroke-width="0.02" '
+            f'stroke-linecap="round"/>')
+
+
+def command_elements(outline, palette=PALETTE, points: bool = True, body: str | None = BODY,
+                     scale: float = 1.0) -> str:
+    """The SVG elements (canvas units) of ``command_svg``, to nest in a larger drawing.
+    ``scale`` thickens strokes and points for small renderings."""
+    if not outline:
+        return _empty_mark()
+    w = 0.012 * scale
+    n = len(palette)
+    # one path per colour, not per command: a glyph of 50 commands costs 10 elements, which
+    # keeps the live preview of 52 glyphs small enough to redraw on every slider event
+    strokes, dots, handles, controls, starts = ([[] for _ in range(n)] for _ in range(5))
+    k = 0  # command index over the whole glyph, so the palette runs on across contours
+    for start, segments in outline:
+        starts[k % n].append(f"M{_pt(start)}h0")  # the move: a ring where the pen lands
+        k += 1
+        cur = start
+        for kind, c1, c2, p in segments:
+            j = k % n
+            if kind == CURVE:
+                strokes[j].append(f"M{_pt(cur)}C{_pt(c1)} {_pt(c2)} {_pt(p)}")
+                handles[j].append(f"M{_pt(cur)}L{_pt(c1)}M{_pt(p)}L{_pt(c2)}")
+                controls[j].append(f"M{_pt(c1)}h0M{_pt(c2)}h0")
+            else:
+                strokes[j].append(f"M{_pt(cur)}L{_pt(p)}")
+            dots[j].append(f"M{_pt(p)}h0")
+            cur = p
+            k += 1
+    cap = 'fill="none" stroke-linecap="round"'
+    parts = [f'<path d="{path_data(outline)}" fill="{body}" fill-rule="nonzero"/>'] if body else []
+    for j in range(n):
+        if strokes[j]:
+            parts.append(f'<path d="{"".join(strokes[j])}" stroke="{palette[j]}" stroke-width="{_n(w)}" {cap}/>')
+    if points:
+        for j in range(n):
+            if handles[j]:
+                parts.append(f'<path d="{"".join(handles[j])}" stroke="{palette[j]}" stroke-opacity="0.55" '
+                             f'stroke-width="{_n(w * 0.35)}" fill="none"/>')
+        for j in range(n):
+            if controls[j]:  # hollow: a coloured dot with a white one inside
+                d = "".join(controls[j])
+                parts.append(f'<path d="{d}" stroke="{palette[j]}" stroke-width="{_n(0.02 * scale)}" {cap}/>'
+                             f'<path d="{d}" stroke="white" stroke-width="{_n(0.01 * scale)}" {cap}/>')
+            if dots[j]:
+                parts.append(f'<path d="{"".join(dots[j])}" stroke="{palette[j]}" stroke-width="{_n(0.022 * scale)}" '
+                             f'{cap}/>')
+    for j in range(n):
+        if starts[j]:
+            d = "".join(starts[j])
+            parts.append(f'<path d="{d}" stroke="{palette[j]}" stroke-width="{_n(0.044 * scale)}" {cap}/>'
+                         f'<path d="{d}" stroke="white" stroke-width="{_n(0.026 * scale)}" {cap}/>')
+    return "".join(parts)
+
+
+def command_svg(outline, size: int = 160, palette=PALETTE, points: bool = True, guides: bool = True) -> str:
+    """One glyph, each drawing command stroked in its own colour of a periodic palette,
+    on-curve points filled, control points hollow with their handles, contour starts as
+    rings, over a light silhouette of the filled glyph."""
+    return (f'<svg {SVG_NS} viewBox="0 0 1 1" width="{size}" height="{size}">'
+            + (_guides() if guides else "") + command_elements(outline, palette, points) + "</svg>")
+
+
+def glyph_svg(outline, size: int = 160, fill: str = INK, guides: bool = True) -> str:
+    """The glyph as it is written out: filled, nonzero, no stroke."""
+    body = (f'<path d="{path_data(outline)}" fill="{fill}" fill-rule="nonzero"/>' if outline
+            else _empty_mark())
+    return (f'<svg {SVG_NS} viewBox="0 0 1 1" width="{size}" height="{size}">'
+            + (_guides() if guides else "") + body + "</svg>")
+
+
+def image_png(coverage: np.ndarray, size: int | None = None) -> bytes:
+    """Coverage (H, W), ink = 1, → grey PNG, ink dark on white; resized to ``size``."""
+    from PIL import Image
+
+    grey = np.clip(255.0 * (1.0 - np.asarray(coverage, np.float32)), 0, 255).astype(np.uint8)
+    im = Image.fromarray(grey, "L")
+    if size and size != im.width:
+        im = im.resize((size, size), Image.BILINEAR if size < im.width else Image.NEAREST)
+    buf = io.BytesIO()
+    im.save(buf, "PNG", compress_level=1)  # speed over bytes: these travel once, locally
+    return buf.getvalue()
+
+
+def data_uri(data, mime: str = "image/png") -> str:
+    if isinstance(data, str):
+        data = data.encode()
+    return f"data:{mime};base64,{base64.b64encode(data).decode()}"
+
+
+def thumb_png(thumbs: np.ndarray, scale: int = 2) -> bytes:
+    """A style map thumbnail row ((k, h, w) uint8 coverage, ink = 255) → one PNG, the
+    glyphs side by side, enlarged by ``scale`` for a hover card."""
+    from PIL import Image
+
+    row = np.concatenate(list(np.asarray(thumbs)), axis=1)
+    im = Image.fromarray(255 - row.astype(np.uint8), "L")
+    if scale != 1:
+        im = im.resize((im.width * scale, im.height * scale), Image.BILINEAR)
+    buf = io.BytesIO()
+    im.save(buf, "PNG")
+    return buf.getvalue()
+
+
+def svg_png(svg: str, scale: float = 1.0) -> bytes:
+    import cairosvg
+
+    return cairosvg.svg2png(bytestring=svg.encode(), background_color="white", scale=scale)
+
+
+# ------------------------------------------------------------------------ live preview
+
+
+def preview_sheet(images: np.ndarray, outlines: dict, chars: str = CHARS, columns: int = 13,
+                  cell: int = 56, coloured: bool = True) -> str:
+    """The slider's view of one code: per character the synthesized image and, beside it,
+    the raw vector glyph with its commands coloured. ``images`` (n, h, w) follow ``chars``.
+    One SVG document, ``data-char`` on every cell."""
+    n = len(chars)
+    cols = max(1, min(columns, n))
+    rows = math.ceil(n / cols)
+    gap, label = 6, 14
+    cw, ch = 2 * cell + gap, cell + label
+    W, H = cols * (cw + gap) - gap, rows * (ch + gap) - gap
+    out = [f'<svg {SVG_NS} class="dvf-preview" viewBox="0 0 {W} {H}" width="{W}" height="{H}">']
+    for i, c in enumerate(chars):
+        r, k = divmod(i, cols)
+        x, y = k * (cw + gap), r * (ch + gap)
+        o = outlines.get(c) or []
+        vec = command_elements(o, points=False, scale=1.6) if coloured else (
+            f'<path d="{path_data(o)}" fill="{INK}"/>' if o else _empty_mark())
+        out.append(
+            f'<g class="dvf-pcell" data-char="{_esc(c)}" transform="translate({x} {y})">'
+            f'<text x="0" y="11" font-family="DejaVu Sans, sans-serif" font-size="11" fill="#5c6370">{_esc(c)}</text>'
+            f'<rect x="0" y="{label}" width="{cw}" height="{cell}" fill="white" stroke="#e3e6ec"/>'
+            f'<image x="0" y="{label}" width="{cell}" height="{cell}" href="{data_uri(image_png(images[i]))}"/>'
+            f'<svg x="{cell + gap}" y="{label}" width="{cell}" height="{cell}" viewBox="0 0 1 1">{vec}</svg></g>')
+    out.append("</svg>")
+    return "".join(out)
+
+
+# ---------------------------------------------------------------------- contact sheet
+
+
+def contact_sheet(result, title: str = "", columns: int = 6, cell: int = 96) -> bytes:
+    """A PNG of a whole result: for each of the 52 glyphs the synthesized image, the raw
+    vector glyph (commands coloured) and the refined glyph; references framed and tagged."""
+    return svg_png(contact_sheet_svg(result, title, columns, cell))
+
+
+def contact_sheet_svg(result, title: str = "", columns: int = 6, cell: int = 96) -> str:
+    refs = set(result.references)
+    images = result.images256 if result.images256 is not None else result.images64
+    pad, gap, label, head = 10, 4, 16, 40 if title else 8
+    cw = 3 * cell + 2 * gap
+    ch = cell + label
+    rows = math.ceil(len(CHARS) / columns)
+    W = 2 * pad + columns * cw + (columns - 1) * 3 * gap
+    H = head + pad + rows * ch + (rows - 1) * 3 * gap + pad + 18
+    out = [f'<svg {SVG_NS} width="{W}" height="{H}" viewBox="0 0 {W} {H}" font-family="DejaVu Sans, sans-serif">',
+           f'<rect width="{W}" height="{H}" fill="white"/>']
+    if title:
+        out.append(f'<text x="{pad}" y="26" font-size="18" font-weight="bold" fill="{INK}">{_esc(title)}</text>')
+    for i, c in enumerate(CHARS):
+        r, k = divmod(i, columns)
+        x, y = pad + k * (cw + 3 * gap), head + pad + r * (ch + 3 * gap)
+        is_ref = c in refs
+        out.append(f'<g transform="translate({x} {y})">')
+        out.append(f'<text x="0" y="12" font-size="12" fill="{INK}">{_esc(c)}</text>')
+        if is_ref:
+            out.append(f'<text x="16" y="12" font-size="10" fill="{REFERENCE}" font-weight="bold">reference</text>')
+        for j in range(3):
+            colour = REFERENCE if is_ref else "#d5d9e0"
+            out.append(f'<rect x="{j * (cell + gap)}" y="{label}" width="{cell}" height="{cell}" fill="white" '
+                       f'stroke="{colour}" stroke-width="{2 if is_ref else 1}"/>')
+        out.append(f'<image x="0" y="{label}" width="{cell}" height="{cell}" '
+                   f'href="{data_uri(image_png(images[i], cell))}"/>')
+        raw, final = result.raw.get(c) or [], result.final.get(c) or []
+        out.append(f'<svg x="{cell + gap}" y="{label}" width="{cell}" height="{cell}" viewBox="0 0 1 1">'
+                   f'{_guides()}{command_elements(raw, scale=1.3)}</svg>')
+        body = f'<path d="{path_data(final)}" fill="{INK}"/>' if final else _empty_mark()
+        out.append(f'<svg x="{2 * (cell + gap)}" y="{label}" width="{cell}" height="{cell}" viewBox="0 0 1 1">'
+                   f'{_guides()}{body}</svg></g>')
+    out.append(f'<text x="{pad}" y="{H - 8}" font-size="11" fill="#5c6370">each glyph: synthesized image | '
+               f'raw vector glyph, one colour per drawing command | refined glyph</text></svg>')
+    return "".join(out)
+
+
+# ------------------------------------------------------------------------ type tester
+
+
+@dataclass
+class Typeset:
+    svg: str
+    width_em: float
+    height_em: float
+    missing: list  # characters of the text the font has no glyph for, in order of appearance
+    elements: str = ""  # the drawing without its <svg> root, in em, to nest elsewhere
+
+
+def space_width(advances: dict) -> float:
+    """The word space, as ``model.otf`` writes it into the font."""
+    return max(0.2, min(0.4, advances["i"] * 0.9)) if "i" in advances else 0.25
+
+
+def typeset(outlines: dict, advances: dict, text: str, em: float = 48.0, max_width_em: float | None = None,
+            margin_em: float = 0.25, fill: str = INK, line_gap: float = 1.25) -> Typeset:
+    """Set ``text`` in the glyphs: each letter's canvas is centred on its advance (the
+    canvas' own convention), so the pen moves by the advances alone. Lines break at
+    newlines and, given ``max_width_em``, between words. A character the font lacks is
+    drawn as an empty box, so the gap shows."""
+    space = space_width(advances)
+    missing: list = []
+
+    def width(word):
+        return sum(advances.get(c, 0.5) for c in word)
+
+    lines: list[str] = []
+    for para in text.split("\n"):
+        if max_width_em is None:
+            lines.append(para)
+            continue
+        cur = ""
+        for word in para.split(" "):
+            trial = f"{cur} {word}" if cur else word
+            if cur and width(trial.replace(" ", "")) + space * trial.count(" ") > max_width_em:
+                lines.append(cur)
+                cur = word
+            else:
+                cur = trial
+        lines.append(cur)
+    line_h = CANVAS_EM * line_gap
+    body, widest = [], 0.0
+    for li, line in enumerate(lines):
+        pen = margin_em
+        base = margin_em + TOP_EM + li * line_h
+        for c in line:
+            if c == " ":
+                pen += space
+                continue
+            if c not in CHARS or c not in outlines:
+                if c not in missing:
+                    missing.append(c)
+                body.append(f'<rect x="{_n(pen + 0.05)}" y="{_n(base - 0.7)}" width="0.4" height="0.7" fill="none" '
+                            f'stroke="{GUIDE}" stroke-width="0.03"/>')
+                pen += 0.5
+                continue
+            adv = advances.get(c, 0.5)
+            if outlines[c]:
+                # canvas → em: scale by the canvas side, its centre on the advance's middle
+                body.append(f'<path transform="translate({_n(pen + adv / 2 - CANVAS_EM / 2)} {_n(base - TOP_EM)}) '
+                            f'scale({CANVAS_EM})" d="{path_data(outlines[c])}"/>')
+            pen += adv
+        widest = max(widest, pen)
+    W = max(widest, margin_em) + margin_em
+    H = max(1, len(lines)) * line_h + 2 * margin_em - (line_gap - 1) * CANVAS_EM
+    inner = f'<rect width="{_n(W)}" height="{_n(H)}" fill="white"/><g fill="{fill}" fill-rule="nonzero">{"".join(body)}</g>'
+    svg = (f'<svg {SVG_NS} class="dvf-typeset" viewBox="0 0 {_n(W)} {_n(H)}" width="{_n(W * em)}" '
+           f'height="{_n(H * em)}">{inner}</svg>')
+    return Typeset(svg, W, H, missing, inner)
+
+
+def typeset_png(outlines: dict, advances: dict, text: str, em: float = 48.0, max_width_em: float | None = None) -> bytes:
+    return svg_png(typeset(outlines, advances, text, em, max_width_em).svg)
+
+
+# ---------------------------------------------------------------------- interpolation
+
+
+def interpolate(za: np.ndarray, zb: np.ndarray, t: float) -> np.ndarray:
+    """The code at λ = t on the straight line from A to B, as ``model.generate interpolate``."""
+    return ((1.0 - t) * np.asarray(za, np.float32) + t * np.asarray(zb, np.float32)).astype(np.float32)
+
+
+def random_latent(latent: int, seed: int, temperature: float) -> np.ndarray:
+    """The latent draw of ``python -m model.generate random --seed --temperature``."""
+    return np.random.default_rng(seed).standard_normal(latent).astype(np.float32) * temperature
+
+
+def interpolation_steps(studio, za, zb, steps: int = 7, chars: str = "ABGabg"):
+    """``steps`` codes evenly from A (λ = 0) to B (λ = 1), each previewed:
+    [(λ, images (n, 64, 64), {char: outline}, advances)]."""
+    out = []
+    for t in np.linspace(0.0, 1.0, steps):
+        z = interpolate(za, zb, float(t))
+        images, outlines = studio.preview(z, chars)
+        out.append((float(t), images, outlines, studio.advances(z, outlines, None)))
+    return out
+
+
+def strip_svg(steps, text: str, em: float = 34.0, labels: tuple = ("A", "B")) -> str:
+    """The interpolation figure: one line of ``text`` per step, λ written beside it."""
+    rows, width = [], 0.0
+    for t, _, outlines, advances in steps:
+        ts = typeset(outlines, advances, text, em=em, margin_em=0.1)
+        rows.append((t, ts))
+        width = max(width, ts.width_em)
+    label_w = 3.2
+    H = sum(ts.height_em for _, ts in rows)
+    W = label_w + width
+    out = [f'<svg {SVG_NS} class="dvf-strip" viewBox="0 0 {_n(W)} {_n(H)}" width="{_n(W * em)}" '
+           f'height="{_n(H * em)}" font-family="DejaVu Sans, sans-serif"><rect width="{_n(W)}" height="{_n(H)}" '
+           f'fill="white"/>']
+    y = 0.0
+    for i, (t, ts) in enumerate(rows):
+        name = f" {labels[0]}" if i == 0 else (f" {labels[1]}" if i == len(rows) - 1 else "")
+        out.append(f'<text x="0.1" y="{_n(y + ts.height_em * 0.62)}" font-size="0.42" fill="#5c6370">'
+                   f'λ={t:.2f}{_esc(name)}</text>')
+        out.append(f'<g transform="translate({_n(label_w)} {_n(y)})">{ts.elements}</g>')
+        y += ts.height_em
+    out.append("</svg>")
+    return "".join(out)
+
+
+# ---------------------------------------------------------------------------- bundle
+
+
+def bundle(studio, result, zip_path: str, name: str = "DeepVecFont Generated", extra: dict | None = None) -> dict:
+    """The download: the output-contract folder that ``Studio.write`` makes (svg/ with the
+    52 glyphs under their contract names, raw/, font.otf, summary.json) plus
+    ``contact_sheet.png``, zipped at ``zip_path``. Returns the summary."""
+    with tempfile.TemporaryDirectory(prefix="dvf-bundle-") as tmp:
+        summary = studio.write(result, tmp, name, extra)
+        with open(os.path.join(tmp, "contact_sheet.png"), "wb") as f:
+            f.write(contact_sheet(result, title=name))
+        with zipfile.ZipFile(zip_path, "w", zipfile.ZIP_DEFLATED) as z:
+            for sub in ("svg", "raw"):
+                for c in CHARS:
+                    z.write(os.path.join(tmp, sub, svg_filename(c)), f"{sub}/{svg_filename(c)}")
+            for fn in ("font.otf", "summary.json", "contact_sheet.png"):
+                z.write(os.path.join(tmp, fn), fn)
+    return summary
+
+
+# ------------------------------------------------------------------------- benchmark
+
+
+def bench_interpolate(checkpoint: str, style_map: str, updates: int = 40, chars: str = CHARS,
+                      threads: int = 1, a: int = 0, b: int = -1) -> dict:
+    """Milliseconds per interpolation-slider update, the app's cheap path end to end on the
+    server: mix the two codes, ``Studio.preview`` (synthesized images + greedy vector
+    glyphs), draw ``preview_sheet``. ``threads`` is the torch thread count the app runs
+    with (one core of two per queue). Fonts ``a``/``b`` index the style map."""
+    import torch
+
+    from .generate import Studio
+
+    torch.set_num_threads(threads)
+    studio = Studio(checkpoint, style_map)
+    if studio.style_map is None:
+        raise FileNotFoundError(f"no style map at {style_map}")
+    za, zb = studio.style_map.latents[a], studio.style_map.latents[b]
+
+    def update(t):
+        t0 = time.perf_counter()
+        z = interpolate(za, zb, t)
+        images, outlines = studio.preview(z, chars)
+        t1 = time.perf_counter()
+        preview_sheet(images, outlines, chars)
+        t2 = time.perf_counter()
+        return t2 - t0, t1 - t0
+
+    for t in (0.0, 0.5):  # warm-up: allocators, lazy imports
+        update(t)
+    # a drag: λ sweeps back and forth in small steps, as slider events arrive
+    ts = [abs(((i / 20.0) % 2.0) - 1.0) for i in range(updates)]
+    total, model = zip(*(update(t) for t in ts))
+    ms = np.asarray(total) * 1e3
+    return {"chars": len(chars), "updates": updates, "threads": threads,
+            "ms_per_update": {"median": round(float(np.median(ms)), 1), "p90": round(float(np.percentile(ms, 90)), 1),
+                              "max": round(float(ms.max()), 1)},
+            "ms_model_median": round(float(np.median(model) * 1e3), 1),
+            "ms_drawing_median": round(float(np.median(ms - np.asarray(model) * 1e3)), 1),
+            "target_ms": 150}

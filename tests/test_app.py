@@ -1,0 +1,304 @@
+"""The web app through its API: a launched studio on the tiny checkpoint, driven with
+gradio_client as any script would, results checked by their pixels and files."""
+from __future__ import annotations
+
+import base64
+import io
+import json
+import re
+import socket
+import urllib.request
+import zipfile
+
+import numpy as np
+import pytest
+from fontTools.ttLib import TTFont
+from PIL import Image
+
+from model.glyph import CHARS, path_data, render, svg_document, svg_filename
+
+gradio_client = pytest.importorskip("gradio_client")
+Client, handle_file = gradio_client.Client, gradio_client.handle_file
+
+OUTPUTS = ("grid", "info", "status", "download", "files", "map", "tester", "a", "b")
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def app(tiny_checkpoint):
+    """(url, Studio of the same checkpoint in this process) — the app runs in this process
+    too, so both see the same torch settings and must agree to the pixel."""
+    import torch
+
+    from app.__main__ import launch
+    from model.generate import Studio
+
+    threads = torch.get_num_threads()
+    ckpt, smap = tiny_checkpoint
+    demo, url = launch(ckpt, smap, port=_free_port(), block=False)
+    try:
+        yield url, Studio(ckpt, smap), demo
+    finally:
+        demo.close()
+        torch.set_num_threads(threads)
+
+
+@pytest.fixture(scope="module")
+def client(app):
+    return Client(app[0], verbose=False)
+
+
+@pytest.fixture(scope="module")
+def serif_svgs(tmp_path_factory, dejavu_serif):
+    """A B a b of DejaVu Serif as SVG files named by the contract (A_.svg, a.svg)."""
+    from model.fonts import open_font
+
+    d = tmp_path_factory.mktemp("svg_refs")
+    face = open_font(dejavu_serif)[0]
+    paths = []
+    for c in "ABab":
+        p = d / svg_filename(c)
+        p.write_text(svg_document(path_data(face.outline(c))))
+        paths.append(str(p))
+    return paths
+
+
+def _named(result) -> dict:
+    return dict(zip(OUTPUTS, result))
+
+
+def _fetch(url: str, server_path: str) -> bytes:
+    """A file the app offers, fetched over HTTP as the browser would."""
+    if isinstance(server_path, dict):
+        server_path = server_path.get("value") or server_path.get("path")
+    with urllib.request.urlopen(f"{url}gradio_api/file={server_path}", timeout=30) as r:
+        return r.read()
+
+
+def _zip(url, out) -> zipfile.ZipFile:
+    return zipfile.ZipFile(io.BytesIO(_fetch(url, out["download"])))
+
+
+def _raw_images(z: zipfile.ZipFile, folder: str = "raw") -> np.ndarray:
+    paths = []
+    for c in CHARS:
+        d = re.search(r'd="([^"]*)"', z.read(f"{folder}/{svg_filename(c)}").decode()).group(1)
+        paths.append(d)
+    return render(paths, 64)
+
+
+def _cell_images(html: str) -> dict:
+    """char → synthesized image decoded from the live preview's cells."""
+    out = {}
+    for c, b64 in re.findall(r'data-char="(.)".*?href="data:image/png;base64,([^"]+)"', html):
+        out[c] = 1 - np.asarray(Image.open(io.BytesIO(base64.b64decode(b64))).convert("L")) / 255.0
+    return out
+
+
+def test_fewshot_from_svg_uploads_is_the_library_result(app, client, serif_svgs, tmp_path):
+    url, studio, _ = app
+    out = _named(client.predict([handle_file(p) for p in serif_svgs], "", False, 0, 6, "Hamburg",
+                                api_name="/fewshot_svg"))
+    assert out["status"].startswith("Generated"), out["status"]
+    assert len(re.findall(r'class="dvf-cell(?: dvf-ref)?" data-char', out["grid"])) == 52
+    assert re.findall(r'class="dvf-cell dvf-ref" data-char="(.)"', out["grid"]) == list("ABab")
+    # the very glyphs python -m model.generate makes from the same files and settings
+    refs = studio.references_from_svg(serif_svgs)
+    want = studio.generate(studio.encode(refs), refs, samples=6, refine=False, seed=0)
+    want_img = render([path_data(want.raw[c] or []) for c in CHARS], 64)
+    with _zip(url, out) as z:
+        assert np.abs(_raw_images(z) - want_img).max() < 1e-6
+        names = set(z.namelist())
+        assert {f"svg/{svg_filename(c)}" for c in CHARS} <= names
+        assert {"font.otf", "contact_sheet.png", "summary.json"} <= names
+        summary = json.loads(z.read("summary.json"))
+        (tmp_path / "font.otf").write_bytes(z.read("font.otf"))
+        sheet = Image.open(io.BytesIO(z.read("contact_sheet.png")))
+    assert summary["references"] == list("ABab")
+    assert summary["latent"] == pytest.approx([round(float(v), 5) for v in want.z], abs=1e-5)
+    font = TTFont(str(tmp_path / "font.otf"))
+    assert {ord(c) for c in CHARS} <= set(font.getBestCmap())
+    assert sheet.width > 1000
+    # the generated font is a marked point on the map, with its 3 nearest training fonts named
+    gen = json.loads(out["map"])["generated"]
+    assert gen[-1]["name"] == "Few-shot (SVG) #1" and len(gen[-1]["nearest"]) == 3
+    assert all(f"**{n}**" in out["info"] for n in gen[-1]["nearest"])
+    # the separate files offered beside the zip open too
+    files = out["files"]
+    assert len(files) == 3 and _fetch(url, files[1])[:4] == b"OTTO"
+    assert Image.open(io.BytesIO(_fetch(url, files[2]))).width == sheet.width
+    # and the type tester sets the text in it: 7 letters, 7 glyph paths
+    assert out["tester"].count("<path") == 7
+
+
+def test_svg_characters_can_be_given_per_file(app, client, serif_svgs, tmp_path):
+    # the same outlines under neutral names, told which letter each is (? = from the name)
+    renamed = []
+    for i, p in enumerate(serif_svgs):
+        q = tmp_path / f"glyph{i}.svg"
+        q.write_bytes(open(p, "rb").read())
+        renamed.append(str(q))
+    renamed[3] = serif_svgs[3]  # b.svg keeps its telling name
+    out = _named(client.predict([handle_file(p) for p in renamed], "ABa?", False, 0, 2, "", api_name="/fewshot_svg"))
+    assert out["status"].startswith("Generated"), out["status"]
+    assert re.findall(r'class="dvf-cell dvf-ref" data-char="(.)"', out["grid"]) == list("ABab")
+
+
+def test_fewshot_from_a_font_file(app, client, dejavu_sans):
+    url, studio, _ = app
+    out = _named(client.predict(handle_file(dejavu_sans), ["A", "B", "a", "b"], False, 0, 4, "Ab",
+                                api_name="/fewshot_font"))
+    assert out["status"].startswith("Generated"), out["status"]
+    # the tiny model was trained on DejaVu: its code for DejaVu Sans is the map's own point
+    assert "**3 nearest training fonts:** **DejaVu Sans** (0.00)" in out["info"]
+    with _zip(url, out) as z:
+        assert json.loads(z.read("summary.json"))["references"] == list("ABab")
+
+
+def test_fewshot_from_an_example_font(app, client):
+    from app.ui import example_fonts
+
+    examples = example_fonts()
+    if not examples:
+        pytest.skip("no example fonts shipped or on this machine")
+    name = next(iter(examples))
+    out = _named(client.predict(name, ["H", "a", "m"], False, 0, 2, "", api_name="/fewshot_example"))
+    assert out["status"].startswith("Generated"), out["status"]
+    assert re.findall(r'class="dvf-cell dvf-ref" data-char="(.)"', out["grid"]) == ["H", "a", "m"]
+
+
+def test_interpolation_ends_are_the_fonts_themselves(app, client):
+    url, studio, _ = app
+    names = studio.style_map.names()
+    a, b = names[0], names[-1]
+    za, zb = studio.style_map.latents[0], studio.style_map.latents[-1]
+    own_a, _ = studio.preview(za)
+    own_b, _ = studio.preview(zb)
+    views = {t: _cell_images(client.predict(a, b, t, "", api_name="/interp_preview")) for t in (0.0, 0.5, 1.0)}
+    for t, cells in views.items():
+        assert sorted(cells) == sorted(CHARS), t
+    stack = {t: np.stack([views[t][c] for c in CHARS]) for t in views}
+    tol = 1 / 255 + 1e-6  # the images travel as 8-bit PNG
+    assert np.abs(stack[0.0] - own_a).max() <= tol
+    assert np.abs(stack[1.0] - own_b).max() <= tol
+    mid = stack[0.5]
+    assert np.abs(mid - own_a).mean() > 1e-3 and np.abs(mid - own_b).mean() > 1e-3
+    # a word previews only its letters, and the whole font at λ = 0 is A's own reconstruction
+    word = _cell_images(client.predict(a, b, 0.3, "Hamburg", api_name="/interp_preview"))
+    assert sorted(word) == sorted("Hamburg")
+    at0 = _named(client.predict(a, b, 0.0, False, 0, 3, "", api_name="/interpolate"))
+    recon = _named(client.predict(a, False, 0, 3, "", api_name="/reconstruct"))
+    assert at0["status"].startswith("Generated") and recon["status"].startswith("Generated")
+    with _zip(url, at0) as z0, _zip(url, recon) as zr:
+        assert np.abs(_raw_images(z0) - _raw_images(zr)).max() < 1e-6
+        assert json.loads(z0.read("summary.json"))["interpolation"] == {"a": a, "b": b, "t": 0.0}
+
+
+def test_interpolation_strip_has_seven_steps(client):
+    from model.latent_map import StyleMap  # noqa: F401 — the names come from the app's own lists
+
+    info = client.view_api(return_format="dict")
+    assert "/interp_strip" in info["named_endpoints"]
+    a = client.predict("DejaVu Sans", "DejaVu Serif", "Ab", api_name="/interp_strip")
+    assert a.count("λ=") == 7 and "λ=0.00 A" in a and "λ=1.00 B" in a
+
+
+def test_random_sampling_is_deterministic(app, client):
+    url, _, _ = app
+
+    def draw(seed):
+        out = _named(client.predict(seed, 1.0, False, 2, "", api_name="/random_font"))
+        assert out["status"].startswith("Generated"), out["status"]
+        with _zip(url, out) as z:
+            return {n: z.read(n) for n in z.namelist() if n.startswith(("svg/", "raw/"))}
+
+    first, again, other = draw(3), draw(3), draw(4)
+    assert first == again
+    assert first != other
+
+
+def test_bad_inputs_say_why_and_keep_the_results(app, client, serif_svgs, tmp_path):
+    good = _named(client.predict(7, 1.0, False, 2, "Ab", api_name="/random_font"))
+    assert good["status"].startswith("Generated")
+    before = client.predict("Ab", api_name="/typeset")
+    assert before.count("<path") == 2
+
+    def svg_call(paths, chars=""):
+        return _named(client.predict([handle_file(p) for p in paths], chars, False, 0, 2, "Ab",
+                                     api_name="/fewshot_svg"))["status"]
+
+    not_svg = tmp_path / "A_.svg"
+    not_svg.write_text("this is a shopping list, not a drawing")
+    bad_path = tmp_path / "B_.svg"
+    bad_path.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 1 1"><path d="M0 0 L oops"/></svg>')
+    nine = []
+    for i in range(9):
+        q = tmp_path / f"{CHARS[i]}_.svg"
+        q.write_bytes(open(serif_svgs[0], "rb").read())
+        nine.append(str(q))
+    not_font = tmp_path / "font.ttf"
+    not_font.write_text("not a font")
+    cases = {
+        "not-svg": (svg_call([str(not_svg)]), "not"),
+        "unparsable": (svg_call([str(bad_path)]), "path data"),
+        "too many": (svg_call(nine), "at most 8"),
+        "chars vs files": (svg_call(serif_svgs, "AB"), "one per file"),
+        "no files": (_named(client.predict([], "", False, 0, 2, "", api_name="/fewshot_svg"))["status"], "upload 1 to 8"),
+        "not a font": (_named(client.predict(handle_file(str(not_font)), ["A"], False, 0, 2, "",
+                                             api_name="/fewshot_font"))["status"], "not a font file"),
+        "no references": (_named(client.predict(handle_file(str(not_font)), [], False, 0, 2, "",
+                                                api_name="/fewshot_font"))["status"], "tick 1 to 8"),
+        "unknown font": (_named(client.predict("No Such Font", "DejaVu Sans", 0.5, False, 0, 2, "",
+                                               api_name="/interpolate"))["status"], "No Such Font"),
+    }
+    for what, (status, needle) in cases.items():
+        assert status.startswith("⚠️"), (what, status)
+        assert needle.lower() in status.lower(), (what, status)
+        assert "/tmp/gradio" not in status, (what, status)  # names the file, not the server's folders
+    # refused before it leaves: over 5 MB, and a file that is not .svg for the SVG input
+    big = tmp_path / "a.svg"
+    big.write_text(open(serif_svgs[2]).read().replace("</svg>", "<!--" + "x" * (5 * 2**20 + 10) + "--></svg>"))
+    with pytest.raises(Exception, match="maximum file size"):
+        svg_call([str(big)])
+    with pytest.raises(Exception, match="Invalid file type"):
+        svg_call([str(not_font)])
+    # the server is up and the session's font is the one made before the refusals
+    assert client.predict("Ab", api_name="/typeset") == before
+
+
+def test_each_session_keeps_its_own_font(app):
+    url = app[0]
+    one, two = Client(url, verbose=False), Client(url, verbose=False)
+    t1 = _named(one.predict(11, 1.0, False, 2, "Hamburg", api_name="/random_font"))["tester"]
+    t2 = _named(two.predict(12, 1.0, False, 2, "Hamburg", api_name="/random_font"))["tester"]
+    assert t1 != t2
+    assert one.predict("Hamburg", api_name="/typeset") == t1
+    assert two.predict("Hamburg", api_name="/typeset") == t2
+    fresh = Client(url, verbose=False)
+    assert "Generate a font" in fresh.predict("Hamburg", api_name="/typeset")
+
+
+def test_the_map_finds_colours_and_selects(app, client):
+    _, studio, _ = app
+    names = studio.style_map.names()
+    i = names.index("DejaVu Serif")
+    m, selected, status = client.predict("dejavu serif", api_name="/search")
+    v = json.loads(m)
+    assert i in v["highlight"] and selected == "DejaVu Serif" and v["selected"] == i
+    assert all("dejavu serif" in names[k].lower() for k in v["highlight"])
+    assert "No font" in client.predict("zzzz-no-such", api_name="/search")[2]
+    assert json.loads(client.predict("weight", api_name="/colour"))["colour"] == "weight"
+    assert json.loads(client.predict(names[2], api_name="/select_font"))["selected"] == 2
+
+
+def test_bound_to_this_machine_by_default(app):
+    from app.__main__ import parser
+
+    a = parser().parse_args([])
+    assert a.host == "127.0.0.1" and a.share is False
+    assert app[2].server_name == "127.0.0.1" and app[2].share_url is None

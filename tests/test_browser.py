@@ -1,0 +1,176 @@
+"""The page in a real browser: Debian's Chromium, headless, driven by Playwright, against
+the studio launched on the tiny checkpoint. It clicks the map, drags the slider, uploads
+SVG glyphs, generates and downloads, and checks what changed on the page and in the file."""
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import socket
+import tempfile
+import time
+import zipfile
+
+import pytest
+
+from model.glyph import CHARS, path_data, svg_document, svg_filename
+
+CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
+FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def page(tiny_checkpoint):
+    if not os.path.exists(CHROMIUM):
+        pytest.fail(f"no Chromium at {CHROMIUM}: run scripts/install-system.sh (installs Debian's chromium)")
+    sync_api = pytest.importorskip("playwright.sync_api")
+    import torch
+
+    from app.__main__ import launch
+
+    threads = torch.get_num_threads()
+    demo, url = launch(*tiny_checkpoint, port=_free_port(), block=False)
+    profile = tempfile.mkdtemp(prefix="dvf-chromium-")
+    pw = sync_api.sync_playwright().start()
+    try:
+        ctx = pw.chromium.launch_persistent_context(profile, executable_path=CHROMIUM, args=FLAGS, headless=True,
+                                                    viewport={"width": 1400, "height": 1000}, accept_downloads=True)
+        pg = ctx.new_page()
+        pg.set_default_timeout(60_000)
+        pg.goto(url)
+        pg.wait_for_selector("#style-map .scatterlayer .point")
+        yield pg
+        ctx.close()
+    finally:
+        pw.stop()
+        demo.close()
+        shutil.rmtree(profile, ignore_errors=True)
+        torch.set_num_threads(threads)
+
+
+def _wait(predicate, timeout=60.0, what="condition"):
+    end = time.time() + timeout
+    while time.time() < end:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.2)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+# A point with no other within 14 px (so the click cannot be taken by a neighbour), with
+# the font name and map index Plotly holds for it.
+_LONELY_POINT = """() => {
+  const gd = document.querySelector('#style-map .dvf-map-plot');
+  const pts = [];
+  gd.querySelectorAll('.scatterlayer .trace').forEach((tr, t) => {
+    tr.querySelectorAll('.point').forEach((el, i) => {
+      const r = el.getBoundingClientRect();
+      pts.push({t, i, x: r.x + r.width / 2, y: r.y + r.height / 2});
+    });
+  });
+  for (const p of pts) {
+    if (pts.every(q => q === p || Math.hypot(q.x - p.x, q.y - p.y) > 14)) {
+      return {x: p.x, y: p.y, name: gd.data[p.t].text[p.i], index: gd.data[p.t].customdata[p.i]};
+    }
+  }
+  return null;
+}"""
+
+
+def _no_refine(page):
+    box = page.locator("#refine input")
+    if not box.is_visible():
+        page.get_by_text("Generation settings").click()
+    box.uncheck()
+
+
+def test_clicking_a_point_selects_its_font(page):
+    plot = page.locator("#style-map .dvf-map-plot")
+    assert plot.get_attribute("data-selected") == ""
+    p = page.evaluate(_LONELY_POINT)
+    assert p, "no point on the map stands apart from the others"
+    name, index = p["name"], p["index"]
+    box = {"x": p["x"] - 1, "y": p["y"] - 1, "width": 2, "height": 2}
+    page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+    # the hover card shows the font's name and its thumbnail from the server
+    card = page.locator("#style-map .dvf-map-card")
+    _wait(lambda: card.is_visible() and card.locator(".dvf-card-name").inner_text() == name, what="hover card")
+    _wait(lambda: (card.locator("img").get_attribute("src") or "").startswith("data:image/png"), what="thumbnail")
+    page.mouse.click(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+    _wait(lambda: page.input_value("#selected-font input") == name, what="the dropdown to show the click")
+    _wait(lambda: plot.get_attribute("data-selected") == str(index), what="the map to mark the selection")
+    assert name in page.inner_text("#status")
+
+
+def test_dragging_lambda_changes_the_live_preview(page):
+    page.get_by_role("tab", name="Interpolation").click()
+    live = page.locator("#live-preview .dvf-live")
+    _wait(lambda: live.count() > 0, what="the first live preview")
+    before_t = live.get_attribute("data-t")
+    before = page.inner_html("#live-preview")
+    assert before_t == "0.500"
+    _no_refine(page)  # so that the release renders the raw font quickly
+    slider = page.locator("#lambda input[type=range]")
+    box = slider.bounding_box()
+    y = box["y"] + box["height"] / 2
+    page.mouse.move(box["x"] + box["width"] * 0.5, y)
+    page.mouse.down()
+    for f in (0.45, 0.35, 0.25, 0.15):
+        page.mouse.move(box["x"] + box["width"] * f, y, steps=3)
+    page.mouse.up()
+    t = float(_wait(lambda: (live.get_attribute("data-t") if live.get_attribute("data-t") != before_t else None),
+                    what="a preview for the new λ"))
+    assert t < 0.3
+    _wait(lambda: float(live.get_attribute("data-t")) == float(page.input_value("#lambda input[type=number]")),
+          what="the preview to catch up with the slider")
+    after = page.inner_html("#live-preview")
+    images = lambda h: re.findall(r'href="(data:image/png;base64,[^"]+)"', h)  # noqa: E731
+    assert len(images(after)) == 52
+    assert images(after) != images(before)
+    # the release generated the font at λ, and it is on the map as a marked point
+    _wait(lambda: "Interpolation" in page.inner_text("#font-info"), timeout=120, what="the font at λ")
+    plot = page.locator("#style-map .dvf-map-plot")
+    _wait(lambda: int(plot.get_attribute("data-generated") or 0) >= 1, what="a generated point on the map")
+
+
+def test_upload_generate_download(page, tmp_path, dejavu_serif):
+    from model.fonts import open_font
+
+    face = open_font(dejavu_serif)[0]
+    files = []
+    for c in "Hag":
+        p = tmp_path / svg_filename(c)
+        p.write_text(svg_document(path_data(face.outline(c))))
+        files.append(str(p))
+    page.get_by_role("tab", name="Few-shot").click()
+    _no_refine(page)
+    page.set_input_files("#svg-files input[type=file]", files)
+    _wait(lambda: page.locator("#svg-files").get_by_text("g.svg").count() > 0, what="the upload")
+    page.click("#svg-go")
+    _wait(lambda: "Few-shot (SVG)" in page.inner_text("#font-info"), timeout=120, what="the generated font")
+    cells = page.locator("#glyph-grid .dvf-cell")
+    assert cells.count() == 52
+    refs = page.locator("#glyph-grid .dvf-cell.dvf-ref")
+    assert [refs.nth(i).get_attribute("data-char") for i in range(refs.count())] == ["H", "a", "g"]
+    # every cell: a synthesized image, a coloured raw glyph, a refined glyph
+    first = cells.first
+    assert first.locator("img").count() == 1 and first.locator("svg").count() == 2
+    button = page.locator("#download")
+    _wait(button.is_visible, what="the download button")
+    with page.expect_download() as info:
+        button.click()
+    target = tmp_path / "download.zip"
+    info.value.save_as(str(target))
+    with zipfile.ZipFile(target) as z:
+        names = set(z.namelist())
+        assert {f"svg/{svg_filename(c)}" for c in CHARS} <= names
+        assert {"font.otf", "contact_sheet.png"} <= names
+        assert z.read("font.otf")[:4] == b"OTTO"
