@@ -147,7 +147,7 @@ function draw() {
                  marker: {size: 16, symbol: 'star', color: '#fa5252', line: {color: '#7a0f0f', width: 1.5}}});
   }
   const layout = {margin: {l: 10, r: 10, t: 10, b: 10}, height: 460, hovermode: 'closest', dragmode: 'pan',
-                  xaxis: {visible: false}, yaxis: {visible: false, scaleanchor: 'x'},
+                  xaxis: {visible: false}, yaxis: {visible: false},
                   legend: {orientation: 'h', y: -0.02, font: {size: 11}}, plot_bgcolor: '#fbfcfe',
                   paper_bgcolor: 'rgba(0,0,0,0)', uirevision: 'keep'};
   Plotly.react(div, traces, layout, {displaylogo: false, responsive: true, scrollZoom: true,

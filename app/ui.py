@@ -3,18 +3,19 @@ call of ``model.generate.Studio`` or ``model.preview`` and formats what comes ba
 live in the session's ``gr.State``, never in this module.
 
 Named endpoints (``api_name``), usable from ``gradio_client``:
-  fewshot_svg(files, chars, refine, seed, samples)      references from SVG glyph files
-  fewshot_font(file, chars, refine, seed, samples)      references from a TTF/OTF/Type 1 file
-  fewshot_example(example, chars, refine, seed, samples) a test-split example font
-  reconstruct(font, refine, seed, samples)              a style-map font from its own code
-  interp_preview(a, b, t, word)                         the slider's live view (cheap)
-  interp_strip(a, b, word)                              7 steps from A to B
-  interpolate(a, b, t, refine, seed, samples)           the font at λ, refined
-  random_font(seed, temperature, refine, samples)       a font from the latent prior
-  typeset(text)                                         the type tester
-  select_font(name), search(query), colour(field)       the style map
-Generating endpoints return (grid html, info, status, zip, files, map, tester html, A, B);
-a refused input leaves every result as it was and says why in the status.
+  fewshot_svg(files, chars, refine, seed, samples, text)       references from SVG glyph files
+  fewshot_font(file, chars, refine, seed, samples, text)       references from a TTF/OTF/Type 1 file
+  fewshot_example(example, chars, refine, seed, samples, text) a test-split example font
+  reconstruct(font, refine, seed, samples, text)               a style-map font from its own code
+  interpolate(a, b, t, refine, seed, samples, text)            the font at λ
+  random_font(seed, temperature, refine, samples, text)        a font from the latent prior
+  interp_preview(a, b, t, word)                                the slider's live view (cheap)
+  interp_strip(a, b, word)                                     7 steps from A to B
+  typeset(text)                                                the type tester
+  select_font(name), search(query), colour(field)              the style map
+Generating endpoints return (grid html, info, status, zip, files, map, tester html, A, B)
+(``text`` is the type tester's); a refused input leaves every result as it was and says
+why in the status. A session's fonts are named "★ <name>" as A or B of an interpolation.
 """
 from __future__ import annotations
 
@@ -22,8 +23,10 @@ import glob
 import json
 import os
 import re
+import shutil
 import tempfile
 import time
+import zipfile
 
 import gradio as gr
 import numpy as np
@@ -116,12 +119,12 @@ class StudioApp:
         for i, c in enumerate(CHARS):
             is_ref = c in refs
             refined = ('<div class="dvf-wait">refining…</div>' if refining
-                       else P.glyph_svg(res.final.get(c) or [], 88))
+                       else P.glyph_svg(res.final.get(c) or [], 72))
             cells.append(
                 f'<div class="dvf-cell{" dvf-ref" if is_ref else ""}" data-char="{c}">'
                 f'<div class="dvf-cell-head"><b>{c}</b>{"<span>reference</span>" if is_ref else ""}</div>'
-                f'<div class="dvf-panels"><img alt="synthesized {c}" src="{P.data_uri(P.image_png(images[i], 88))}"/>'
-                f'{P.command_svg(res.raw.get(c) or [], 88)}{refined}</div></div>')
+                f'<div class="dvf-panels"><img alt="synthesized {c}" src="{P.data_uri(P.image_png(images[i], 96))}"/>'
+                f'{P.command_svg(res.raw.get(c) or [], 72)}{refined}</div></div>')
         return ('<div class="dvf-grid-legend">each letter: <b>synthesized image</b> · <b>raw vector glyph</b>, one '
                 'colour per drawing command · <b>refined glyph</b>' + (' (refining…)' if refining else '')
                 + '</div><div class="dvf-grid">' + "".join(cells) + "</div>")
@@ -204,13 +207,14 @@ class StudioApp:
             res = studio.generate(z, refs, samples=samples, refine=True, seed=seed, progress=tick)
             state["current"] = {"name": name, "source": source, "result": res, "extra": extra}
         progress(0.98, desc="writing the font and the zip")
+        self._prune()
         folder = tempfile.mkdtemp(dir=self.work)
         base = re.sub(r"[^A-Za-z0-9]+", "-", name).strip("-") or "font"
         zip_path = os.path.join(folder, f"{base}.zip")
-        family = re.sub(r"\s*#\d+$", "", name)
+        # the CFF table takes Latin-1 names only: λ and any other letter beyond it are spelt out
+        family = re.sub(r"\s*#\d+$", "", name).replace("λ", "t").encode("latin-1", "ignore").decode("latin-1")
         P.bundle(studio, res, zip_path, family, extra)
-        import zipfile
-
+        # the font and the sheet also on their own, for a look without unzipping
         with zipfile.ZipFile(zip_path) as zf:
             for fn in ("font.otf", "contact_sheet.png"):
                 with open(os.path.join(folder, fn), "wb") as f:
@@ -219,6 +223,17 @@ class StudioApp:
         done = "refined" if refine else "raw, unrefined"
         yield self._outputs(state, text, files=files,
                             status=f"Generated **{name}** ({done}) in {time.perf_counter() - t0:.1f} s.")
+
+    def _prune(self, max_age_s: float = 3600.0):
+        """Drop this app's download folders older than an hour: Gradio serves its own
+        copies, and a long-running studio must not fill the disk."""
+        now = time.time()
+        for d in glob.glob(os.path.join(self.work, "*")):
+            try:
+                if now - os.path.getmtime(d) > max_age_s:
+                    shutil.rmtree(d, ignore_errors=True)
+            except OSError:
+                pass
 
     def _guard(self, gen, uploads=()):
         """Run a generating callback; a refusal becomes a message, results stay on screen.
@@ -447,7 +462,9 @@ class StudioApp:
                                            elem_id="click-target")
                     c["colour"] = gr.Radio(list(stylemap.COLOUR_FIELDS), value="serif / sans / script",
                                            label="Colour the map by", elem_id="colour-by")
-                    c["status"] = gr.Markdown("Ready. Upload reference glyphs below, or click a point on the map.",
+                    ready = "Ready. Upload reference glyphs below, or click a point on the map."
+                    warnings = list(getattr(self.studio, "warnings", []))
+                    c["status"] = gr.Markdown(" ".join(f"⚠️ {w}." for w in warnings) or ready,
                                               elem_id="status", elem_classes=["dvf-status"])
                     with gr.Accordion("Generation settings", open=False):
                         c["refine"] = gr.Checkbox(True, label="Refine the vector glyphs (slower, cleaner)",
@@ -473,9 +490,13 @@ class StudioApp:
                         with gr.Tab("Font file"):
                             with gr.Row():
                                 c["font_file"] = gr.File(file_types=FONT_TYPES, type="filepath",
-                                                         label="A TTF, OTF, TTC or Type 1 font", scale=2)
+                                                         label="A TTF, OTF, TTC or Type 1 font", scale=2,
+                                                         elem_id="font-file")
                                 c["font_go"] = gr.Button("Generate from the ticked letters", variant="primary",
-                                                         scale=1)
+                                                         scale=1, elem_id="font-go")
+                            c["font_chars"] = gr.CheckboxGroup(list(CHARS), value=list("ABab"),
+                                                               label="Reference letters (1 to 8)",
+                                                               elem_id="font-chars")
                         with gr.Tab("Example font"):
                             with gr.Row():
                                 names = list(self.examples)
@@ -483,9 +504,8 @@ class StudioApp:
                                                            label="Test-split fonts the model has not seen", scale=2)
                                 c["example_go"] = gr.Button("Generate from the ticked letters", variant="primary",
                                                             scale=1)
-                    c["ref_chars"] = gr.CheckboxGroup(list(CHARS), value=list("ABab"),
-                                                      label="Reference letters taken from a font file or example "
-                                                            "(1 to 8)", elem_id="ref-chars")
+                            c["example_chars"] = gr.CheckboxGroup(list(CHARS), value=list("ABab"),
+                                                                  label="Reference letters (1 to 8)")
                 with gr.Tab("Interpolation", id="interp"):
                     with gr.Row():
                         c["a"] = gr.Dropdown(self.names, value=a0, label="Font A", allow_custom_value=True,
@@ -528,9 +548,9 @@ class StudioApp:
         heavy = dict(outputs=outs, concurrency_id="generate", concurrency_limit=1)
         c["svg_go"].click(self.fewshot_svg, [c["svg_files"], c["svg_chars"]] + settings, api_name="fewshot_svg",
                           **heavy)
-        c["font_go"].click(self.fewshot_font, [c["font_file"], c["ref_chars"]] + settings, api_name="fewshot_font",
+        c["font_go"].click(self.fewshot_font, [c["font_file"], c["font_chars"]] + settings, api_name="fewshot_font",
                            **heavy)
-        c["example_go"].click(self.fewshot_example, [c["example"], c["ref_chars"]] + settings,
+        c["example_go"].click(self.fewshot_example, [c["example"], c["example_chars"]] + settings,
                               api_name="fewshot_example", **heavy)
         c["recon"].click(self.reconstruct, [c["selected"]] + settings, api_name="reconstruct", **heavy)
         interp_in = [c["a"], c["b"], c["t"]] + settings
@@ -577,13 +597,13 @@ CSS = """
 .dvf-section { font-size: 13px; font-weight: 600; text-transform: uppercase; letter-spacing: .06em; color: #5c6370;
   border-top: 1px solid #e3e6ec; padding-top: 10px; }
 .dvf-grid-legend { font-size: 12px; color: #5c6370; margin: 4px 0 8px; }
-.dvf-grid { display: grid; grid-template-columns: repeat(auto-fill, minmax(290px, 1fr)); gap: 8px; }
+.dvf-grid { display: grid; grid-template-columns: repeat(auto-fill, minmax(232px, 1fr)); gap: 8px; }
 .dvf-cell { border: 1px solid #e3e6ec; border-radius: 8px; padding: 4px 6px 6px; background: white; }
 .dvf-cell.dvf-ref { border: 2px solid #d9480f; background: #fff8f3; }
 .dvf-cell-head { font-size: 13px; display: flex; gap: 8px; align-items: baseline; }
 .dvf-cell-head span { color: #d9480f; font-size: 11px; font-weight: 600; text-transform: uppercase; }
 .dvf-panels { display: flex; gap: 4px; }
-.dvf-panels img, .dvf-panels svg, .dvf-wait { width: 88px; height: 88px; border: 1px solid #eef0f4;
+.dvf-panels img, .dvf-panels svg, .dvf-wait { width: 72px; height: 72px; border: 1px solid #eef0f4;
   border-radius: 4px; background: white; }
 .dvf-wait { display: flex; align-items: center; justify-content: center; color: #8a919e; font-size: 11px; }
 .dvf-empty { color: #8a919e; padding: 12px; }

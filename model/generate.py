@@ -145,7 +145,7 @@ class Studio:
         try:
             return self.style_map.latents[self.style_map.find(font)]
         except KeyError as e:
-            raise GlyphError("unknown-font", str(e).strip('"')) from None
+            raise GlyphError("unknown-font", e.args[0]) from None
 
     # -------------------------------------------------------------------- decoding
 

@@ -76,6 +76,18 @@ def _empty_mark() -> str:
             f'stroke-linecap="round"/>')
 
 
+def _short_d(outline) -> str:
+    """Path data at the drawing's precision (a thousandth of the canvas), for silhouettes
+    that travel with every preview; the files written keep ``path_data``'s full precision."""
+    out = []
+    for start, segments in outline:
+        out.append(f"M{_pt(start)}")
+        for kind, c1, c2, p in segments:
+            out.append(f"C{_pt(c1)} {_pt(c2)} {_pt(p)}" if kind == CURVE else f"L{_pt(p)}")
+        out.append("Z")
+    return "".join(out)
+
+
 def command_elements(outline, palette=PALETTE, points: bool = True, body: str | None = BODY,
                      scale: float = 1.0) -> str:
     """The SVG elements (canvas units) of ``command_svg``, to nest in a larger drawing.
@@ -104,7 +116,7 @@ def command_elements(outline, palette=PALETTE, points: bool = True, body: str | 
             cur = p
             k += 1
     cap = 'fill="none" stroke-linecap="round"'
-    parts = [f'<path d="{path_data(outline)}" fill="{body}" fill-rule="nonzero"/>'] if body else []
+    parts = [f'<path d="{_short_d(outline)}" fill="{body}" fill-rule="nonzero"/>'] if body else []
     for j in range(n):
         if strokes[j]:
             parts.append(f'<path d="{"".join(strokes[j])}" stroke="{palette[j]}" stroke-width="{_n(w)}" {cap}/>')

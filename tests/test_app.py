@@ -16,6 +16,7 @@ from fontTools.ttLib import TTFont
 from PIL import Image
 
 from model.glyph import CHARS, path_data, render, svg_document, svg_filename
+from model.preview import interpolate
 
 gradio_client = pytest.importorskip("gradio_client")
 Client, handle_file = gradio_client.Client, gradio_client.handle_file
@@ -186,8 +187,10 @@ def test_interpolation_ends_are_the_fonts_themselves(app, client):
     tol = 1 / 255 + 1e-6  # the images travel as 8-bit PNG
     assert np.abs(stack[0.0] - own_a).max() <= tol
     assert np.abs(stack[1.0] - own_b).max() <= tol
-    mid = stack[0.5]
-    assert np.abs(mid - own_a).mean() > 1e-3 and np.abs(mid - own_b).mean() > 1e-3
+    own_mid, _ = studio.preview(interpolate(za, zb, 0.5))
+    assert np.abs(stack[0.5] - own_mid).max() <= tol
+    if np.abs(own_a - own_b).mean() > 1e-3:  # a model whose images tell the two fonts apart
+        assert np.abs(stack[0.5] - own_a).mean() > 1e-4 and np.abs(stack[0.5] - own_b).mean() > 1e-4
     # a word previews only its letters, and the whole font at λ = 0 is A's own reconstruction
     word = _cell_images(client.predict(a, b, 0.3, "Hamburg", api_name="/interp_preview"))
     assert sorted(word) == sorted("Hamburg")
@@ -199,9 +202,20 @@ def test_interpolation_ends_are_the_fonts_themselves(app, client):
         assert json.loads(z0.read("summary.json"))["interpolation"] == {"a": a, "b": b, "t": 0.0}
 
 
-def test_interpolation_strip_has_seven_steps(client):
-    from model.latent_map import StyleMap  # noqa: F401 — the names come from the app's own lists
+def test_a_generated_font_is_an_interpolation_end(app, client):
+    url, studio, _ = app
+    out = _named(client.predict(21, 0.8, False, 2, "", api_name="/random_font"))
+    with _zip(url, out) as z:
+        z_gen = np.asarray(json.loads(z.read("summary.json"))["latent"], np.float32)
+    name = "★ " + json.loads(out["map"])["generated"][-1]["name"]
+    assert name in [c[0] for c in out["a"]["choices"]]  # offered as A (and B)
+    cells = _cell_images(client.predict(name, studio.style_map.names()[0], 0.0, "Ab", api_name="/interp_preview"))
+    own, _ = studio.preview(z_gen, "Ab")
+    # the summary's code is rounded to 5 decimals: the images agree to a grey level or two
+    assert np.abs(np.stack([cells["A"], cells["b"]]) - own).max() < 0.02
 
+
+def test_interpolation_strip_has_seven_steps(client):
     info = client.view_api(return_format="dict")
     assert "/interp_strip" in info["named_endpoints"]
     a = client.predict("DejaVu Sans", "DejaVu Serif", "Ab", api_name="/interp_strip")
@@ -237,8 +251,9 @@ def test_bad_inputs_say_why_and_keep_the_results(app, client, serif_svgs, tmp_pa
     bad_path = tmp_path / "B_.svg"
     bad_path.write_text('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 1 1"><path d="M0 0 L oops"/></svg>')
     nine = []
+    (tmp_path / "nine").mkdir()
     for i in range(9):
-        q = tmp_path / f"{CHARS[i]}_.svg"
+        q = tmp_path / "nine" / f"{CHARS[i]}_.svg"
         q.write_bytes(open(serif_svgs[0], "rb").read())
         nine.append(str(q))
     not_font = tmp_path / "font.ttf"

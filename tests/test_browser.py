@@ -119,6 +119,7 @@ def test_dragging_lambda_changes_the_live_preview(page):
     assert before_t == "0.500"
     _no_refine(page)  # so that the release renders the raw font quickly
     slider = page.locator("#lambda input[type=range]")
+    slider.scroll_into_view_if_needed()
     box = slider.bounding_box()
     y = box["y"] + box["height"] / 2
     page.mouse.move(box["x"] + box["width"] * 0.5, y)
@@ -126,11 +127,10 @@ def test_dragging_lambda_changes_the_live_preview(page):
     for f in (0.45, 0.35, 0.25, 0.15):
         page.mouse.move(box["x"] + box["width"] * f, y, steps=3)
     page.mouse.up()
-    t = float(_wait(lambda: (live.get_attribute("data-t") if live.get_attribute("data-t") != before_t else None),
-                    what="a preview for the new λ"))
-    assert t < 0.3
-    _wait(lambda: float(live.get_attribute("data-t")) == float(page.input_value("#lambda input[type=number]")),
-          what="the preview to catch up with the slider")
+    t = float(page.input_value("#lambda input[type=number]"))
+    assert 0.1 < t < 0.25  # the slider followed the mouse
+    # previews arrive while dragging; the last one is for where the slider stopped
+    _wait(lambda: abs(float(live.get_attribute("data-t")) - t) < 1e-6, what="the preview for the final λ")
     after = page.inner_html("#live-preview")
     images = lambda h: re.findall(r'href="(data:image/png;base64,[^"]+)"', h)  # noqa: E731
     assert len(images(after)) == 52
@@ -153,7 +153,9 @@ def test_upload_generate_download(page, tmp_path, dejavu_serif):
     page.get_by_role("tab", name="Few-shot").click()
     _no_refine(page)
     page.set_input_files("#svg-files input[type=file]", files)
-    _wait(lambda: page.locator("#svg-files").get_by_text("g.svg").count() > 0, what="the upload")
+    listed = page.locator("#svg-files td.filename")
+    _wait(lambda: sorted(listed.nth(i).get_attribute("aria-label") for i in range(listed.count()))
+          == sorted(os.path.basename(f) for f in files), what="the upload")
     page.click("#svg-go")
     _wait(lambda: "Few-shot (SVG)" in page.inner_text("#font-info"), timeout=120, what="the generated font")
     cells = page.locator("#glyph-grid .dvf-cell")

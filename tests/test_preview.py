@@ -124,10 +124,16 @@ def test_interpolate_and_random_latent_follow_the_cli():
 
 @pytest.fixture(scope="module")
 def studio(tiny_checkpoint):
+    import torch
+
     from model.generate import Studio
 
+    # one thread, as the app runs it: on 2 busy cores two threads only wait for each other
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
     ckpt, smap = tiny_checkpoint
-    return Studio(ckpt, smap)
+    yield Studio(ckpt, smap)
+    torch.set_num_threads(threads)
 
 
 @pytest.fixture(scope="module")
@@ -181,8 +187,10 @@ def test_interpolation_steps_run_from_a_to_b(studio):
     ia, _ = studio.preview(za, "Ab")
     ib, _ = studio.preview(zb, "Ab")
     assert np.allclose(steps[0][1], ia, atol=1e-5) and np.allclose(steps[-1][1], ib, atol=1e-5)
-    mid = steps[2][1]
-    assert np.abs(mid - ia).mean() > 1e-4 and np.abs(mid - ib).mean() > 1e-4
+    for t, images, outlines, advances in steps:  # each step is the code on the straight line
+        want, _ = studio.preview(P.interpolate(za, zb, t), "Ab")
+        assert np.allclose(images, want, atol=1e-5), t
+        assert set(outlines) == {"A", "b"} and set(advances) >= {"A", "b"}
     svg = P.strip_svg(steps, "Ab")
     assert svg.count("λ=") == 5 and "λ=0.00 A" in svg and "λ=1.00 B" in svg
     P.svg_png(svg)  # a well-formed drawing
