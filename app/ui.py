@@ -204,15 +204,14 @@ class StudioApp:
             def tick(f):
                 progress(f, desc="refining glyphs")
 
-            res = studio.generate(z, refs, samples=samples, refine=True, seed=seed, progress=tick)
+            studio.refine(res, progress=tick)  # the raw result on screen, finished in place
             state["current"] = {"name": name, "source": source, "result": res, "extra": extra}
         progress(0.98, desc="writing the font and the zip")
         self._prune()
         folder = tempfile.mkdtemp(dir=self.work)
         base = re.sub(r"[^A-Za-z0-9]+", "-", name).strip("-") or "font"
         zip_path = os.path.join(folder, f"{base}.zip")
-        # the CFF table takes Latin-1 names only: λ and any other letter beyond it are spelt out
-        family = re.sub(r"\s*#\d+$", "", name).replace("λ", "t").encode("latin-1", "ignore").decode("latin-1")
+        family = re.sub(r"\s*#\d+$", "", name)
         P.bundle(studio, res, zip_path, family, extra)
         # the font and the sheet also on their own, for a look without unzipping
         with zipfile.ZipFile(zip_path) as zf:

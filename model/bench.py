@@ -9,6 +9,8 @@
         glyph and 52 batched, eager and compiled, next to cairosvg's forward per glyph.
     python -m model.bench generate [--checkpoint …] [--font FILE] [--samples 20]
         encode / decode / score / refine / total seconds for one 52-glyph font.
+    python -m model.bench interpolate [--word WORD] [--threads 1]
+        milliseconds per interpolation-slider update (the app's live preview path).
     python -m model.bench percep [--data DIR]
         seconds per main-model step with and without the VGG perceptual term.
 """
@@ -135,7 +137,19 @@ def main(argv=None):
     g.add_argument("--font", default="/usr/share/fonts/truetype/dejavu/DejaVuSerif.ttf")
     g.add_argument("--samples", type=int, default=20)
     g.add_argument("--repeats", type=int, default=1)
+    it = sub.add_parser("interpolate")
+    it.add_argument("--checkpoint", default=os.path.join(os.path.dirname(os.path.dirname(__file__)), "assets", "deepvecfont.pt"))
+    it.add_argument("--style-map", default=os.path.join(os.path.dirname(os.path.dirname(__file__)), "assets", "style_map.npz"))
+    it.add_argument("--updates", type=int, default=40)
+    it.add_argument("--word", default=None, help="preview only these letters instead of all 52")
+    it.add_argument("--threads", type=int, default=1)
     a = p.parse_args(argv)
+    if a.cmd == "interpolate":
+        from .glyph import CHARS
+        from .preview import bench_interpolate
+
+        r = bench_interpolate(a.checkpoint, a.style_map, a.updates, a.word or CHARS, a.threads)
+        print(json.dumps(r))
     if a.cmd == "raster":
         from .raster import bench_raster
 

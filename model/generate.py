@@ -59,6 +59,8 @@ class Result:
     scores: dict = field(default_factory=dict)  # char → {"raw_l1":…, "refined_l1":…}
     nearest: list = field(default_factory=list)  # [(full name, distance)]
     notes: list = field(default_factory=list)
+    candidates: dict = field(default_factory=dict)  # char → best-scoring outlines, kept for refinement
+    refined: bool = False
 
 
 class Studio:
@@ -198,9 +200,8 @@ class Studio:
 
     def generate(self, z: np.ndarray, refs: References | None = None, samples: int = 20, refine: bool = True,
                  seed: int = 0, temperature: float = 0.6, keep: int = 3, progress=None) -> Result:
-        """The whole pipeline for one latent code."""
-        from .refine import refine_batch, remove_overlaps
-
+        """The whole pipeline for one latent code (``refine=False`` stops after choosing the
+        raw candidates; ``Studio.refine`` can finish the same result later)."""
         t0 = time.perf_counter()
         seconds = {"encode": 0.0}
         img64, img256 = self.images(z)
@@ -230,18 +231,37 @@ class Studio:
             raw[ch] = cands[c][local[order[0]]]
             best_k[ch] = [cands[c][local[i]] for i in order[:keep]]
         seconds["score"] = time.perf_counter() - t1
+        seconds["refine"] = 0.0
+        seconds["total"] = time.perf_counter() - t0
+        res = Result(np.asarray(z), img64, img256, raw, dict(raw), {}, refs.chars if refs else [],
+                     {k: round(v, 3) for k, v in seconds.items()}, candidates=best_k)
+        res.advances = self.advances(z, res.final, refs)
+        if self.style_map is not None:
+            idx, d = self.style_map.nearest(z, 3)
+            res.nearest = [(self.style_map.meta[i]["full_name"], float(dd)) for i, dd in zip(idx, d)]
+        if refs:
+            res.notes = list(refs.notes)
+        if refine:
+            self.refine(res, progress)
+        return res
+
+    def refine(self, res: Result, progress=None) -> Result:
+        """Refine a result's kept candidates against its synthesized images, in place.
+
+        Coarse to fine, and only the survivor goes fine: the best candidates per glyph are
+        refined at 64², the best of them then at 128² and 256²; skia-pathops then removes
+        self-intersections and overlaps."""
+        from .refine import refine_batch, remove_overlaps
+
         t2 = time.perf_counter()
-        final, glyph_scores = dict(raw), {}
-        if refine and best_k:
-            # coarse to fine, and only the survivor goes fine: the best `keep` candidates per
-            # glyph are refined at 64², the best of them then at 128² and 256²
-            chars = list(best_k)
+        chars = list(res.candidates)
+        if chars:
             batch, who = [], []
             for ch in chars:
-                for o in best_k[ch]:
+                for o in res.candidates[ch]:
                     batch.append(o)
                     who.append(ch)
-            t64 = torch.from_numpy(img256[[CHARS.index(ch) for ch in who]])
+            t64 = torch.from_numpy(res.images256[[CHARS.index(ch) for ch in who]])
             coarse, after64, _ = refine_batch(batch, t64, steps=(30,), sizes=(64,))
             survivors = []
             for ch in chars:
@@ -249,23 +269,18 @@ class Studio:
                 survivors.append(coarse[min(ids, key=lambda i: after64[i])])
             if progress:
                 progress(0.5)
-            t256 = torch.from_numpy(img256[[CHARS.index(ch) for ch in chars]])
-            raw_l1 = (torch.from_numpy(render([path_data(raw[ch]) for ch in chars], 256)) - t256).abs().mean((1, 2))
+            t256 = torch.from_numpy(res.images256[[CHARS.index(ch) for ch in chars]])
+            raw_l1 = (torch.from_numpy(render([path_data(res.raw[ch]) for ch in chars], 256)) - t256).abs().mean((1, 2))
             fine, after, _ = refine_batch(survivors, t256, steps=(20, 10), sizes=(128, 256))
             for j, ch in enumerate(chars):
-                final[ch] = remove_overlaps(fine[j])
-                glyph_scores[ch] = {"raw_l1": round(float(raw_l1[j]), 5), "refined_l1": round(float(after[j]), 5)}
+                res.final[ch] = remove_overlaps(fine[j])
+                res.scores[ch] = {"raw_l1": round(float(raw_l1[j]), 5), "refined_l1": round(float(after[j]), 5)}
             if progress:
                 progress(1.0)
-        seconds["refine"] = time.perf_counter() - t2
-        seconds["total"] = time.perf_counter() - t0
-        res = Result(np.asarray(z), img64, img256, raw, final, self.advances(z, final, refs),
-                     refs.chars if refs else [], {k: round(v, 3) for k, v in seconds.items()}, glyph_scores)
-        if self.style_map is not None:
-            idx, d = self.style_map.nearest(z, 3)
-            res.nearest = [(self.style_map.meta[i]["full_name"], float(dd)) for i, dd in zip(idx, d)]
-        if refs:
-            res.notes = list(refs.notes)
+        dt = time.perf_counter() - t2
+        res.seconds["refine"] = round(dt, 3)
+        res.seconds["total"] = round(res.seconds["total"] + dt, 3)
+        res.refined = True
         return res
 
     def advances(self, z, outlines: dict, refs: References | None) -> dict:

@@ -27,7 +27,16 @@ def canvas_to_font(advance_em: float):
 
 
 def _ps_name(name: str) -> str:
-    return re.sub(r"[^A-Za-z0-9-]", "", name.replace(" ", "-"))[:60] or "Generated"
+    return re.sub(r"[^A-Za-z0-9-]", "", _latin(name).replace(" ", "-"))[:60] or "Generated"
+
+
+def _latin(text: str) -> str:
+    """CFF's own strings are Latin-1: fold accents, drop what cannot be said there (the name
+    table keeps the full Unicode name)."""
+    import unicodedata
+
+    folded = unicodedata.normalize("NFKD", text)
+    return "".join(ch for ch in folded if ord(ch) < 256 and not unicodedata.combining(ch)) or "Generated"
 
 
 def glyph_name(char: str) -> str:
@@ -78,7 +87,8 @@ def build_otf(path: str, outlines: dict, advances: dict, family: str = "DeepVecF
     fb = FontBuilder(UPM, isTTF=False)
     fb.setupGlyphOrder(order)
     fb.setupCharacterMap({32: "space", **{ord(c): glyph_name(c) for c in chars}})
-    fb.setupCFF(ps, {"FullName": f"{family} {style}", "FamilyName": family, "Weight": style}, charstrings, {})
+    fb.setupCFF(ps, {"FullName": _latin(f"{family} {style}"), "FamilyName": _latin(family), "Weight": _latin(style)},
+                charstrings, {})
     fb.setupHorizontalMetrics(metrics)
     fb.setupHorizontalHeader(ascent=ascent, descent=descent, lineGap=0)
     fb.setupNameTable({"familyName": family, "styleName": style, "uniqueFontIdentifier": f"{ps};{version}",

@@ -25,3 +25,12 @@ def test_exported_font_reopens_and_draws_every_letter(tmp_path, dejavu_sans):
     b = render([face.direct_svg_path(c) for c in CHARS], 128)
     assert (a.sum((1, 2)) > 20).all(), "a letter renders empty"
     assert np.abs(a - b).mean((1, 2)).max() < 0.01  # only integer rounding of CFF coordinates differs
+
+
+def test_unicode_family_name(tmp_path, dejavu_sans):
+    face = open_font(dejavu_sans)[0]
+    outlines = {c: face.outline(c) for c in "Aa"}
+    path = build_otf(str(tmp_path / "u.otf"), outlines, {c: face.advance(c) for c in "Aa"}, family="Mix λ 0.5 Ça")
+    font = TTFont(path)
+    assert font["name"].getDebugName(1) == "Mix λ 0.5 Ça"
+    assert font["CFF "].cff.topDictIndex[0].FullName.startswith("Mix")
