@@ -156,10 +156,15 @@ def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), size
     return result, final.numpy(), before.numpy()
 
 
-def remove_overlaps(outline):
+def remove_overlaps(outline, max_growth: float = 1.5):
     """Resolve self-intersections and overlapping contours with skia-pathops (nonzero fill
-    kept), then back to a canonical outline. Falls back to the input if pathops fails."""
+    kept), then back to a canonical outline. Pathops splits curves where they cross; when
+    that would grow the glyph past ``max_growth`` × its commands (+4), the refined outline
+    is kept as it is (its fill is the same under nonzero; only the compactness differs).
+    Falls back to the input if pathops fails."""
     import pathops
+
+    from .glyph import command_count
 
     try:
         path = pathops.Path()
@@ -168,6 +173,8 @@ def remove_overlaps(outline):
         pen = OutlinePen()
         path.draw(pen)
         result = canonicalize(pen.outline())
-        return result or outline
+        if not result or command_count(result) > max_growth * command_count(outline) + 4:
+            return outline
+        return result
     except Exception:
         return outline
