@@ -26,6 +26,22 @@ import numpy as np
 import torch
 
 
+def _seconds_per_step(model, ndr, batcher, steps, percep=None) -> float:
+    """Mean seconds of a full training step (batch, forward, backward, Adam); the first
+    step only warms up allocators and is not counted."""
+    opt = torch.optim.Adam(model.parameters(), lr=1e-4)
+    times = []
+    for i in range(steps + 1):
+        t = time.perf_counter()
+        losses = model(batcher.batch(), ndr, percep)
+        opt.zero_grad()
+        losses["total"].backward()
+        opt.step()
+        if i:
+            times.append(time.perf_counter() - t)
+    return sum(times) / len(times)
+
+
 def bench_train(data: str, steps: int, preset: str = "small") -> dict:
     from .data import load_index, load_split
     from .deepvecfont import DeepVecFont, NeuralRasterizer, make_config
@@ -47,19 +63,8 @@ def bench_train(data: str, steps: int, preset: str = "small") -> dict:
         cfg.arg_mean, cfg.arg_std = base.arg_mean, base.arg_std
         torch.manual_seed(0)
         model, ndr = DeepVecFont(cfg), NeuralRasterizer(cfg).requires_grad_(False)
-        opt = torch.optim.Adam(model.parameters(), lr=1e-4)
         batcher = Batcher(split, cfg, seed=0)
-        times = []
-        for i in range(steps + 1):
-            t = time.perf_counter()
-            batch = batcher.batch()
-            losses = model(batch, ndr)
-            opt.zero_grad()
-            losses["total"].backward()
-            opt.step()
-            if i:  # the first step warms up allocators
-                times.append(time.perf_counter() - t)
-        sec = sum(times) / len(times)
+        sec = _seconds_per_step(model, ndr, batcher, steps)
         results[name] = {"seconds_per_step": round(sec, 3), "target_glyphs_per_second": round(targets_per_step / sec, 1)}
     results["speedup"] = round(results["default"]["target_glyphs_per_second"]
                                / results["one-target-per-font"]["target_glyphs_per_second"], 2)
@@ -82,18 +87,7 @@ def bench_percep(data: str, steps: int, preset: str = "small") -> dict:
         cfg.arg_mean, cfg.arg_std = index["arg_stats"]["mean"], index["arg_stats"]["std"]
         torch.manual_seed(0)
         model, ndr = DeepVecFont(cfg), NeuralRasterizer(cfg).requires_grad_(False)
-        opt = torch.optim.Adam(model.parameters(), lr=1e-4)
-        batcher = Batcher(split, cfg, seed=0)
-        times = []
-        for i in range(steps + 1):
-            t = time.perf_counter()
-            losses = model(batcher.batch(), ndr, percep)
-            opt.zero_grad()
-            losses["total"].backward()
-            opt.step()
-            if i:
-                times.append(time.perf_counter() - t)
-        out[name] = round(sum(times) / len(times), 3)
+        out[name] = round(_seconds_per_step(model, ndr, Batcher(split, cfg, seed=0), steps, percep), 3)
     out["cost_ratio"] = round(out["with"] / out["without"], 2)
     return out
 

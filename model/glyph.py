@@ -66,6 +66,13 @@ def svg_filename(char: str) -> str:
 # --------------------------------------------------------------------------- reading
 
 
+def elevate(p0, q, p2):
+    """A quadratic Bézier (p0, q, p2) as the identical cubic: its two handles and end."""
+    c1 = (p0[0] + 2.0 / 3.0 * (q[0] - p0[0]), p0[1] + 2.0 / 3.0 * (q[1] - p0[1]))
+    c2 = (p2[0] + 2.0 / 3.0 * (q[0] - p2[0]), p2[1] + 2.0 / 3.0 * (q[1] - p2[1]))
+    return c1, c2, (float(p2[0]), float(p2[1]))
+
+
 class OutlinePen(BasePen):
     """Collects an outline as closed contours of lines and cubics.
 
@@ -100,10 +107,7 @@ class OutlinePen(BasePen):
         self._segments.append((CURVE, pts[0], pts[1], pts[2]))
 
     def _qCurveToOne(self, pt1, pt2):
-        p0 = self._current()
-        c1 = (p0[0] + 2.0 / 3.0 * (pt1[0] - p0[0]), p0[1] + 2.0 / 3.0 * (pt1[1] - p0[1]))
-        c2 = (pt2[0] + 2.0 / 3.0 * (pt1[0] - pt2[0]), pt2[1] + 2.0 / 3.0 * (pt1[1] - pt2[1]))
-        self._curveToOne(c1, c2, pt2)
+        self._curveToOne(*elevate(self._current(), pt1, pt2))
 
     def _closePath(self):
         self._finish()
@@ -340,10 +344,7 @@ class SVGPathPen(BasePen):
         self.parts.append("C" + " ".join(_num(v) for v in (*p1, *p2, *p3)))
 
     def _qCurveToOne(self, p1, p2):
-        p0 = self._getCurrentPoint()
-        c1 = (p0[0] + 2 / 3 * (p1[0] - p0[0]), p0[1] + 2 / 3 * (p1[1] - p0[1]))
-        c2 = (p2[0] + 2 / 3 * (p1[0] - p2[0]), p2[1] + 2 / 3 * (p1[1] - p2[1]))
-        self._curveToOne(c1, c2, p2)
+        self._curveToOne(*elevate(self._getCurrentPoint(), p1, p2))
 
     def _closePath(self):
         self.parts.append("Z")
