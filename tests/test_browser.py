@@ -6,7 +6,6 @@ from __future__ import annotations
 import os
 import re
 import shutil
-import socket
 import tempfile
 import time
 import zipfile
@@ -16,14 +15,7 @@ import pytest
 from model.glyph import CHARS, path_data, svg_document, svg_filename
 
 CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
-FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+from app.screenshot import FLAGS, _free_port  # the one place that knows how to drive Chromium here
 
 
 @pytest.fixture(scope="module")
