@@ -10,18 +10,18 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def launch(checkpoint: str, style_map: str | None, host: str = "127.0.0.1", port: int | None = 7860,
-           share: bool = False, block: bool = True):
+           share: bool = False, block: bool = True, nearest: str | None = None):
     """Load the model, build the page and serve it; → (demo, local url)."""
     import torch
 
-    from model.generate import Studio
+    from model.generate import DEFAULT_NEAREST, Studio
 
     from .ui import MAX_UPLOAD_BYTES, build
 
     # Half the cores for torch: generation runs in one queue and the live previews in
     # another, so a refinement never starves the slider (2 cores: one each).
     torch.set_num_threads(max(1, (os.cpu_count() or 2) // 2))
-    studio = Studio(checkpoint, style_map)
+    studio = Studio(checkpoint, style_map, nearest=nearest or DEFAULT_NEAREST)
     demo, kw = build(studio)
     _, url, _ = demo.launch(server_name=host, server_port=port, share=share, prevent_thread_lock=not block,
                             max_file_size=MAX_UPLOAD_BYTES, show_error=True, **kw)
@@ -34,6 +34,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--port", type=int, default=7860)
     p.add_argument("--checkpoint", default=os.path.join(ROOT, "assets", "deepvecfont.pt"))
     p.add_argument("--style-map", default=os.path.join(ROOT, "assets", "style_map.npz"))
+    p.add_argument("--nearest", default=os.path.join(ROOT, "assets", "nearest_outlines.npz"),
+                   help="the training fonts' outlines, for the nearest-font candidates")
     p.add_argument("--share", action="store_true", help="ask Gradio for a public share link")
     return p
 
@@ -44,7 +46,7 @@ def main(argv=None):
         print(f"error: no checkpoint at {a.checkpoint}; train one with `python -m model.train` "
               "or pass --checkpoint (see the README)", file=sys.stderr)
         return 2
-    launch(a.checkpoint, a.style_map, a.host, a.port, a.share)
+    launch(a.checkpoint, a.style_map, a.host, a.port, a.share, nearest=a.nearest)
     return 0
 
 

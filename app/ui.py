@@ -12,6 +12,8 @@ Named endpoints (``api_name``), usable from ``gradio_client``:
   interp_preview(a, b, t, word)                                the slider's live view (cheap)
   interp_strip(a, b, word)                                     7 steps from A to B
   typeset(text)                                                the type tester
+  candidates(char)                                             one glyph's candidate pool (a list)
+  use_candidate(char, index, text)                             switch that glyph; downloads follow
   select_font(name), search(query), colour(field)              the style map
 Generating endpoints return (grid html, info, status, zip, files, map, tester html, A, B)
 (``text`` is the type tester's); a refused input leaves every result as it was and says
@@ -20,6 +22,7 @@ why in the status. A session's fonts are named "★ <name>" as A or B of an inte
 from __future__ import annotations
 
 import glob
+import html
 import json
 import os
 import re
@@ -120,13 +123,20 @@ class StudioApp:
             is_ref = c in refs
             refined = ('<div class="dvf-wait">refining…</div>' if refining
                        else P.glyph_svg(res.final.get(c) or [], 72))
+            src = ""
+            if not refining and c in res.choice:
+                x = res.pool[c][res.choice[c]]
+                src = (f'<em class="dvf-src dvf-src-{x.source}" title="{html.escape(x.detail)}">'
+                       f'{html.escape(x.source)}</em>')
             cells.append(
-                f'<div class="dvf-cell{" dvf-ref" if is_ref else ""}" data-char="{c}">'
-                f'<div class="dvf-cell-head"><b>{c}</b>{"<span>reference</span>" if is_ref else ""}</div>'
+                f'<div class="dvf-cell{" dvf-ref" if is_ref else ""}" data-char="{c}" data-source="'
+                f'{res.pool[c][res.choice[c]].source if c in res.choice and not refining else ""}">'
+                f'<div class="dvf-cell-head"><b>{c}</b>{"<span>reference</span>" if is_ref else ""}{src}</div>'
                 f'<div class="dvf-panels"><img alt="synthesized {c}" src="{P.data_uri(P.image_png(images[i], 96))}"/>'
                 f'{P.command_svg(res.raw.get(c) or [], 72)}{refined}</div></div>')
         return ('<div class="dvf-grid-legend">each letter: <b>synthesized image</b> · <b>raw vector glyph</b>, one '
-                'colour per drawing command · <b>refined glyph</b>' + (' (refining…)' if refining else '')
+                'colour per drawing command · <b>refined glyph</b> and where it came from (model sample, nearest '
+                'training font, traced image)' + (' (refining…)' if refining else '')
                 + '</div><div class="dvf-grid">' + "".join(cells) + "</div>")
 
     def info(self, cur) -> str:
@@ -207,21 +217,68 @@ class StudioApp:
             studio.refine(res, progress=tick)  # the raw result on screen, finished in place
             state["current"] = {"name": name, "source": source, "result": res, "extra": extra}
         progress(0.98, desc="writing the font and the zip")
+        files = self._files(res, name, extra)
+        done = "refined" if refine else "raw, unrefined"
+        yield self._outputs(state, text, files=files,
+                            status=f"Generated **{name}** ({done}) in {time.perf_counter() - t0:.1f} s.")
+
+    def _files(self, res, name, extra) -> list:
+        """The downloads of a result: the zip, and the font and contact sheet on their own."""
         self._prune()
         folder = tempfile.mkdtemp(dir=self.work)
         base = re.sub(r"[^A-Za-z0-9]+", "-", name).strip("-") or "font"
         zip_path = os.path.join(folder, f"{base}.zip")
         family = re.sub(r"\s*#\d+$", "", name)
-        P.bundle(studio, res, zip_path, family, extra)
+        P.bundle(self.studio, res, zip_path, family, extra)
         # the font and the sheet also on their own, for a look without unzipping
         with zipfile.ZipFile(zip_path) as zf:
             for fn in ("font.otf", "contact_sheet.png"):
                 with open(os.path.join(folder, fn), "wb") as f:
                     f.write(zf.read(fn))
-        files = [zip_path, os.path.join(folder, "font.otf"), os.path.join(folder, "contact_sheet.png")]
-        done = "refined" if refine else "raw, unrefined"
-        yield self._outputs(state, text, files=files,
-                            status=f"Generated **{name}** ({done}) in {time.perf_counter() - t0:.1f} s.")
+        return [zip_path, os.path.join(folder, "font.otf"), os.path.join(folder, "contact_sheet.png")]
+
+    # ------------------------------------------------------------ candidate switch
+
+    def candidate_choices(self, char, state):
+        """The pool of one glyph of the current font, for the candidate list."""
+        cur = state.get("current") if state else None
+        if cur is None or not char or char not in cur["result"].pool:
+            return gr.update(choices=[], value=None)
+        res = cur["result"]
+        choices = []
+        for i, x in enumerate(res.pool[char]):
+            l1 = f"L1 {x.l1:.4f}" if x.stage == "fine" else ("L1 at 64² " + f"{x.l1:.4f}" if x.stage == "coarse"
+                                                              else "unrefined")
+            mark = " · chosen" if i == res.choice.get(char) else ""
+            choices.append((f"{i + 1}. {x.label()} · {l1} · {x.commands} commands{mark}", i))
+        return gr.update(choices=choices, value=res.choice.get(char))
+
+    def use_candidate(self, char, index, text, state):
+        """Switch one glyph of the current font to another candidate; the downloads follow."""
+        cur = state.get("current") if state else None
+        if cur is None:
+            raise Refused("generate a font first")
+        if index is None or not char:
+            raise Refused("choose a glyph and one of its candidates")
+        res = cur["result"]
+        if not res.refined:
+            raise Refused("candidates can be switched once the glyphs are refined")
+        self.studio.choose(res, char, int(index))
+        files = self._files(res, cur["name"], cur["extra"])
+        x = res.pool[char][int(index)]
+        out = self._outputs(state, text, files=files,
+                            status=f"**{char}** now uses candidate {int(index) + 1}: {x.label()} "
+                                   f"(L1 {x.l1:.4f}, {x.commands} commands).")
+        out[self.c["cand"]] = self.candidate_choices(char, state)
+        return out
+
+    def _guard_call(self, fn, *args):
+        try:
+            return fn(*args)
+        except Exception as e:  # noqa: BLE001
+            msg = _message(e)
+            gr.Warning(msg)
+            return {self.c["status"]: f"⚠️ **Not done:** {msg}"}
 
     def _prune(self, max_age_s: float = 3600.0):
         """Drop this app's download folders older than an hour: Gradio serves its own
@@ -536,6 +593,12 @@ class StudioApp:
                     c["download"] = gr.DownloadButton("Download zip (52 SVGs, font.otf, contact sheet)",
                                                       visible=False, variant="primary", elem_id="download")
                     c["files"] = gr.File(label="Files", file_count="multiple", interactive=False, elem_id="files")
+            with gr.Row(equal_height=True):
+                c["char"] = gr.Dropdown(list(CHARS), value=None, label="Switch a glyph: letter", scale=1,
+                                        min_width=120, elem_id="pick-char")
+                c["cand"] = gr.Dropdown([], value=None, label="its candidates (source, L1 to the synthesized "
+                                        "image, commands)", scale=4, elem_id="pick-cand")
+                c["use"] = gr.Button("Use this candidate", scale=1, min_width=140, elem_id="pick-use")
             c["grid"] = gr.HTML('<div class="dvf-empty">No font yet.</div>', elem_id="glyph-grid")
             self._wire(demo)
         return demo
@@ -571,6 +634,10 @@ class StudioApp:
                         api_name="interp_strip" if comp is c["a"] else False,
                         concurrency_id="preview", concurrency_limit=1, trigger_mode="always_last")
 
+        c["char"].change(self.candidate_choices, [c["char"], c["state"]], c["cand"], api_name="candidates")
+        c["use"].click(lambda ch, i, t, s: self._guard_call(self.use_candidate, ch, i, t, s),
+                       [c["char"], c["cand"], c["text"], c["state"]], outs + [c["cand"]], api_name="use_candidate",
+                       concurrency_id="generate", concurrency_limit=1)
         c["text"].change(self.typeset, [c["text"], c["state"]], c["tester"], api_name="typeset",
                          trigger_mode="always_last", show_progress="hidden")
         c["selected"].input(self.select_font, [c["selected"], c["state"]], [c["state"], c["map"]],
@@ -612,6 +679,9 @@ CSS = """
 .dvf-live-head { font-size: 12px; color: #5c6370; margin-bottom: 4px; }
 .dvf-strip-wrap svg { max-width: 100%; height: auto; }
 .dvf-note { font-size: 12px; color: #8a919e; }
+.dvf-src { margin-left: auto; font-size: 10px; font-style: normal; padding: 0 5px; border-radius: 6px;
+  background: #eef0f4; color: #3b4252; }
+.dvf-src-model { background: #e7f0ff; } .dvf-src-nearest { background: #eaf7ea; } .dvf-src-trace { background: #fff1e0; }
 .dvf-status { background: #f3f6fb; border-radius: 8px; padding: 2px 10px; min-height: 40px; }
 """
 

@@ -25,6 +25,8 @@ import time
 import numpy as np
 import torch
 
+from . import cpu_threads
+
 
 def _seconds_per_step(model, ndr, batcher, steps, percep=None) -> float:
     """Mean seconds of a full training step (batch, forward, backward, Adam); the first
@@ -47,7 +49,7 @@ def bench_train(data: str, steps: int, preset: str = "small") -> dict:
     from .deepvecfont import DeepVecFont, NeuralRasterizer, make_config
     from .train import Batcher
 
-    torch.set_num_threads(os.cpu_count() or 1)
+    torch.set_num_threads(cpu_threads())
     index = load_index(data)
     split = load_split(data, "train")
     base = make_config(preset)
@@ -77,7 +79,7 @@ def bench_percep(data: str, steps: int, preset: str = "small") -> dict:
     from .deepvecfont import DeepVecFont, NeuralRasterizer, Perceptual, make_config
     from .train import Batcher
 
-    torch.set_num_threads(os.cpu_count() or 1)
+    torch.set_num_threads(cpu_threads())
     index = load_index(data)
     split = load_split(data, "train")
     percep = Perceptual()
@@ -92,11 +94,13 @@ def bench_percep(data: str, steps: int, preset: str = "small") -> dict:
     return out
 
 
-def bench_generate(checkpoint: str, style_map: str, font: str, samples: int, repeats: int = 1) -> dict:
-    """Seconds per stage for a whole 52-glyph few-shot font (A B a b from ``font``)."""
+def bench_generate(checkpoint: str, style_map: str, font: str, samples: int, repeats: int = 1,
+                   sources=("model", "nearest", "trace")) -> dict:
+    """Seconds per stage for a whole 52-glyph few-shot font (A B a b from ``font``) with a
+    candidate pool of ``sources``."""
     from .generate import Studio
 
-    torch.set_num_threads(os.cpu_count() or 1)
+    torch.set_num_threads(cpu_threads())
     studio = Studio(checkpoint, style_map)
     runs = []
     for i in range(repeats + 1):  # the first run warms up
@@ -104,7 +108,7 @@ def bench_generate(checkpoint: str, style_map: str, font: str, samples: int, rep
         refs = studio.references_from_font(font, "ABab")
         z = studio.encode(refs)
         enc = time.perf_counter() - t
-        res = studio.generate(z, refs, samples=samples, refine=True, seed=i)
+        res = studio.generate(z, refs, samples=samples, refine=True, seed=i, sources=sources)
         sec = dict(res.seconds)
         sec["encode"] = round(enc, 3)
         sec["total"] = round(sec["total"] + enc, 3)
@@ -131,6 +135,8 @@ def main(argv=None):
     g.add_argument("--font", default="/usr/share/fonts/truetype/dejavu/DejaVuSerif.ttf")
     g.add_argument("--samples", type=int, default=20)
     g.add_argument("--repeats", type=int, default=1)
+    g.add_argument("--sources", nargs="+", default=["model", "model,nearest,trace"],
+                   help="candidate pools to time, one after the other in this run")
     it = sub.add_parser("interpolate")
     it.add_argument("--checkpoint", default=os.path.join(os.path.dirname(os.path.dirname(__file__)), "assets", "deepvecfont.pt"))
     it.add_argument("--style-map", default=os.path.join(os.path.dirname(os.path.dirname(__file__)), "assets", "style_map.npz"))
@@ -150,9 +156,11 @@ def main(argv=None):
         r = bench_raster(threads=a.threads)
         print(json.dumps(r, indent=1))
     if a.cmd == "generate":
-        r = bench_generate(a.checkpoint, a.style_map, a.font, a.samples, a.repeats)
-        print("  ".join(f"{k} {v:.2f} s" for k, v in r.items()))
-        print(json.dumps(r))
+        out = {}
+        for src in a.sources:
+            r = out[src] = bench_generate(a.checkpoint, a.style_map, a.font, a.samples, a.repeats, src.split(","))
+            print(f"{src:>20}: " + "  ".join(f"{k} {v:.2f} s" for k, v in r.items()))
+        print(json.dumps(out))
     if a.cmd == "percep":
         r = bench_percep(a.data, a.steps)
         print(f"main step without perceptual: {r['without']} s, with: {r['with']} s ({r['cost_ratio']}x)")

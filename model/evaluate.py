@@ -5,16 +5,17 @@
 
 For n fonts of the split (spread evenly over it), with A B a b as references, on the 48
 other glyphs at 256² (cairosvg, ink = 1): mean L1 and IoU (ink > 0.5) against the ground
-truth for
-- raw: the best-scoring sampled candidate, unrefined (w/o R);
-- refined: after differentiable refinement (w/ R);
-- RFS: the most similar training font (nearest latent code) refined against the
-  synthesized image (§4.9);
+truth, and commands per glyph, for
+- raw: the best-scoring sampled model candidate, unrefined (the paper's w/o R);
+- each candidate source alone, refined (``model``: the paper's w/ R; ``nearest``: the k
+  nearest training fonts, §4.9's "refining the most similar fonts"; ``trace``: the
+  synthesized image traced and simplified), and the pool, with the share of glyphs each
+  source wins in the pool;
 - retrieval: the training font whose A B a b look most like the references, as it is;
-- trace: the synthesized 256² image traced by vtracer;
+- vtracer: the synthesized 256² image traced, as it is;
 - image: the synthesized (super-resolved) image itself, for reference;
-plus mean command counts of each against the ground truth, and the validation losses
-(image L1, MDN, command CE) for N_r = 1, 2, 4, 8 references (Table 3).
+the validation losses (image L1, MDN, command CE) for N_r = 1, 2, 4, 8 references
+(Table 3), and how letter-like random draws from the prior are (``prior_legibility``).
 """
 from __future__ import annotations
 
@@ -29,6 +30,7 @@ import time
 import numpy as np
 import torch
 
+from . import cpu_threads
 from .glyph import CHARS, GlyphTensor, command_count, decode, path_data, render
 
 REF_SETS = {1: "A", 2: "Aa", 4: "ABab", 8: "ABCDabcd"}
@@ -48,12 +50,11 @@ def font_outlines(split, row):
 
 
 def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str, samples: int = 20,
-             progress: bool = True) -> dict:
+             k_nearest: int = 3, progress: bool = True) -> dict:
     from tqdm import tqdm
 
     from .data import load_split
-    from .generate import References, Studio
-    from .refine import refine_batch
+    from .generate import SOURCES, References, Studio
     from .trace import trace
 
     studio = Studio(checkpoint, style_map)
@@ -65,11 +66,13 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
     oi = [CHARS.index(c) for c in others]
     ri = [CHARS.index(c) for c in ref_chars]
     train_refs = np.stack([np.asarray(train.get("images", r))[ri] for r in range(len(train))]).astype(np.float32) / 255
-    methods = ("raw", "refined", "rfs", "retrieval", "trace", "image")
+    sources = [s for s in SOURCES if s != "nearest" or studio.nearest is not None]
+    methods = ("raw", *sources, "pool", "retrieval", "vtracer", "image")
     l1 = {m: [] for m in methods}
     ious = {m: [] for m in methods}
-    cmds = {m: [] for m in ("gt", "raw", "refined", "rfs", "retrieval", "trace")}
-    seconds = []
+    cmds = {m: [] for m in ("gt", *methods[:-1])}
+    wins = {s: 0 for s in sources}
+    seconds, fine_counts, codes = [], [], []
     for row in tqdm(rows, desc="evaluating", disable=not progress, file=sys.stderr):
         gt = font_outlines(split, int(row))
         gt_img = render([path_data(gt[c]) for c in others], 256)
@@ -77,25 +80,35 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
                           {c: float(split.get("advance", int(row))[CHARS.index(c)]) for c in ref_chars})
         t = time.perf_counter()
         z = studio.encode(refs)
-        res = studio.generate(z, refs, samples=samples, refine=True)
+        codes.append(z)
+        res = studio.generate(z, refs, samples=samples, refine=True, sources=sources, k_nearest=k_nearest)
         seconds.append(time.perf_counter() - t)
-        # RFS: the nearest training font's glyphs, refined onto the synthesized image
-        near = int(studio.style_map.nearest(z, 1)[0][0]) if studio.style_map is not None else 0
-        near_row = studio.style_map.meta[near]["row"] if studio.style_map is not None else 0
-        near_out = font_outlines(train, near_row)
-        rfs, _, _ = refine_batch([near_out[c] for c in others], torch.from_numpy(res.images256[oi]))
-        # retrieval by the references' pixels
+        fine_counts.append(sum(x.stage == "fine" for c in others for x in res.pool[c]))
+        # each source alone: its best after the 64² stage, refined to the end
+        missing = [(c, min(mine, key=lambda x: x.coarse_score)) for c in others for s in sources
+                   if (mine := [x for x in res.pool[c] if x.source == s]) and
+                   min(mine, key=lambda x: x.coarse_score).stage != "fine"]
+        studio._fine(res, missing)
+
+        def best_of(c, s, stage="fine"):
+            mine = [x for x in res.pool[c] if x.source == s]
+            if not mine:
+                return []
+            if stage == "raw":
+                return min(mine, key=lambda x: x.raw_score).raw
+            return min((x for x in mine if x.stage == "fine"), key=lambda x: x.coarse_score).outline
+
+        for c in others:
+            if c in res.choice:
+                wins[res.pool[c][res.choice[c]].source] += 1
         ref_img = np.asarray(split.get("images", int(row)))[ri].astype(np.float32) / 255
         best = int(np.argmin(np.abs(train_refs - ref_img[None]).mean((1, 2, 3))))
         retr = font_outlines(train, best)
-        traced = [trace(res.images256[i]) for i in oi]
-        outs = {
-            "raw": [res.raw.get(c) or [] for c in others],
-            "refined": [res.final.get(c) or [] for c in others],
-            "rfs": rfs,
-            "retrieval": [retr[c] for c in others],
-            "trace": traced,
-        }
+        outs = {"raw": [best_of(c, "model", "raw") for c in others]}
+        outs.update({s: [best_of(c, s) for c in others] for s in sources})
+        outs["pool"] = [res.final.get(c) or [] for c in others]
+        outs["retrieval"] = [retr[c] for c in others]
+        outs["vtracer"] = [trace(res.images256[i]) for i in oi]
         for m, glyphs in outs.items():
             img = render([path_data(g) for g in glyphs], 256)
             l1[m].append(np.abs(img - gt_img).mean((1, 2)))
@@ -110,9 +123,36 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
     for m in cmds:
         if m in table:
             table[m]["commands"] = float(np.mean(np.concatenate(cmds[m])))
+    total = max(1, sum(wins.values()))
+    for s in sources:
+        table[s]["wins"] = wins[s] / total
     nr = validation_by_refs(studio, split, rows)
-    return {"fonts": int(len(rows)), "table": table, "gt_commands": float(np.mean(np.concatenate(cmds["gt"]))),
-            "by_refs": nr, "seconds_per_font": float(np.mean(seconds)), "samples": samples}
+    prior = prior_legibility(studio, train, {"test fonts' μ": np.stack(codes)})
+    return {"prior": prior, "fonts": int(len(rows)), "table": table,
+            "gt_commands": float(np.mean(np.concatenate(cmds["gt"]))),
+            "by_refs": nr, "seconds_per_font": float(np.mean(seconds)), "samples": samples,
+            "k_nearest": k_nearest, "sources": sources, "fine_per_glyph": float(np.mean(fine_counts)) / len(others)}
+
+
+@torch.no_grad()
+def prior_legibility(studio, train, codes: dict, n: int = 64, seed: int = 0) -> dict:
+    """How letter-like the prior's draws are: for random codes z ~ N(0, I) (and, to compare,
+    the given codes, e.g. the test fonts' μ) the mean L1 at 64² between the 52 synthesized
+    images and the closest training font's own 52 images. A KL weight too small for the
+    latent leaves holes in N(0, I) whose draws look like no font at all."""
+    imgs = np.stack([np.asarray(train.get("images", r)) for r in range(len(train))]).astype(np.float32) / 255
+    flat = torch.from_numpy(imgs.reshape(len(train), -1))
+    rng = np.random.default_rng(seed)
+    sets = {"random N(0, I)": rng.standard_normal((n, studio.cfg.latent)).astype(np.float32), **codes}
+    out = {}
+    for name, zs in sets.items():
+        best = []
+        for z in zs:
+            img, _ = studio.images(z)
+            d = (flat - torch.from_numpy(img.reshape(1, -1))).abs().mean(1)
+            best.append(float(d.min()))
+        out[name] = {"codes": len(zs), "nearest_font_l1": float(np.mean(best))}
+    return out
 
 
 @torch.no_grad()
@@ -139,8 +179,10 @@ def validation_by_refs(studio, split, rows) -> dict:
 
 def to_markdown(r: dict, checkpoint: str, data: str, split: str) -> str:
     t = r["table"]
-    names = {"raw": "raw (w/o R)", "refined": "refined (w/ R)", "rfs": "RFS (nearest font refined)",
-             "retrieval": "retrieval (most similar font)", "trace": "trace (vtracer on synthesized image)",
+    names = {"raw": "raw model sample (w/o R)", "model": "model samples refined (w/ R, the paper)",
+             "nearest": f"nearest fonts refined (k = {r['k_nearest']}, §4.9)",
+             "trace": "traced image, simplified, refined", "pool": "**pool** (the default)",
+             "retrieval": "retrieval (most similar font, as it is)", "vtracer": "vtracer on the synthesized image, as it is",
              "image": "synthesized image (SR 256²)"}
     lines = [
         "# Evaluation", "",
@@ -148,18 +190,27 @@ def to_markdown(r: dict, checkpoint: str, data: str, split: str) -> str:
         f"- checkpoint: `{checkpoint}`",
         f"- data: `{data}`, split `{split}`, {r['fonts']} fonts, references A B a b, the 48 other glyphs, 256²",
         f"- machine: {platform.machine()}, {os.cpu_count()} cores, torch {torch.__version__}; "
-        f"{r['seconds_per_font']:.1f} s per font (generation with refinement, N_s = {r['samples']})",
-        f"- command: `python -m model.evaluate --data {data} --split {split} --n {r['fonts']}`", "",
-        "| method | L1 ↓ | IoU ↑ | commands per glyph |", "|---|---|---|---|",
+        f"{r['seconds_per_font']:.1f} s per font (pool generation with refinement, N_s = {r['samples']}, "
+        f"sources {', '.join(r['sources'])}; {r['fine_per_glyph']:.2f} candidates per glyph refined to 256²)",
+        f"- command: `python -m model.evaluate --data {data} --split {split} --n {r['fonts']}`",
+        "- L1 and IoU against the ground truth; wins: share of glyphs where the pool chose that source", "",
+        "| method | L1 ↓ | IoU ↑ | commands per glyph | pool wins |", "|---|---|---|---|---|",
     ]
-    for m in ("raw", "refined", "rfs", "retrieval", "trace", "image"):
+    for m in ("raw", *r["sources"], "pool", "retrieval", "vtracer", "image"):
         c = f"{t[m]['commands']:.1f}" if "commands" in t[m] else "–"
-        lines.append(f"| {names[m]} | {t[m]['l1']:.4f} | {t[m]['iou']:.3f} | {c} |")
-    lines.append(f"| ground truth | 0 | 1 | {r['gt_commands']:.1f} |")
+        w = f"{100 * t[m]['wins']:.0f}%" if "wins" in t[m] else ""
+        lines.append(f"| {names[m]} | {t[m]['l1']:.4f} | {t[m]['iou']:.3f} | {c} | {w} |")
+    lines.append(f"| ground truth | 0 | 1 | {r['gt_commands']:.1f} | |")
     lines += ["", "Validation losses by number of references (Table 3), z = μ:", "",
               "| N_r | references | image L1 | MDN | command CE |", "|---|---|---|---|---|"]
     for k, v in r["by_refs"].items():
         lines.append(f"| {k} | {REF_SETS[int(k)]} | {v['l1']:.4f} | {v['mdn']:.4f} | {v['ce']:.4f} |")
+    if "prior" in r:
+        lines += ["", "How letter-like the latent prior is: mean L1 (64²) between a code's 52 synthesized images "
+                  "and the closest training font's 52 images:", "", "| codes | n | L1 to the closest training font |",
+                  "|---|---|---|"]
+        for k, v in r["prior"].items():
+            lines.append(f"| {k} | {v['codes']} | {v['nearest_font_l1']:.4f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -174,9 +225,10 @@ def main(argv=None):
     p.add_argument("--checkpoint", default=DEFAULT_CHECKPOINT)
     p.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
     p.add_argument("--samples", type=int, default=20)
+    p.add_argument("--k-nearest", type=int, default=3)
     a = p.parse_args(argv)
-    torch.set_num_threads(os.cpu_count() or 1)
-    r = evaluate(a.data, a.split, a.n, a.checkpoint, a.style_map, a.samples)
+    torch.set_num_threads(cpu_threads())
+    r = evaluate(a.data, a.split, a.n, a.checkpoint, a.style_map, a.samples, a.k_nearest)
     md = to_markdown(r, os.path.relpath(a.checkpoint), a.data, a.split)
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     with open(a.out, "w") as f:

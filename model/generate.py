@@ -7,10 +7,13 @@ from a seed (random sampling) to a whole 52-letter alphabet, refined and exporte
     python -m model.generate random [--seed N] [--temperature T] --out DIR
     common: [--checkpoint assets/deepvecfont.pt] [--style-map assets/style_map.npz]
             [--samples 20] [--no-refine] [--name FAMILY] [--seed N]
+            [--sources model,nearest,trace] [--k-nearest 3] [--compactness 0.005]
 
 FONT in ``interpolate`` is a font's name on the style map or a font file. Every command
 writes the output contract's folder (``docs/glyph-canvas.md``): ``svg/`` (refined glyphs),
-``raw/`` (the best-scoring unrefined candidates), ``font.otf`` and ``summary.json``.
+``raw/`` (the best-scoring unrefined candidates), ``font.otf`` and ``summary.json`` (with,
+per glyph, the winning candidate's source, its L1 to the synthesized image before and after
+refinement and its command count, and the whole candidate pool).
 """
 from __future__ import annotations
 
@@ -24,12 +27,18 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
+from . import cpu_threads
 from .glyph import (CHARS, N_CHARS, GlyphError, GlyphTensor, OutlinePen, canonicalize, command_count,
                     draw, encode, path_data, render, svg_document, svg_filename)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DEFAULT_CHECKPOINT = os.path.join(ROOT, "assets", "deepvecfont.pt")
 DEFAULT_STYLE_MAP = os.path.join(ROOT, "assets", "style_map.npz")
+DEFAULT_NEAREST = os.path.join(ROOT, "assets", "nearest_outlines.npz")
+SOURCES = ("model", "nearest", "trace")
+DEFAULT_SOURCES = ("model", "nearest", "trace")
+FINE_MARGIN = 1.5  # a source's best goes to the fine stage if within this × the glyph's best at 64²
+COMPACTNESS = 0.005  # selection score: L1 + this × (commands / budget − 1)⁺
 
 
 @dataclass
@@ -42,6 +51,82 @@ class References:
 
     def tensors(self, max_commands):
         return {c: encode(self.outlines[c], max_commands) for c in self.chars}
+
+
+@dataclass
+class Candidate:
+    """One candidate outline of a glyph in the pool."""
+
+    source: str  # model | nearest | trace
+    detail: str  # "sample 3", the nearest font's name, "vtracer"
+    raw: list  # the outline as it entered the pool
+    outline: list = None  # refined as far as ``stage``
+    stage: str = "raw"  # raw | coarse (64²) | fine (256², overlaps removed)
+    raw_score: float = float("nan")  # cairo L1 at 64² to the synthesized image (+ compactness)
+    raw_l1: float = float("nan")  # L1 at 256² before refinement (fine candidates)
+    l1: float = float("nan")  # L1 at 256² after refinement (fine) or at 64² (coarse)
+    score: float = float("nan")
+    coarse_score: float = float("nan")  # score after the 64² stage
+
+    def __post_init__(self):
+        if self.outline is None:
+            self.outline = self.raw
+
+    @property
+    def commands(self) -> int:
+        return command_count(self.outline)
+
+    def label(self) -> str:
+        return {"model": f"model {self.detail}", "nearest": f"nearest font {self.detail}",
+                "trace": f"traced image ({self.detail})"}.get(self.source, self.source)
+
+
+def _in_margin(cand, lead: float) -> bool:
+    return cand.coarse_score <= FINE_MARGIN * lead + 0.002
+
+
+def _compact(commands: int, budget: int, weight: float) -> float:
+    return weight * max(0.0, commands / max(budget, 1) - 1.0)
+
+
+def _r(v):
+    return None if v != v else round(float(v), 5)
+
+
+def _score_entry(res, c) -> dict:
+    i = res.choice.get(c)
+    if i is None:
+        return {"source": None, "commands": 0}
+    x = res.pool[c][i]
+    return {"source": x.source, "detail": x.detail, "raw_l1": _r(x.raw_l1), "refined_l1": _r(x.l1) if
+            x.stage == "fine" else None, "commands": x.commands, "budget": res.budgets.get(c)}
+
+
+def align(outline, image: np.ndarray):
+    """Scale and move an outline so that its bounding box matches the ink box (> 0.5) of an
+    image of the canvas (scale kept within ½ and 2 per axis)."""
+    from fontTools.pens.boundsPen import BoundsPen
+    from fontTools.pens.transformPen import TransformPen
+
+    from .glyph import draw_outline
+
+    ink = image > 0.5
+    b = BoundsPen(None)
+    draw_outline(outline, b)
+    if not ink.any() or b.bounds is None:
+        return outline
+    h, w = image.shape
+    cols, rows = np.nonzero(ink.any(0))[0], np.nonzero(ink.any(1))[0]
+    ix0, ix1, iy0, iy1 = cols[0] / w, (cols[-1] + 1) / w, rows[0] / h, (rows[-1] + 1) / h
+    bx0, by0, bx1, by1 = b.bounds
+    sx = float(np.clip((ix1 - ix0) / max(bx1 - bx0, 1e-6), 0.5, 2.0))
+    sy = float(np.clip((iy1 - iy0) / max(by1 - by0, 1e-6), 0.5, 2.0))
+    # keep the centres together (clipped scales would otherwise shift the glyph)
+    dx = (ix0 + ix1) / 2 - sx * (bx0 + bx1) / 2
+    dy = (iy0 + iy1) / 2 - sy * (by0 + by1) / 2
+    pen = OutlinePen()
+    draw_outline(outline, TransformPen(pen, (sx, 0, 0, sy, dx, dy)))
+    return canonicalize(pen.outline())
 
 
 @dataclass
@@ -59,7 +144,11 @@ class Result:
     scores: dict = field(default_factory=dict)  # char → {"raw_l1":…, "refined_l1":…}
     nearest: list = field(default_factory=list)  # [(full name, distance)]
     notes: list = field(default_factory=list)
-    candidates: dict = field(default_factory=dict)  # char → best-scoring outlines, kept for refinement
+    pool: dict = field(default_factory=dict)  # char → [Candidate], kept for refinement and switching
+    choice: dict = field(default_factory=dict)  # char → index of the chosen candidate in its pool
+    budgets: dict = field(default_factory=dict)  # char → typical command count
+    sources: list = field(default_factory=list)
+    compactness: float = COMPACTNESS
     refined: bool = False
 
 
@@ -67,7 +156,7 @@ class Studio:
     """Loads a checkpoint (and the style map) once and generates alphabets."""
 
     def __init__(self, checkpoint: str = DEFAULT_CHECKPOINT, style_map: str | None = DEFAULT_STYLE_MAP,
-                 device: str = "cpu"):
+                 device: str = "cpu", nearest: str | None = DEFAULT_NEAREST):
         from .deepvecfont import load_checkpoint
         from .latent_map import StyleMap
 
@@ -84,6 +173,19 @@ class Studio:
             self.warnings.append(f"style map {style_map} was made for a {self.style_map.latents.shape[1]}-d "
                                  f"latent, this checkpoint has {self.cfg.latent}: map ignored")
             self.style_map = None
+        from .nearest import NearestOutlines
+
+        self.nearest, self.nearest_problem = None, None
+        if not nearest or not os.path.exists(nearest):
+            self.nearest_problem = f"{nearest or 'the nearest-font outline asset'} is missing"
+        else:
+            try:
+                self.nearest = NearestOutlines.load(nearest)
+            except (OSError, ValueError, KeyError) as e:
+                self.nearest_problem = f"{nearest} is unreadable ({e})"
+        if self.nearest is not None and self.style_map is not None and not self.nearest.matches(self.style_map.meta):
+            self.nearest_problem = f"{nearest} holds other fonts than the style map"
+            self.nearest = None
 
     # ------------------------------------------------------------------ references
 
@@ -198,89 +300,190 @@ class Studio:
             out.append(cands)
         return out
 
+    # ------------------------------------------------------------------- the pool
+
+    def budgets(self, z: np.ndarray, refs: References | None) -> dict:
+        """Typical command count per letter for this design: the corpus' mean per letter
+        scaled by how the references compare with the corpus' mean for their letters; with
+        no references, the median of the 5 nearest training fonts; without the outline
+        asset, the references' mean (or the corpus mean of 25)."""
+        typical = None if self.nearest is None else self.nearest.char_commands
+        if refs and refs.outlines and typical is not None:
+            ratio = float(np.median([command_count(refs.outlines[c]) / max(typical[CHARS.index(c)], 1.0)
+                                     for c in refs.chars]))
+            counts = typical * ratio
+        elif typical is not None and self.style_map is not None:
+            idx, _ = self.style_map.nearest(z, 5)
+            counts = np.median(np.stack([self.nearest.counts(self.style_map.meta[i]["row"]) for i in idx]), 0)
+        elif refs and refs.outlines:
+            counts = np.full(N_CHARS, np.mean([command_count(o) for o in refs.outlines.values()]))
+        else:
+            counts = np.full(N_CHARS, 25.0)
+        return {c: int(max(5, round(float(counts[i])))) for i, c in enumerate(CHARS)}
+
+    def _sources(self, sources) -> tuple[tuple, list]:
+        sources = tuple(dict.fromkeys(sources))
+        bad = [s for s in sources if s not in SOURCES]
+        if bad or not sources:
+            raise GlyphError("sources", f"candidate sources are {', '.join(SOURCES)}, not "
+                             f"{', '.join(bad) or 'none'}")
+        notes = []
+        if "nearest" in sources and (self.nearest is None or self.style_map is None):
+            why = self.nearest_problem or "there is no style map"
+            notes.append(f"nearest-font candidates are off: {why}; the pool uses "
+                         f"{', '.join(s for s in sources if s != 'nearest') or 'nothing'}")
+            sources = tuple(s for s in sources if s != "nearest")
+            if not sources:
+                raise GlyphError("sources", notes[0])
+        return sources, notes
+
     def generate(self, z: np.ndarray, refs: References | None = None, samples: int = 20, refine: bool = True,
-                 seed: int = 0, temperature: float = 0.6, keep: int = 3, progress=None) -> Result:
-        """The whole pipeline for one latent code (``refine=False`` stops after choosing the
-        raw candidates; ``Studio.refine`` can finish the same result later)."""
+                 seed: int = 0, temperature: float = 0.6, keep: int = 3, sources=DEFAULT_SOURCES,
+                 k_nearest: int = 3, compactness: float = COMPACTNESS, progress=None) -> Result:
+        """The whole pipeline for one latent code: gather the candidate pool (``sources``:
+        model samples, the ``k_nearest`` training fonts' glyphs aligned to the synthesized
+        image, the synthesized image traced and simplified), score every candidate with
+        cairo against the synthesized image, keep the ``keep`` best model samples, then
+        refine (``refine=False`` stops before; ``Studio.refine`` can finish the same result
+        later). The selection score is L1 to the synthesized image plus ``compactness`` ×
+        the share of commands over the letter's budget."""
+        from .trace import simplify, trace
+
         t0 = time.perf_counter()
+        sources, notes = self._sources(sources)
         seconds = {"encode": 0.0}
         img64, img256 = self.images(z)
-        cands = self.candidates(z, samples, temperature, seed)
+        budgets = self.budgets(z, refs)
+        pool = {c: [] for c in CHARS}
+        if "model" in sources:
+            for c, cs in zip(CHARS, self.candidates(z, samples, temperature, seed)):
+                pool[c] += [Candidate("model", f"sample {k + 1}", o) for k, o in enumerate(cs)]
         t1 = time.perf_counter()
         seconds["decode"] = t1 - t0
+        if "nearest" in sources:
+            idx, _ = self.style_map.nearest(z, k_nearest)
+            for i in idx:
+                row, name = self.style_map.meta[i]["row"], self.style_map.meta[i]["full_name"]
+                for j, c in enumerate(CHARS):
+                    pool[c].append(Candidate("nearest", name, align(self.nearest.outline(row, c), img256[j])))
+        if "trace" in sources:
+            for j, c in enumerate(CHARS):
+                traced = trace(img256[j])
+                if traced:
+                    pool[c].append(Candidate("trace", "vtracer", simplify(traced, budgets[c])))
+        t2 = time.perf_counter()
+        seconds["pool"] = t2 - t1
         # score every candidate cheaply with cairo against the synthesized image
-        flat, owner = [], []
-        for c, cs in enumerate(cands):
-            for o in cs:
-                flat.append(path_data(o))
-                owner.append(c)
-        scores = np.full(len(flat), np.inf)
+        flat = [(c, cand) for c in CHARS for cand in pool[c]]
         if flat:
-            rendered = render(flat, 64)
-            scores = np.abs(rendered - img64[np.asarray(owner)]).mean((1, 2))
-        owner = np.asarray(owner)
-        raw, best_k = {}, {}
-        for c in range(N_CHARS):
-            idx = np.nonzero(owner == c)[0]
-            order = idx[np.argsort(scores[idx])]
-            ch = CHARS[c]
-            if len(order) == 0:
-                raw[ch] = []  # nothing decodable: an empty glyph (reported in the summary)
+            rendered = render([path_data(cand.raw) for _, cand in flat], 64)
+            l1 = np.abs(rendered - img64[[CHARS.index(c) for c, _ in flat]]).mean((1, 2))
+            for (c, cand), v in zip(flat, l1):
+                cand.raw_score = float(v) + _compact(cand.commands, budgets[c], compactness)
+        raw, choice = {}, {}
+        for c in CHARS:
+            model = sorted((x for x in pool[c] if x.source == "model"), key=lambda x: x.raw_score)[:keep]
+            pool[c] = model + [x for x in pool[c] if x.source != "model"]
+            if not pool[c]:
+                raw[c] = []  # nothing decodable: an empty glyph (reported in the summary)
                 continue
-            local = {i: j for j, i in enumerate(idx)}
-            raw[ch] = cands[c][local[order[0]]]
-            best_k[ch] = [cands[c][local[i]] for i in order[:keep]]
-        seconds["score"] = time.perf_counter() - t1
+            choice[c] = min(range(len(pool[c])), key=lambda i: pool[c][i].raw_score)
+            raw[c] = pool[c][choice[c]].raw
+        seconds["score"] = time.perf_counter() - t2
         seconds["refine"] = 0.0
         seconds["total"] = time.perf_counter() - t0
         res = Result(np.asarray(z), img64, img256, raw, dict(raw), {}, refs.chars if refs else [],
-                     {k: round(v, 3) for k, v in seconds.items()}, candidates=best_k)
+                     {k: round(v, 3) for k, v in seconds.items()}, pool=pool, choice=choice, budgets=budgets,
+                     sources=list(sources), compactness=compactness)
         res.advances = self.advances(z, res.final, refs)
         if self.style_map is not None:
             idx, d = self.style_map.nearest(z, 3)
             res.nearest = [(self.style_map.meta[i]["full_name"], float(dd)) for i, dd in zip(idx, d)]
-        if refs:
-            res.notes = list(refs.notes)
+        res.notes = (list(refs.notes) if refs else []) + notes
+        for c in CHARS:
+            res.scores[c] = _score_entry(res, c)
         if refine:
             self.refine(res, progress)
         return res
 
-    def refine(self, res: Result, progress=None) -> Result:
-        """Refine a result's kept candidates against its synthesized images, in place.
+    def refine(self, res: Result, progress=None, fine_all: bool = False) -> Result:
+        """Refine a result's pool against its synthesized images, in place.
 
-        Coarse to fine, and only the survivor goes fine: the best candidates per glyph are
-        refined at 64², the best of them then at 128² and 256²; skia-pathops then removes
-        self-intersections and overlaps."""
-        from .refine import refine_batch, remove_overlaps
+        Coarse to fine, and only survivors go fine: every candidate is refined at 64², the
+        best of each source per glyph then at 128² and 256² (unless it is already far
+        behind the glyph's best: ``FINE_MARGIN``), skia-pathops removes
+        self-intersections and overlaps, and the best by the selection score wins. The
+        other candidates stay in ``res.pool`` (``Studio.choose`` switches to one).
+        ``fine_all`` takes every source's best to the fine stage (the evaluation measures
+        each source alone that way); the choice still follows the margin rule."""
+        from .refine import refine_batch
 
         t2 = time.perf_counter()
-        chars = list(res.candidates)
-        if chars:
-            batch, who = [], []
-            for ch in chars:
-                for o in res.candidates[ch]:
-                    batch.append(o)
-                    who.append(ch)
-            t64 = torch.from_numpy(res.images256[[CHARS.index(ch) for ch in who]])
-            coarse, after64, _ = refine_batch(batch, t64, steps=(30,), sizes=(64,))
-            survivors = []
-            for ch in chars:
-                ids = [i for i, w in enumerate(who) if w == ch]
-                survivors.append(coarse[min(ids, key=lambda i: after64[i])])
+        flat = [(c, cand) for c in CHARS for cand in res.pool.get(c, [])]
+        if flat:
+            t64 = torch.from_numpy(res.images256[[CHARS.index(c) for c, _ in flat]])
+            coarse, after64, _ = refine_batch([cand.raw for _, cand in flat], t64, steps=(30,), sizes=(64,))
+            for (c, cand), o, v in zip(flat, coarse, after64):
+                cand.outline, cand.stage, cand.l1 = o, "coarse", float(v)
+                cand.score = cand.coarse_score = float(v) + _compact(command_count(o), res.budgets[c],
+                                                                     res.compactness)
             if progress:
                 progress(0.5)
-            t256 = torch.from_numpy(res.images256[[CHARS.index(ch) for ch in chars]])
-            raw_l1 = (torch.from_numpy(render([path_data(res.raw[ch]) for ch in chars], 256)) - t256).abs().mean((1, 2))
-            fine, after, _ = refine_batch(survivors, t256, steps=(20, 10), sizes=(128, 256))
-            for j, ch in enumerate(chars):
-                res.final[ch] = remove_overlaps(fine[j])
-                res.scores[ch] = {"raw_l1": round(float(raw_l1[j]), 5), "refined_l1": round(float(after[j]), 5)}
+            survivors = []
+            for c in CHARS:
+                best = [min(mine, key=lambda x: x.score) for s in res.sources
+                        if (mine := [x for x in res.pool.get(c, []) if x.source == s])]
+                # a source whose best is far behind at 64² does not catch up at 256²: skip it
+                lead = min((x.score for x in best), default=0.0)
+                survivors += [(c, x) for x in best if fine_all or _in_margin(x, lead)]
+            self._fine(res, survivors)
+            for c in CHARS:
+                if res.pool.get(c):
+                    lead = min(x.coarse_score for x in res.pool[c])
+                    fine = [i for i, x in enumerate(res.pool[c]) if x.stage == "fine" and _in_margin(x, lead)]
+                    res.choice[c] = min(fine, key=lambda i: res.pool[c][i].score)
+                    res.final[c] = res.pool[c][res.choice[c]].outline
+                res.scores[c] = _score_entry(res, c)
             if progress:
                 progress(1.0)
         dt = time.perf_counter() - t2
         res.seconds["refine"] = round(dt, 3)
         res.seconds["total"] = round(res.seconds["total"] + dt, 3)
         res.refined = True
+        return res
+
+    def _fine(self, res: Result, items: list):
+        """The fine stage (128², 256²) and overlap removal for (char, candidate) pairs."""
+        from .refine import refine_batch, remove_overlaps
+
+        if not items:
+            return
+        t256 = torch.from_numpy(res.images256[[CHARS.index(c) for c, _ in items]])
+        raw_l1 = (torch.from_numpy(render([path_data(x.raw) for _, x in items], 256)) - t256).abs().mean((1, 2))
+        start = [x.outline if x.stage == "coarse" else x.raw for _, x in items]
+        fine, after, _ = refine_batch(start, t256, steps=(20, 10), sizes=(128, 256))
+        for (c, x), o, v, r in zip(items, fine, after, raw_l1):
+            x.outline, x.stage = remove_overlaps(o), "fine"
+            x.raw_l1, x.l1 = float(r), float(v)
+            x.score = x.l1 + _compact(x.commands, res.budgets[c], res.compactness)
+
+    def choose(self, res: Result, char: str, index: int) -> Result:
+        """Switch one glyph to another candidate of its pool (refined to the fine stage
+        first if it was not), in place."""
+        cands = res.pool.get(char) or []
+        if not 0 <= index < len(cands):
+            raise GlyphError("candidate", f"'{char}' has {len(cands)} candidates; there is no number {index + 1}")
+        if cands[index].stage != "fine":
+            if cands[index].stage == "raw":
+                from .refine import refine_batch
+
+                t64 = torch.from_numpy(res.images256[[CHARS.index(char)]])
+                (o,), _, _ = refine_batch([cands[index].raw], t64, steps=(30,), sizes=(64,))
+                cands[index].outline, cands[index].stage = o, "coarse"
+            self._fine(res, [(char, cands[index])])
+        res.choice[char] = index
+        res.final[char] = cands[index].outline
+        res.scores[char] = _score_entry(res, char)
         return res
 
     def advances(self, z, outlines: dict, refs: References | None) -> dict:
@@ -339,6 +542,11 @@ class Studio:
             "advances_em": {c: round(v, 4) for c, v in res.advances.items()},
             "empty": [c for c in CHARS if not res.final.get(c)],
             "notes": res.notes, "latent": [round(float(v), 5) for v in res.z],
+            "sources": list(res.sources),
+            "pool": {c: [{"source": x.source, "detail": x.detail, "stage": x.stage, "raw_l1": _r(x.raw_l1),
+                          "refined_l1": _r(x.l1) if x.stage == "fine" else None, "commands": x.commands,
+                          "chosen": i == res.choice.get(c)} for i, x in enumerate(res.pool.get(c, []))]
+                     for c in CHARS},
         }
         summary.update(extra or {})
         with open(os.path.join(out, "summary.json"), "w") as f:
@@ -374,6 +582,13 @@ def main(argv=None):
         sp.add_argument("--name", default=None, help="family name of the OpenType font")
         sp.add_argument("--seed", type=int, default=0)
         sp.add_argument("--seq-temperature", type=float, default=0.6)
+        sp.add_argument("--sources", default=",".join(DEFAULT_SOURCES),
+                        help="candidate sources for refinement, of model,nearest,trace (the paper's own "
+                             "setting: --sources model --compactness 0)")
+        sp.add_argument("--k-nearest", type=int, default=3, help="nearest training fonts in the pool")
+        sp.add_argument("--compactness", type=float, default=COMPACTNESS,
+                        help="selection weight of commands over the letter's budget")
+        sp.add_argument("--nearest", default=DEFAULT_NEAREST, help="the nearest-font outline asset")
 
     f = sub.add_parser("few-shot", help="from reference glyphs")
     f.add_argument("--font")
@@ -390,8 +605,8 @@ def main(argv=None):
     common(r)
     a = p.parse_args(argv)
     try:
-        torch.set_num_threads(os.cpu_count() or 1)
-        studio = Studio(a.checkpoint, a.style_map)
+        torch.set_num_threads(cpu_threads())
+        studio = Studio(a.checkpoint, a.style_map, nearest=a.nearest)
         refs, extra = None, {}
         t0 = time.perf_counter()
         if a.cmd == "few-shot":
@@ -414,7 +629,8 @@ def main(argv=None):
             extra = {"random": {"seed": a.seed, "temperature": a.temperature}}
         t_enc = time.perf_counter() - t0
         res = studio.generate(z, refs, samples=a.samples, refine=not a.no_refine, seed=a.seed,
-                              temperature=a.seq_temperature)
+                              temperature=a.seq_temperature, sources=[s.strip() for s in a.sources.split(",") if s.strip()],
+                              k_nearest=a.k_nearest, compactness=a.compactness)
         res.seconds["encode"] = round(t_enc, 3)
         res.seconds["total"] = round(res.seconds["total"] + t_enc, 3)
         studio.write(res, a.out, name, extra)

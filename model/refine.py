@@ -98,6 +98,12 @@ def merge_ends(outline, tol: float = 0.02):
     return out
 
 
+def _samples(size: int) -> int:
+    """Polyline points per cubic for the rasterizer at a size: 8 at 64² gives the same fits as
+    16 (mean L1 0.01832 vs 0.01827 on 364 candidates) at 2.5× the speed; finer sizes keep 16."""
+    return 8 if size <= 64 else 16
+
+
 def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), sizes=(64, 128, 256),
                  lr: float = 0.004, drift: float = 0.5, handle: float = 0.05):
     """Refine several outlines at once against their target images (B, H, W) in [0, 1].
@@ -133,12 +139,13 @@ def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), size
         return torch.nn.functional.interpolate(targets[:, None], size=(size, size), mode="area")[:, 0]
 
     with torch.no_grad():
-        before = (raster.rasterize(segments(), seg_mask, sizes[-1]) - target_at(sizes[-1])).abs().mean((1, 2))
+        last = raster.rasterize(segments(), seg_mask, sizes[-1], samples=_samples(sizes[-1]))
+        before = (last - target_at(sizes[-1])).abs().mean((1, 2))
     for n, size in zip(steps, sizes):
         tgt = target_at(size)
         for _ in range(n):
             seg = segments()
-            img = raster.rasterize(seg, seg_mask, size)
+            img = raster.rasterize(seg, seg_mask, size, samples=_samples(size))
             l1 = (img - tgt).abs().mean((1, 2))
             move = ((pts - pts0) ** 2).sum(-1).mean(-1)
             # handles collapsing onto their end points make cusps: keep them ≥ ~1 px out
@@ -151,7 +158,8 @@ def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), size
             loss.backward()
             opt.step()
     with torch.no_grad():
-        final = (raster.rasterize(segments(), seg_mask, sizes[-1]) - target_at(sizes[-1])).abs().mean((1, 2))
+        last = raster.rasterize(segments(), seg_mask, sizes[-1], samples=_samples(sizes[-1]))
+        final = (last - target_at(sizes[-1])).abs().mean((1, 2))
     result = [to_outline(p, pts[b, :len(p.points)].detach().numpy()) for b, p in enumerate(pars)]
     return result, final.numpy(), before.numpy()
 

@@ -14,6 +14,8 @@ import sys
 
 import numpy as np
 import torch
+
+from . import cpu_threads
 from PIL import Image, ImageDraw
 
 from .glyph import CHARS, path_data, render
@@ -84,7 +86,7 @@ def main(argv=None):
     p.add_argument("--fonts", type=int, default=8)
     p.add_argument("--no-refine", action="store_true")
     a = p.parse_args(argv)
-    torch.set_num_threads(os.cpu_count() or 1)
+    torch.set_num_threads(cpu_threads())
     studio = Studio(a.checkpoint, a.style_map)
     split = load_split(a.data, "test")
     rows = np.linspace(0, len(split) - 1, a.fonts).astype(int)

@@ -179,10 +179,9 @@ class Run:
                 self.device = torch.device("cuda", int(os.environ.get("LOCAL_RANK", 0)))
                 torch.cuda.set_device(self.device)
         if self.device.type == "cpu":
-            # DVF_THREADS overrides: on a shared, busy machine one thread beats two that
-            # spin-wait on each other
-            default = max(1, (os.cpu_count() or 1) // self.world)
-            torch.set_num_threads(int(os.environ.get("DVF_THREADS", default)))
+            from . import cpu_threads
+
+            torch.set_num_threads(cpu_threads(max(1, (os.cpu_count() or 1) // self.world)))
         os.makedirs(args.run, exist_ok=True)
         self.ckpt_path = os.path.join(args.run, "last.pt")
         self.log_path = os.path.join(args.run, "log.jsonl")

@@ -159,3 +159,13 @@ def tiny_checkpoint(tmp_path_factory, dejavu_dataset):
     smap = str(root / "style_map.npz")
     compute(ckpt, dejavu_dataset).save(smap)
     return ckpt, smap
+
+
+@pytest.fixture(scope="session")
+def tiny_nearest(tmp_path_factory, dejavu_dataset):
+    """The nearest-font outline asset of the DejaVu dataset (matches tiny_checkpoint's map)."""
+    from model.nearest import pack
+
+    path = str(tmp_path_factory.mktemp("nearest") / "nearest_outlines.npz")
+    pack(dejavu_dataset, path, progress=False)
+    return path

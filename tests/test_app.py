@@ -31,7 +31,7 @@ def _free_port() -> int:
 
 
 @pytest.fixture(scope="module")
-def app(tiny_checkpoint):
+def app(tiny_checkpoint, tiny_nearest):
     """(url, Studio of the same checkpoint in this process) — the app runs in this process
     too, so both see the same torch settings and must agree to the pixel."""
     import torch
@@ -41,9 +41,9 @@ def app(tiny_checkpoint):
 
     threads = torch.get_num_threads()
     ckpt, smap = tiny_checkpoint
-    demo, url = launch(ckpt, smap, port=_free_port(), block=False)
+    demo, url = launch(ckpt, smap, port=_free_port(), block=False, nearest=tiny_nearest)
     try:
-        yield url, Studio(ckpt, smap), demo
+        yield url, Studio(ckpt, smap, nearest=tiny_nearest), demo
     finally:
         demo.close()
         torch.set_num_threads(threads)
@@ -135,6 +135,43 @@ def test_fewshot_from_svg_uploads_is_the_library_result(app, client, serif_svgs,
     assert Image.open(io.BytesIO(_fetch(url, files[2]))).width == sheet.width
     # and the type tester sets the text in it: 7 letters, 7 glyph paths
     assert out["tester"].count("<path") == 7
+
+
+def test_each_glyph_shows_its_source_and_can_switch_candidate(app, client, serif_svgs):
+    url, studio, _ = app
+    out = _named(client.predict([handle_file(p) for p in serif_svgs], "", True, 0, 3, "gag",
+                                api_name="/fewshot_svg"))
+    assert out["status"].startswith("Generated"), out["status"]
+    sources = re.findall(r'data-char="(.)" data-source="(\w+)"', out["grid"])
+    assert len(sources) == 52 and {s for _, s in sources} <= {"model", "nearest", "trace"}
+    assert len(re.findall(r'class="dvf-src dvf-src-(\w+)"', out["grid"])) == 52
+    with _zip(url, out) as z:
+        summary = json.loads(z.read("summary.json"))
+        before = z.read("svg/g.svg").decode()
+    pool = summary["pool"]["g"]
+    chosen = [e["chosen"] for e in pool].index(True)
+    assert summary["scores"]["g"]["source"] == pool[chosen]["source"] == dict(sources)["g"]
+    listed = client.predict("g", api_name="/candidates")
+    assert listed["value"] == chosen and [v for _, v in listed["choices"]] == list(range(len(pool)))
+    assert listed["choices"][chosen][0].endswith("chosen") and "nan" not in str(listed["choices"])
+    other = next(i for i, e in enumerate(pool) if i != chosen and e["source"] != pool[chosen]["source"]) \
+        if len({e["source"] for e in pool}) > 1 else (chosen + 1) % len(pool)
+    res = _named(client.predict("g", other, "gag", api_name="/use_candidate"))
+    assert f"now uses candidate {other + 1}" in res["status"], res["status"]
+    assert dict(re.findall(r'data-char="(.)" data-source="(\w+)"', res["grid"]))["g"] == pool[other]["source"]
+    with _zip(url, res) as z:
+        after = json.loads(z.read("summary.json"))
+        assert [e["chosen"] for e in after["pool"]["g"]].index(True) == other
+        assert after["pool"]["g"][other]["stage"] == "fine"
+        assert z.read("svg/g.svg").decode() != before
+        assert z.read("svg/a.svg") is not None
+    # the other glyphs kept their choice
+    assert {c: v["source"] for c, v in after["scores"].items() if c != "g"} == \
+        {c: v["source"] for c, v in summary["scores"].items() if c != "g"}
+    # no candidate chosen: refused with a message, the font stays as it was
+    bad = _named(client.predict("g", None, "gag", api_name="/use_candidate"))
+    assert "choose a glyph and one of its candidates" in bad["status"]
+    assert client.predict("g", api_name="/candidates")["value"] == other
 
 
 def test_svg_characters_can_be_given_per_file(app, client, serif_svgs, tmp_path):

@@ -168,3 +168,40 @@ def test_upload_generate_download(page, tmp_path, dejavu_serif):
         assert {f"svg/{svg_filename(c)}" for c in CHARS} <= names
         assert {"font.otf", "contact_sheet.png"} <= names
         assert z.read("font.otf")[:4] == b"OTTO"
+
+
+def _pick(page, dropdown: str, option_text):
+    """Open a Gradio dropdown and click the option whose text satisfies ``option_text``."""
+    page.click(f"{dropdown} input")
+    options = page.locator("[role=option]")
+    _wait(lambda: options.count() > 0, what=f"the options of {dropdown}")
+    for i in range(options.count()):
+        if option_text(options.nth(i).inner_text().strip()):
+            options.nth(i).click()
+            return
+    raise AssertionError(f"no such option in {dropdown}")
+
+
+def test_switch_a_glyph_to_another_candidate(page):
+    # the SVG glyphs of the previous test are still uploaded: generate them refined now
+    box = page.locator("#refine input")
+    if not box.is_visible():
+        page.get_by_text("Generation settings").click()
+    box.check()
+    page.click("#svg-go")
+    _wait(lambda: "(refined)" in page.inner_text("#status"), timeout=240, what="the refined font")
+    cell = page.locator('#glyph-grid .dvf-cell[data-char="g"]')
+    labels = page.locator("#glyph-grid .dvf-cell .dvf-src")
+    assert labels.count() == 52
+    before_source, before_svg = cell.get_attribute("data-source"), cell.locator("svg").nth(1).inner_html()
+    assert cell.locator(".dvf-src").inner_text() == before_source
+    _pick(page, "#pick-char", lambda t: t == "g")
+    _wait(lambda: "chosen" in page.input_value("#pick-cand input"), what="g's candidate list")
+    _pick(page, "#pick-cand", lambda t: "chosen" not in t)
+    wanted = page.input_value("#pick-cand input")
+    number = int(wanted.split(".")[0])
+    page.click("#pick-use")
+    _wait(lambda: f"now uses candidate {number}" in page.inner_text("#status"), timeout=120, what="the switch")
+    _wait(lambda: cell.locator("svg").nth(1).inner_html() != before_svg, what="the new g on the page")
+    source = {"model": "model", "nearest": "nearest", "traced": "trace"}[wanted.split(". ")[1].split()[0]]
+    assert cell.get_attribute("data-source") == source

@@ -81,6 +81,7 @@ def test_checkpoint_round_trip_in_a_fresh_process(tmp_path):
     torch.save({"z": z, "chars": chars}, tmp_path / "inp.pt")
     script = (
         "import torch,sys; from model.deepvecfont import load_checkpoint\n"
+        f"torch.set_num_threads({torch.get_num_threads()})  # the same kernels' partitioning as here\n"
         f"cfg, m, _ = load_checkpoint({path!r})\n"
         f"inp = torch.load({str(tmp_path / 'inp.pt')!r}, weights_only=True)\n"
         "with torch.no_grad():\n"

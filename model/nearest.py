@@ -1,0 +1,149 @@
+"""The training fonts' own outlines, shipped compactly, for the "nearest fonts" candidates.
+
+Refining the most similar existing font (paper §4.9) needs the outlines of every training
+font for the 52 letters. The dataset shards hold them as float tensors (~90 MB); the asset
+keeps only what decoding needs:
+
+- ``types``: uint8, one per drawing command (MOVE, LINE, CURVE), glyph after glyph;
+- ``coords``: int16, the absolute points of those commands (1 for a move or line, 3 for a
+  curve) quantised to 1/4096 of the canvas and delta-coded along the stream, which zlib
+  then squeezes well;
+- ``cmd_start`` / ``pt_start``: int32 offsets of each glyph (font-major, 52 per font);
+- ``rows``: the training-split row of each font (the style map's ``meta[i]["row"]``), and
+  ``names``, its full name (a style map from another dataset is refused by name);
+- ``char_commands``: the corpus' mean command count per letter (for command budgets).
+
+    python -m model.nearest pack --data DIR [--split train] [--out assets/nearest_outlines.npz]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+import numpy as np
+
+from .glyph import CHARS, CURVE, END, LINE, MOVE, N_CHARS, OutlinePen
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DEFAULT_PATH = os.path.join(ROOT, "assets", "nearest_outlines.npz")
+SCALE = 4096.0  # quantisation steps per canvas side (1/16 px at 256²)
+
+
+def pack(data: str, out: str, split_name: str = "train", progress: bool = True) -> dict:
+    from tqdm import tqdm
+
+    from .data import load_split
+
+    split = load_split(data, split_name)
+    types_out, pts_out, cmd_start, pt_start = [], [], [0], [0]
+    counts = np.zeros((len(split), N_CHARS), np.int32)
+    for row in tqdm(range(len(split)), desc="packing", disable=not progress, file=sys.stderr):
+        shard, j = split.locate(row)
+        T, A, P = np.asarray(shard["types"][j]), np.asarray(shard["args"][j], np.float64), \
+            np.asarray(shard["pos"][j], np.float64)
+        for c in range(N_CHARS):
+            t, a, p = T[c], A[c], P[c]
+            n = int(np.argmax(t == END)) if (t == END).any() else len(t)
+            counts[row, c] = n
+            prev = np.zeros(2)
+            for i in range(n):
+                if t[i] == CURVE:
+                    pts_out += [prev + a[i, 0:2], prev + a[i, 2:4]]
+                pts_out.append(p[i])
+                prev = p[i]
+            types_out.append(t[:n].astype(np.uint8))
+            cmd_start.append(cmd_start[-1] + n)
+            pt_start.append(len(pts_out))
+    q = np.round(np.asarray(pts_out).reshape(-1, 2) * SCALE).astype(np.int64)
+    delta = np.diff(q, axis=0, prepend=np.zeros((1, 2), np.int64))
+    if np.abs(delta).max() >= 2 ** 15:
+        raise ValueError(f"coordinates out of the int16 delta range ({np.abs(delta).max() / SCALE:.2f} canvas)")
+    arrays = {
+        "types": np.concatenate(types_out) if types_out else np.zeros(0, np.uint8),
+        "coords": delta.astype(np.int16),
+        "cmd_start": np.asarray(cmd_start, np.int32),
+        "pt_start": np.asarray(pt_start, np.int32),
+        "rows": np.asarray([f["row"] for f in split.fonts], np.int32),
+        "names": np.asarray([f.get("full_name") or "" for f in split.fonts], dtype=str),
+        "char_commands": counts.mean(0).astype(np.float32),
+    }
+    os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
+    np.savez_compressed(out, **arrays)
+    return {"fonts": len(split), "glyphs": len(split) * N_CHARS, "bytes": os.path.getsize(out)}
+
+
+class NearestOutlines:
+    """Read side of the asset: ``outline(row, char)`` → the training font's outline."""
+
+    def __init__(self, arrays: dict):
+        self.types = arrays["types"]
+        self.points = np.cumsum(arrays["coords"].astype(np.int64), axis=0) / SCALE
+        self.cmd_start = arrays["cmd_start"]
+        self.pt_start = arrays["pt_start"]
+        self.row_index = {int(r): i for i, r in enumerate(arrays["rows"])}
+        self.names = [str(n) for n in arrays["names"]]
+        self.char_commands = arrays["char_commands"]
+
+    @classmethod
+    def load(cls, path: str = DEFAULT_PATH) -> "NearestOutlines":
+        with np.load(path, allow_pickle=False) as f:
+            return cls({k: f[k] for k in f.files})
+
+    def __len__(self):
+        return len(self.row_index)
+
+    def matches(self, meta: list) -> bool:
+        """Whether a style map's fonts (their rows and names) are the ones packed here."""
+        return all(int(m["row"]) in self.row_index and self.names[self.row_index[int(m["row"])]] ==
+                   (m.get("full_name") or "") for m in meta)
+
+    def counts(self, row: int) -> np.ndarray:
+        """Command counts of one training font's 52 letters."""
+        g = self.row_index[int(row)] * N_CHARS
+        return np.diff(self.cmd_start[g:g + N_CHARS + 1])
+
+    def outline(self, row: int, char: str):
+        g = self.row_index[int(row)] * N_CHARS + CHARS.index(char)
+        types = self.types[self.cmd_start[g]:self.cmd_start[g + 1]]
+        pts = self.points[self.pt_start[g]:self.pt_start[g + 1]]
+        pen = OutlinePen()
+        k = 0
+        opened = False
+        for t in types:
+            if t == MOVE:
+                if opened:
+                    pen.closePath()
+                pen.moveTo(tuple(pts[k]))
+                opened = True
+                k += 1
+            elif t == LINE:
+                pen.lineTo(tuple(pts[k]))
+                k += 1
+            else:
+                pen.curveTo(tuple(pts[k]), tuple(pts[k + 1]), tuple(pts[k + 2]))
+                k += 3
+        if opened:
+            pen.closePath()
+        return pen.outline()
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="python -m model.nearest")
+    sub = p.add_subparsers(dest="cmd", required=True)
+    k = sub.add_parser("pack", help="write the nearest-font outline asset from a dataset")
+    k.add_argument("--data", required=True)
+    k.add_argument("--split", default="train")
+    k.add_argument("--out", default=DEFAULT_PATH)
+    a = p.parse_args(argv)
+    try:
+        r = pack(a.data, a.out, a.split)
+    except FileNotFoundError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    print(f"wrote {a.out}: {r['fonts']} fonts, {r['glyphs']} glyphs, {r['bytes'] / 2 ** 20:.2f} MiB")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

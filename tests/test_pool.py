@@ -1,0 +1,158 @@
+"""The candidate pool: model samples, nearest training fonts, the traced image; selection,
+switching, the outline asset, and the summary that records where each glyph came from."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from model.glyph import CHARS, CURVE, LINE, command_count, path_data, render
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+@pytest.fixture(scope="module")
+def studio(tiny_checkpoint, tiny_nearest):
+    from model.generate import Studio
+
+    ckpt, smap = tiny_checkpoint
+    return Studio(ckpt, smap, nearest=tiny_nearest)
+
+
+def rectangle_image(size=256):
+    img = np.zeros((size, size), np.float32)
+    img[40:200, 60:180] = 1.0
+    return img
+
+
+def test_traced_rectangle_is_four_lines():
+    from model.trace import simplify, trace
+
+    traced = trace(rectangle_image())
+    simple = simplify(traced, budget=12)
+    assert len(simple) == 1
+    start, segs = simple[0]
+    assert [k for k, *_ in segs] == [LINE] * 4
+    corners = {start} | {s[3] for s in segs}
+    xs, ys = sorted({round(x * 256) for x, _ in corners}), sorted({round(y * 256) for _, y in corners})
+    assert xs == [60, 180] and ys == [40, 200]
+
+
+def test_simplify_meets_the_budget_and_keeps_the_shape(dejavu_serif):
+    from model.fonts import open_font
+    from model.trace import simplify, trace
+
+    face = open_font(dejavu_serif)[0]
+    for c in "Sag":
+        truth = face.outline(c)
+        img = render([path_data(truth)], 256)[0]
+        traced = trace(img)
+        budget = command_count(truth)
+        simple = simplify(traced, budget)
+        assert command_count(simple) <= budget < command_count(traced)
+        got = render([path_data(simple)], 256)[0]
+        assert np.abs(got - img).mean() < 0.01, c
+        assert any(s[0] == CURVE for _, segs in simple for s in segs)
+
+
+def test_outline_asset_decodes_the_dataset(dejavu_dataset, tiny_nearest):
+    from model.data import load_split
+    from model.evaluate import font_outlines
+    from model.nearest import NearestOutlines
+
+    asset = NearestOutlines.load(tiny_nearest)
+    train = load_split(dejavu_dataset, "train")
+    assert len(asset) == len(train)
+    for row in range(len(train)):
+        truth = font_outlines(train, row)
+        a = render([path_data(truth[c]) for c in CHARS], 128)
+        b = render([path_data(asset.outline(row, c)) for c in CHARS], 128)
+        assert np.abs(a - b).mean() < 1e-3
+        assert list(asset.counts(row)) == [command_count(truth[c]) for c in CHARS]
+
+
+def test_pool_is_never_worse_than_the_best_single_source(studio, dejavu_serif):
+    refs = studio.references_from_font(dejavu_serif, "ABab")
+    z = studio.encode(refs)
+    kw = dict(samples=4, seed=0, compactness=0.0)
+    single = {}
+    for s in ("model", "nearest", "trace"):
+        res = studio.generate(z, refs, sources=[s], **kw)
+        assert set(res.sources) == {s}
+        single[s] = {c: res.pool[c][res.choice[c]].l1 for c in res.choice}
+    pool = studio.generate(z, refs, **kw)
+    assert set(pool.sources) == {"model", "nearest", "trace"}
+    chosen = {c: pool.pool[c][pool.choice[c]] for c in pool.choice}
+    for c, x in chosen.items():
+        best = min(v[c] for v in single.values() if c in v)
+        # the margin rule may skip a source far behind at 64²: it never costs more than a hair
+        assert x.l1 <= best + 2e-3, (c, x.source, x.l1, best)
+        assert x.stage == "fine" and x.outline is pool.final[c]
+    assert np.mean([x.l1 for x in chosen.values()]) <= np.mean(
+        [min(v[c] for v in single.values() if c in v) for c in chosen]) + 1e-4
+    # more than one source reached the fine stage, and the summary names the winners
+    assert len({x.source for c in pool.pool for x in pool.pool[c] if x.stage == "fine"}) >= 2
+    assert {pool.scores[c]["source"] for c in chosen} <= {"model", "nearest", "trace"}
+
+
+def test_choose_switches_a_glyph_to_another_candidate(studio, dejavu_serif, tmp_path):
+    refs = studio.references_from_font(dejavu_serif, "ABab")
+    res = studio.generate(studio.encode(refs), refs, samples=3, seed=1)
+    c = "g"
+    other = next(i for i, x in enumerate(res.pool[c]) if i != res.choice[c] and x.stage != "fine")
+    studio.choose(res, c, other)
+    x = res.pool[c][other]
+    assert res.choice[c] == other and res.final[c] is x.outline and x.stage == "fine"
+    assert res.scores[c]["source"] == x.source and res.scores[c]["refined_l1"] == round(x.l1, 5)
+    s = studio.write(res, str(tmp_path / "out"), "Switched")
+    assert [e["chosen"] for e in s["pool"][c]].index(True) == other
+    written = (tmp_path / "out" / "svg" / "g.svg").read_text()
+    assert path_data(x.outline) in written
+    with pytest.raises(Exception, match="no number"):
+        studio.choose(res, c, 99)
+
+
+def test_summary_records_source_scores_and_commands(tiny_checkpoint, tiny_nearest, dejavu_serif, tmp_path):
+    ckpt, smap = tiny_checkpoint
+    out = tmp_path / "o"
+    r = subprocess.run([sys.executable, "-m", "model.generate", "few-shot", "--font", dejavu_serif, "--out", str(out),
+                        "--checkpoint", ckpt, "--style-map", smap, "--nearest", tiny_nearest, "--samples", "3"],
+                       cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["sources"] == ["model", "nearest", "trace"]
+    for c in CHARS:
+        e = s["scores"][c]
+        assert e["source"] in ("model", "nearest", "trace")
+        assert e["refined_l1"] <= e["raw_l1"] + 1e-3
+        assert e["commands"] == s["commands"][c] > 0
+        assert sum(x["chosen"] for x in s["pool"][c]) == 1
+
+
+def test_missing_nearest_asset_runs_with_the_other_sources(tiny_checkpoint, dejavu_serif, tmp_path):
+    ckpt, smap = tiny_checkpoint
+    out = tmp_path / "o"
+    r = subprocess.run([sys.executable, "-m", "model.generate", "few-shot", "--font", dejavu_serif, "--out", str(out),
+                        "--checkpoint", ckpt, "--style-map", smap, "--nearest", str(tmp_path / "gone.npz"),
+                        "--samples", "2", "--no-refine"], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert "nearest-font candidates are off" in r.stdout and "gone.npz is missing" in r.stdout
+    s = json.loads((out / "summary.json").read_text())
+    assert s["sources"] == ["model", "trace"]
+    assert any("nearest-font candidates are off" in n for n in s["notes"])
+    assert all(x["source"] != "nearest" for c in CHARS for x in s["pool"][c])
+    assert (out / "font.otf").exists()
+
+
+def test_asset_of_other_fonts_is_refused(tiny_checkpoint, dejavu_serif):
+    from model.generate import Studio
+
+    ckpt, smap = tiny_checkpoint
+    real = os.path.join(ROOT, "assets", "nearest_outlines.npz")
+    st = Studio(ckpt, smap, nearest=real)
+    assert st.nearest is None and "other fonts" in st.nearest_problem
+    refs = st.references_from_font(dejavu_serif, "ABab")
+    res = st.generate(st.encode(refs), refs, samples=2, refine=False)
+    assert res.sources == ["model", "trace"] and any("other fonts" in n for n in res.notes)
