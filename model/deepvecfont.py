@@ -369,27 +369,29 @@ class DeepVecFont(nn.Module):
         tt = temperature if type_temperature is None else type_temperature
         N = z.shape[0]
         cond = self.condition(z, chars).repeat_interleave(n, 0)
-        state = self.seq_dec.initial_state(cond)
+        h, c = self.seq_dec.initial_state(cond)
         prev = cond.new_zeros(N * n, 1, FEAT)
         types = torch.full((N * n, cfg.rows), END, dtype=torch.long, device=z.device)
         args = cond.new_zeros(N * n, cfg.rows, 6)
-        done = torch.zeros(N * n, dtype=torch.bool, device=z.device)
+        # only sequences still running are stepped: the batch shrinks as glyphs end
+        act = torch.arange(N * n, device=z.device)
         for t in range(cfg.rows):
-            logits, (pi, mu, ls), state = self.seq_dec.step(prev, cond, state)
+            logits, (pi, mu, ls), (h, c) = self.seq_dec.step(prev, cond[act], (h, c))
             ty = sample_categorical(logits[:, 0], tt, generator)
             if t == 0:
                 ty = torch.full_like(ty, MOVE)  # a glyph starts with a move
             if t == cfg.rows - 1:
                 ty = torch.full_like(ty, END)
-            ty = torch.where(done, torch.full_like(ty, END), ty)
             a = sample_mdn(pi[:, 0], mu[:, 0], ls[:, 0], temperature, generator)
-            types[:, t] = ty
+            types[act, t] = ty
             used = argument_mask(ty[:, None])[:, 0]
-            args[:, t] = denormalise(a, cfg) * used
-            done = done | (ty == END)
+            args[act, t] = denormalise(a, cfg) * used
             prev = torch.cat([F.one_hot(ty, N_TYPES).to(a.dtype), a * used], -1)[:, None]
-            if bool(done.all()):
+            going = ty != END
+            if not bool(going.any()):
                 break
+            if not bool(going.all()):
+                act, prev, h, c = act[going], prev[going], h[:, going].contiguous(), c[:, going].contiguous()
         return types.view(N, n, -1), args.view(N, n, cfg.rows, 6)
 
 
