@@ -50,14 +50,14 @@ def font_outlines(split, row):
 
 
 def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str, samples: int = 20,
-             k_nearest: int = 3, progress: bool = True) -> dict:
+             k_nearest: int = 3, progress: bool = True, nearest: str | None = None) -> dict:
     from tqdm import tqdm
 
     from .data import load_split
-    from .generate import SOURCES, References, Studio
+    from .generate import DEFAULT_NEAREST, SOURCES, References, Studio
     from .trace import trace
 
-    studio = Studio(checkpoint, style_map)
+    studio = Studio(checkpoint, style_map, nearest=nearest or DEFAULT_NEAREST)
     split = load_split(data, split_name)
     train = load_split(data, "train")
     rows = np.unique(np.linspace(0, len(split) - 1, min(n, len(split))).astype(int))

@@ -216,6 +216,11 @@ def train(kind: str, args) -> dict:
     if args.resume and os.path.exists(run.ckpt_path):
         resume = torch.load(run.ckpt_path, map_location="cpu", weights_only=True)
         cfg = Config.from_dict(resume["config"])
+        if args.config:  # a resumed run may change its training settings (weights, lr, batch)
+            for k, v in json.loads(args.config).items():
+                if not hasattr(cfg, k):
+                    raise SystemExit(f"error: unknown config field {k!r}")
+                setattr(cfg, k, v)
         if args.steps:
             cfg.total_steps = args.steps
     else:

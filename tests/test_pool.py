@@ -156,3 +156,23 @@ def test_asset_of_other_fonts_is_refused(tiny_checkpoint, dejavu_serif):
     refs = st.references_from_font(dejavu_serif, "ABab")
     res = st.generate(st.encode(refs), refs, samples=2, refine=False)
     assert res.sources == ["model", "trace"] and any("other fonts" in n for n in res.notes)
+
+
+def test_evaluation_reports_each_source_and_the_pool(tiny_checkpoint, tiny_nearest, dejavu_dataset):
+    from model.evaluate import evaluate, to_markdown
+
+    ckpt, smap = tiny_checkpoint
+    r = evaluate(dejavu_dataset, "train", 1, ckpt, smap, samples=2, k_nearest=1, progress=False, nearest=tiny_nearest)
+    t = r["table"]
+    assert r["sources"] == ["model", "nearest", "trace"]
+    assert {"raw", "model", "nearest", "trace", "pool", "retrieval", "vtracer", "image"} <= set(t)
+    assert sum(t[s]["wins"] for s in r["sources"]) == pytest.approx(1.0)
+    # on a training font its own outlines are the most similar font's: retrieval is exact
+    assert t["retrieval"]["l1"] == 0.0 and t["retrieval"]["iou"] == 1.0
+    assert t["retrieval"]["commands"] == pytest.approx(r["gt_commands"])
+    for m in ("model", "nearest", "trace", "pool"):
+        assert 0 <= t[m]["l1"] < 1
+    assert t["nearest"]["commands"] > 0 and t["pool"]["commands"] > 0
+    assert set(r["prior"]) == {"random N(0, I)", "test fonts' μ"}
+    md = to_markdown(r, "tiny.pt", "ds", "train")
+    assert "**pool**" in md and "pool wins" in md and "closest training font" in md
