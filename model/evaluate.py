@@ -34,6 +34,10 @@ from . import cpu_threads
 from .glyph import CHARS, GlyphTensor, command_count, decode, path_data, render
 
 REF_SETS = {1: "A", 2: "Aa", 4: "ABab", 8: "ABCDabcd"}
+# A test font whose A B a b are this close (mean L1, 64²) to a training font's is a twin of
+# it under another family name (TeX Gyre Termes / TeXGyreTermesX, IndUni-P / Free Paladin …):
+# the family split cannot see that, so the evaluation also reports the fonts without one.
+TWIN_L1 = 0.01
 
 
 def iou(a, b):
@@ -71,7 +75,7 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
     l1 = {m: [] for m in methods}
     ious = {m: [] for m in methods}
     cmds = {m: [] for m in ("gt", *methods[:-1])}
-    wins = {s: 0 for s in sources}
+    wins, twins = [], []
     seconds, fine_counts, codes = [], [], []
     for row in tqdm(rows, desc="evaluating", disable=not progress, file=sys.stderr):
         gt = font_outlines(split, int(row))
@@ -98,11 +102,15 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
                 return min(mine, key=lambda x: x.raw_score).raw
             return min((x for x in mine if x.stage == "fine"), key=lambda x: x.coarse_score).outline
 
+        font_wins = {s: 0 for s in sources}
         for c in others:
             if c in res.choice:
-                wins[res.pool[c][res.choice[c]].source] += 1
+                font_wins[res.pool[c][res.choice[c]].source] += 1
+        wins.append(font_wins)
         ref_img = np.asarray(split.get("images", int(row)))[ri].astype(np.float32) / 255
-        best = int(np.argmin(np.abs(train_refs - ref_img[None]).mean((1, 2, 3))))
+        dist = np.abs(train_refs - ref_img[None]).mean((1, 2, 3))
+        best = int(np.argmin(dist))
+        twins.append(bool(dist[best] < TWIN_L1))
         retr = font_outlines(train, best)
         outs = {"raw": [best_of(c, "model", "raw") for c in others]}
         outs.update({s: [best_of(c, s) for c in others] for s in sources})
@@ -118,18 +126,24 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
         l1["image"].append(np.abs(synth - gt_img).mean((1, 2)))
         ious["image"].append(iou(synth, gt_img))
         cmds["gt"].append([command_count(gt[c]) for c in others])
-    table = {m: {"l1": float(np.mean(np.concatenate(l1[m]))), "iou": float(np.mean(np.concatenate(ious[m])))}
-             for m in methods}
-    for m in cmds:
-        if m in table:
-            table[m]["commands"] = float(np.mean(np.concatenate(cmds[m])))
-    total = max(1, sum(wins.values()))
-    for s in sources:
-        table[s]["wins"] = wins[s] / total
+    def tabulate(keep):
+        sel = lambda lists: np.concatenate([v for v, k in zip(lists, keep) if k])  # noqa: E731
+        table = {m: {"l1": float(np.mean(sel(l1[m]))), "iou": float(np.mean(sel(ious[m])))} for m in methods}
+        for m in cmds:
+            if m in table:
+                table[m]["commands"] = float(np.mean(sel(cmds[m])))
+        total = max(1, sum(w[s] for w, k in zip(wins, keep) if k for s in sources))
+        for s in sources:
+            table[s]["wins"] = sum(w[s] for w, k in zip(wins, keep) if k) / total
+        return table
+
+    table = tabulate([True] * len(rows))
+    clean = [not t for t in twins]
+    table_clean = tabulate(clean) if any(clean) else None
     nr = validation_by_refs(studio, split, rows)
     prior = prior_legibility(studio, train, {"test fonts' μ": np.stack(codes)})
-    return {"prior": prior, "fonts": int(len(rows)), "table": table,
-            "gt_commands": float(np.mean(np.concatenate(cmds["gt"]))),
+    return {"prior": prior, "fonts": int(len(rows)), "table": table, "table_no_twin": table_clean,
+            "twins": int(sum(twins)), "gt_commands": float(np.mean(np.concatenate(cmds["gt"]))),
             "by_refs": nr, "seconds_per_font": float(np.mean(seconds)), "samples": samples,
             "k_nearest": k_nearest, "sources": sources, "fine_per_glyph": float(np.mean(fine_counts)) / len(others)}
 
@@ -196,11 +210,23 @@ def to_markdown(r: dict, checkpoint: str, data: str, split: str) -> str:
         "- L1 and IoU against the ground truth; wins: share of glyphs where the pool chose that source", "",
         "| method | L1 ↓ | IoU ↑ | commands per glyph | pool wins |", "|---|---|---|---|---|",
     ]
-    for m in ("raw", *r["sources"], "pool", "retrieval", "vtracer", "image"):
-        c = f"{t[m]['commands']:.1f}" if "commands" in t[m] else "–"
-        w = f"{100 * t[m]['wins']:.0f}%" if "wins" in t[m] else ""
-        lines.append(f"| {names[m]} | {t[m]['l1']:.4f} | {t[m]['iou']:.3f} | {c} | {w} |")
+    def rows_of(t):
+        out = []
+        for m in ("raw", *r["sources"], "pool", "retrieval", "vtracer", "image"):
+            c = f"{t[m]['commands']:.1f}" if "commands" in t[m] else "–"
+            w = f"{100 * t[m]['wins']:.0f}%" if "wins" in t[m] else ""
+            out.append(f"| {names[m]} | {t[m]['l1']:.4f} | {t[m]['iou']:.3f} | {c} | {w} |")
+        return out
+
+    lines += rows_of(t)
     lines.append(f"| ground truth | 0 | 1 | {r['gt_commands']:.1f} | |")
+    if r.get("table_no_twin"):
+        lines += ["", f"{r['twins']} of the {r['fonts']} test fonts have a twin in the training split (their A B a b "
+                  f"within mean L1 {TWIN_L1} of a training font's: the same design under another family name), "
+                  "which retrieval finds. Without them "
+                  f"({r['fonts'] - r['twins']} fonts):", "",
+                  "| method | L1 ↓ | IoU ↑ | commands per glyph | pool wins |", "|---|---|---|---|---|"]
+        lines += rows_of(r["table_no_twin"])
     lines += ["", "Validation losses by number of references (Table 3), z = μ:", "",
               "| N_r | references | image L1 | MDN | command CE |", "|---|---|---|---|---|"]
     for k, v in r["by_refs"].items():

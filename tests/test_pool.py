@@ -170,6 +170,7 @@ def test_evaluation_reports_each_source_and_the_pool(tiny_checkpoint, tiny_neare
     # on a training font its own outlines are the most similar font's: retrieval is exact
     assert t["retrieval"]["l1"] == 0.0 and t["retrieval"]["iou"] == 1.0
     assert t["retrieval"]["commands"] == pytest.approx(r["gt_commands"])
+    assert r["twins"] == 1 and r["table_no_twin"] is None  # and it is its own twin
     for m in ("model", "nearest", "trace", "pool"):
         assert 0 <= t[m]["l1"] < 1
     assert t["nearest"]["commands"] > 0 and t["pool"]["commands"] > 0
