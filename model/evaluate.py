@@ -54,7 +54,7 @@ def font_outlines(split, row):
 
 
 def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str, samples: int = 20,
-             k_nearest: int = 3, progress: bool = True, nearest: str | None = None) -> dict:
+             k_nearest: int = 1, progress: bool = True, nearest: str | None = None) -> dict:
     from tqdm import tqdm
 
     from .data import load_split
@@ -251,7 +251,7 @@ def main(argv=None):
     p.add_argument("--checkpoint", default=DEFAULT_CHECKPOINT)
     p.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
     p.add_argument("--samples", type=int, default=20)
-    p.add_argument("--k-nearest", type=int, default=3)
+    p.add_argument("--k-nearest", type=int, default=1)
     a = p.parse_args(argv)
     torch.set_num_threads(cpu_threads())
     r = evaluate(a.data, a.split, a.n, a.checkpoint, a.style_map, a.samples, a.k_nearest)

@@ -7,7 +7,7 @@ from a seed (random sampling) to a whole 52-letter alphabet, refined and exporte
     python -m model.generate random [--seed N] [--temperature T] --out DIR
     common: [--checkpoint assets/deepvecfont.pt] [--style-map assets/style_map.npz]
             [--samples 20] [--no-refine] [--name FAMILY] [--seed N]
-            [--sources model,nearest,trace] [--k-nearest 3] [--compactness 0.005]
+            [--sources model,nearest,trace] [--k-nearest 1] [--compactness 0.005]
 
 FONT in ``interpolate`` is a font's name on the style map or a font file. Every command
 writes the output contract's folder (``docs/glyph-canvas.md``): ``svg/`` (refined glyphs),
@@ -339,7 +339,7 @@ class Studio:
 
     def generate(self, z: np.ndarray, refs: References | None = None, samples: int = 20, refine: bool = True,
                  seed: int = 0, temperature: float = 0.6, keep: int = 3, sources=DEFAULT_SOURCES,
-                 k_nearest: int = 3, compactness: float = COMPACTNESS, progress=None) -> Result:
+                 k_nearest: int = 1, compactness: float = COMPACTNESS, progress=None) -> Result:
         """The whole pipeline for one latent code: gather the candidate pool (``sources``:
         model samples, the ``k_nearest`` training fonts' glyphs aligned to the synthesized
         image, the synthesized image traced and simplified), score every candidate with
@@ -585,7 +585,7 @@ def main(argv=None):
         sp.add_argument("--sources", default=",".join(DEFAULT_SOURCES),
                         help="candidate sources for refinement, of model,nearest,trace (the paper's own "
                              "setting: --sources model --compactness 0)")
-        sp.add_argument("--k-nearest", type=int, default=3, help="nearest training fonts in the pool")
+        sp.add_argument("--k-nearest", type=int, default=1, help="nearest training fonts in the pool")
         sp.add_argument("--compactness", type=float, default=COMPACTNESS,
                         help="selection weight of commands over the letter's budget")
         sp.add_argument("--nearest", default=DEFAULT_NEAREST, help="the nearest-font outline asset")
