@@ -38,6 +38,7 @@ DEFAULT_NEAREST = os.path.join(ROOT, "assets", "nearest_outlines.npz")
 SOURCES = ("model", "nearest", "trace")
 DEFAULT_SOURCES = ("model", "nearest", "trace")
 FINE_MARGIN = 1.5  # a source's best goes to the fine stage if within this × the glyph's best at 64²
+MIN_INK = 0.25  # a winner draws at least this share of the synthesized image's ink (where any can)
 COMPACTNESS = 0.005  # selection score: L1 + this × (commands / budget − 1)⁺
 
 
@@ -368,7 +369,8 @@ class Studio:
                     pool[c].append(Candidate("nearest", name, align(self.nearest.outline(row, c), img256[j])))
         if "trace" in sources:
             for j, c in enumerate(CHARS):
-                traced = trace(img256[j])
+                # a faint synthesized image (a weak model) is traced at half its own peak
+                traced = trace(img256[j], threshold=min(0.5, max(0.05, 0.5 * float(img256[j].max()))))
                 if traced:
                     pool[c].append(Candidate("trace", "vtracer", simplify(traced, budgets[c])))
         t2 = time.perf_counter()
@@ -437,11 +439,21 @@ class Studio:
                 lead = min((x.score for x in best), default=0.0)
                 survivors += [(c, x) for x in best if fine_all or _in_margin(x, lead)]
             self._fine(res, survivors)
+            fine_all_chars = [(c, i) for c in CHARS for i, x in enumerate(res.pool.get(c, [])) if x.stage == "fine"]
+            ink = {}
+            if fine_all_chars:
+                # a candidate refined to (nearly) nothing matches a faint image well: it must not win
+                drawn = render([path_data(res.pool[c][i].outline) for c, i in fine_all_chars], 64).sum((1, 2))
+                for (c, i), v in zip(fine_all_chars, drawn):
+                    ink[c, i] = float(v)
             for c in CHARS:
                 if res.pool.get(c):
                     lead = min(x.coarse_score for x in res.pool[c])
                     fine = [i for i, x in enumerate(res.pool[c]) if x.stage == "fine" and _in_margin(x, lead)]
-                    res.choice[c] = min(fine, key=lambda i: res.pool[c][i].score)
+                    want = MIN_INK * float(res.images64[CHARS.index(c)].sum())
+                    inked = [i for i in fine if ink.get((c, i), 0.0) >= max(want, 1.0)] or \
+                        [i for i in fine if ink.get((c, i), 0.0) >= 1.0]
+                    res.choice[c] = min(inked or fine, key=lambda i: res.pool[c][i].score)
                     res.final[c] = res.pool[c][res.choice[c]].outline
                 res.scores[c] = _score_entry(res, c)
             if progress:
