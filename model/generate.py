@@ -36,7 +36,7 @@ DEFAULT_CHECKPOINT = os.path.join(ROOT, "assets", "deepvecfont.pt")
 DEFAULT_STYLE_MAP = os.path.join(ROOT, "assets", "style_map.npz")
 DEFAULT_NEAREST = os.path.join(ROOT, "assets", "nearest_outlines.npz")
 SOURCES = ("model", "nearest", "trace")
-DEFAULT_SOURCES = ("model", "nearest", "trace")
+DEFAULT_SOURCES = SOURCES
 FINE_MARGIN = 1.5  # a source's best goes to the fine stage if within this × the glyph's best at 64²
 MIN_INK = 0.25  # a winner draws at least this share of the synthesized image's ink (where any can)
 COMPACTNESS = 0.005  # selection score: L1 + this × (commands / budget − 1)⁺
@@ -68,6 +68,7 @@ class Candidate:
     l1: float = float("nan")  # L1 at 256² after refinement (fine) or at 64² (coarse)
     score: float = float("nan")
     coarse_score: float = float("nan")  # score after the 64² stage
+    ink: float = 0.0  # coverage sum at 64² of the fine outline
 
     def __post_init__(self):
         if self.outline is None:
@@ -439,20 +440,14 @@ class Studio:
                 lead = min((x.score for x in best), default=0.0)
                 survivors += [(c, x) for x in best if fine_all or _in_margin(x, lead)]
             self._fine(res, survivors)
-            fine_all_chars = [(c, i) for c in CHARS for i, x in enumerate(res.pool.get(c, [])) if x.stage == "fine"]
-            ink = {}
-            if fine_all_chars:
-                # a candidate refined to (nearly) nothing matches a faint image well: it must not win
-                drawn = render([path_data(res.pool[c][i].outline) for c, i in fine_all_chars], 64).sum((1, 2))
-                for (c, i), v in zip(fine_all_chars, drawn):
-                    ink[c, i] = float(v)
             for c in CHARS:
                 if res.pool.get(c):
                     lead = min(x.coarse_score for x in res.pool[c])
                     fine = [i for i, x in enumerate(res.pool[c]) if x.stage == "fine" and _in_margin(x, lead)]
                     want = MIN_INK * float(res.images64[CHARS.index(c)].sum())
-                    inked = [i for i in fine if ink.get((c, i), 0.0) >= max(want, 1.0)] or \
-                        [i for i in fine if ink.get((c, i), 0.0) >= 1.0]
+                    # a candidate refined to (nearly) nothing matches a faint image well: it must not win
+                    inked = [i for i in fine if res.pool[c][i].ink >= max(want, 1.0)] or \
+                        [i for i in fine if res.pool[c][i].ink >= 1.0]
                     res.choice[c] = min(inked or fine, key=lambda i: res.pool[c][i].score)
                     res.final[c] = res.pool[c][res.choice[c]].outline
                 res.scores[c] = _score_entry(res, c)
@@ -474,8 +469,10 @@ class Studio:
         raw_l1 = (torch.from_numpy(render([path_data(x.raw) for _, x in items], 256)) - t256).abs().mean((1, 2))
         start = [x.outline if x.stage == "coarse" else x.raw for _, x in items]
         fine, after, _ = refine_batch(start, t256, steps=(20, 10), sizes=(128, 256))
-        for (c, x), o, v, r in zip(items, fine, after, raw_l1):
-            x.outline, x.stage = remove_overlaps(o), "fine"
+        fine = [remove_overlaps(o) for o in fine]
+        inks = render([path_data(o) for o in fine], 64).sum((1, 2))
+        for (c, x), o, v, r, k in zip(items, fine, after, raw_l1, inks):
+            x.outline, x.stage, x.ink = o, "fine", float(k)
             x.raw_l1, x.l1 = float(r), float(v)
             x.score = x.l1 + _compact(x.commands, res.budgets[c], res.compactness)
 
