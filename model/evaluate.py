@@ -148,25 +148,94 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
             "k_nearest": k_nearest, "sources": sources, "fine_per_glyph": float(np.mean(fine_counts)) / len(others)}
 
 
+def _case_fold(i: int) -> int:
+    """A character's index with case folded away (A and a → the same letter)."""
+    return CHARS.index(CHARS[i].upper())
+
+
+class LetterReader:
+    """A nearest-neighbour letter classifier: its bank is the 52 glyph images of ``fonts``
+    fonts (spread evenly over ``images``, (fonts, 52, S, S) in [0, 1]) at S/2 (L2 distance);
+    an image is read as its nearest bank glyph's letter, case folded."""
+
+    def __init__(self, images: np.ndarray, fonts: int = 600):
+        pick = np.unique(np.linspace(0, len(images) - 1, min(fonts, len(images))).astype(int))
+        self.bank = self._small(images[pick])
+        self.label = torch.tensor([_case_fold(i) for i in range(len(CHARS))]).repeat(len(pick))
+        self.bank_sq = (self.bank * self.bank).sum(1)
+
+    @staticmethod
+    def _small(x) -> torch.Tensor:
+        x = torch.as_tensor(np.asarray(x, np.float32))
+        return torch.nn.functional.avg_pool2d(x.reshape(-1, 1, *x.shape[-2:]), 2).flatten(1)
+
+    def read(self, images) -> torch.Tensor:
+        """(n, S, S) → the folded character index each image reads as."""
+        q = self._small(images)
+        return self.label[(self.bank_sq[None] - 2 * q @ self.bank.T).argmin(1)]  # |q|² left out: same per row
+
+    def rate(self, images52) -> float:
+        """The share of a font's 52 images (in CHARS order) read as the letter they should be."""
+        want = torch.tensor([_case_fold(i) for i in range(len(CHARS))])
+        return float((self.read(images52) == want).float().mean())
+
+
 @torch.no_grad()
-def prior_legibility(studio, train, codes: dict, n: int = 64, seed: int = 0) -> dict:
-    """How letter-like the prior's draws are: for random codes z ~ N(0, I) (and, to compare,
-    the given codes, e.g. the test fonts' μ) the mean L1 at 64² between the 52 synthesized
-    images and the closest training font's own 52 images. A KL weight too small for the
-    latent leaves holes in N(0, I) whose draws look like no font at all."""
+def prior_legibility(studio, train, codes: dict, n: int = 64, seed: int = 0, bank_fonts: int = 600) -> dict:
+    """How letter-like the prior's draws are, for random codes z ~ N(0, I) and, to compare,
+    the given codes (e.g. the test fonts' μ):
+    - ``nearest_font_l1``: mean L1 at 64² between a code's 52 synthesized images and the
+      closest training font's own 52 images;
+    - ``letter_rate``: the share of the 52 images that a nearest-neighbour classifier reads
+      as the letter asked for (case folded: o and O count alike), its bank being the 52
+      glyphs of ``bank_fonts`` training fonts at 32² (L2). An image that looks like no
+      letter, or like another one, misses.
+    A KL weight too small for the latent leaves holes in N(0, I) whose draws look like no
+    font at all."""
     imgs = np.stack([np.asarray(train.get("images", r)) for r in range(len(train))]).astype(np.float32) / 255
     flat = torch.from_numpy(imgs.reshape(len(train), -1))
+    reader = LetterReader(imgs, bank_fonts)
     rng = np.random.default_rng(seed)
     sets = {"random N(0, I)": rng.standard_normal((n, studio.cfg.latent)).astype(np.float32), **codes}
     out = {}
     for name, zs in sets.items():
-        best = []
+        best, hits, decoded = [], [], []
         for z in zs:
-            img, _ = studio.images(z)
-            d = (flat - torch.from_numpy(img.reshape(1, -1))).abs().mean(1)
-            best.append(float(d.min()))
-        out[name] = {"codes": len(zs), "nearest_font_l1": float(np.mean(best))}
+            zt = torch.from_numpy(np.asarray(z, np.float32))[None].expand(len(CHARS), -1)
+            decoded.append(studio.model.decode_image(zt, torch.arange(len(CHARS))))
+        for s in range(0, len(decoded), 16):  # cdist: no (fonts × pixels) temporaries
+            q = torch.stack(decoded[s:s + 16]).flatten(1)
+            best += (torch.cdist(q, flat, p=1).min(1).values / flat.shape[1]).tolist()
+        hits = [reader.rate(img) for img in decoded]
+        out[name] = {"codes": len(zs), "nearest_font_l1": float(np.mean(best)), "letter_rate": float(np.mean(hits))}
     return out
+
+
+def prior_report(data: str, checkpoint: str, n: int = 64, fonts: int = 64) -> dict:
+    """The prior's legibility alone (``--prior-only``): random codes against the μ of
+    ``fonts`` test fonts encoded from their A B a b."""
+    from .data import load_split
+    from .generate import References, Studio
+
+    studio = Studio(checkpoint, None, nearest=None)
+    split, train = load_split(data, "test"), load_split(data, "train")
+    rows = np.unique(np.linspace(0, len(split) - 1, min(fonts, len(split))).astype(int))
+    codes = []
+    for row in rows:
+        gt = font_outlines(split, int(row))
+        codes.append(studio.encode(References(list("ABab"), {c: gt[c] for c in "ABab"})))
+    return prior_legibility(studio, train, {"test fonts' μ": np.stack(codes)}, n=n)
+
+
+def prior_markdown(prior: dict) -> list:
+    lines = ["How letter-like the latent prior is: mean L1 (64²) between a code's 52 synthesized images "
+             "and the closest training font's 52 images, and the share of the 52 images a nearest-neighbour "
+             "classifier (52 glyphs of 600 training fonts, 32², case folded) reads as the letter asked for:", "",
+             "| codes | n | L1 to the closest training font ↓ | letters read right ↑ |", "|---|---|---|---|"]
+    for k, v in prior.items():
+        rate = f"{v['letter_rate']:.1%}" if "letter_rate" in v else "–"
+        lines.append(f"| {k} | {v['codes']} | {v['nearest_font_l1']:.4f} | {rate} |")
+    return lines
 
 
 @torch.no_grad()
@@ -232,11 +301,7 @@ def to_markdown(r: dict, checkpoint: str, data: str, split: str) -> str:
     for k, v in r["by_refs"].items():
         lines.append(f"| {k} | {REF_SETS[int(k)]} | {v['l1']:.4f} | {v['mdn']:.4f} | {v['ce']:.4f} |")
     if "prior" in r:
-        lines += ["", "How letter-like the latent prior is: mean L1 (64²) between a code's 52 synthesized images "
-                  "and the closest training font's 52 images:", "", "| codes | n | L1 to the closest training font |",
-                  "|---|---|---|"]
-        for k, v in r["prior"].items():
-            lines.append(f"| {k} | {v['codes']} | {v['nearest_font_l1']:.4f} |")
+        lines += [""] + prior_markdown(r["prior"])
     return "\n".join(lines) + "\n"
 
 
@@ -252,8 +317,15 @@ def main(argv=None):
     p.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
     p.add_argument("--samples", type=int, default=20)
     p.add_argument("--k-nearest", type=int, default=1)
+    p.add_argument("--prior-only", action="store_true",
+                   help="only how letter-like random codes are (printed; --out is left alone)")
     a = p.parse_args(argv)
     torch.set_num_threads(cpu_threads())
+    if a.prior_only:
+        prior = prior_report(a.data, a.checkpoint)
+        print(json.dumps(prior))
+        print("\n".join(prior_markdown(prior)))
+        return 0
     r = evaluate(a.data, a.split, a.n, a.checkpoint, a.style_map, a.samples, a.k_nearest)
     md = to_markdown(r, os.path.relpath(a.checkpoint), a.data, a.split)
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)

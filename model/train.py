@@ -2,7 +2,7 @@
 
     python -m model.train {ndr|main|sr} --data DIR --run runs/NAME [--preset small]
         [--config JSON] [--minutes N] [--steps N] [--resume] [--device cpu|cuda]
-        [--ndr runs/ndr/last.pt]
+        [--amp auto|bf16|off] [--ndr runs/ndr/last.pt]
 
 Every run folder holds ``last.pt`` (model, optimizer, step, RNG states, config; written at
 least every ``--checkpoint-minutes``, default 5, and at the end), ``log.jsonl`` (one line per
@@ -281,7 +281,10 @@ def train(kind: str, args) -> dict:
     start_elapsed = elapsed
     last_ckpt = time.time()
     bar = tqdm(desc=f"train {kind}", initial=step, disable=run.rank != 0, file=sys.stderr, unit="step")
-    autocast = torch.autocast("cuda", dtype=torch.bfloat16) if run.device.type == "cuda" else torch.autocast("cpu", enabled=False)
+    amp = getattr(args, "amp", "auto")
+    use_bf16 = amp == "bf16" or (amp == "auto" and run.device.type == "cuda")
+    # bf16 autocast is the GPU default; --amp bf16 runs the same mixed precision on a CPU
+    autocast = torch.autocast(run.device.type, dtype=torch.bfloat16, enabled=use_bf16)
     module.train()
     while True:
         elapsed = start_elapsed + (time.time() - t_start)
@@ -307,7 +310,7 @@ def train(kind: str, args) -> dict:
         step += 1
         bar.update(1)
         if step % args.log_every == 0 or step == 1:
-            rec = {"step": step, "t": round(elapsed, 1), "lr": lr_at(step, cfg),
+            rec = {"step": step, "t": round(elapsed, 1), "lr": lr_at(step, cfg), "amp": "bf16" if use_bf16 else "fp32",
                    **{k: round(v.item(), 5) for k, v in losses.items()}}
             run.log(rec)
             bar.set_postfix({k: f"{v.item():.4f}" for k, v in losses.items() if k != "total"})
@@ -397,6 +400,8 @@ def main(argv=None):
     p.add_argument("--max-steps", type=int, default=0, help="stop after this many steps")
     p.add_argument("--resume", action="store_true")
     p.add_argument("--device", default="cpu")
+    p.add_argument("--amp", default="auto", choices=["auto", "bf16", "off"],
+                   help="mixed precision: auto = bf16 autocast on cuda, full fp32 on cpu")
     p.add_argument("--ndr", help="rasterizer checkpoint (main training)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--log-every", type=int, default=20)

@@ -20,7 +20,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 def train_args(data, run, **kw):
     a = dict(data=data, run=run, preset="tiny", config=None, minutes=0, steps=0, max_steps=40,
              resume=False, device="cpu", ndr=None, seed=0, log_every=1, val_every=1000,
-             val_fonts=4, checkpoint_minutes=10.0)
+             val_fonts=4, checkpoint_minutes=10.0, amp="auto")
     a.update(kw)
     return argparse.Namespace(**a)
 
@@ -50,6 +50,25 @@ def test_every_loss_term_goes_down(dejavu_dataset, tmp_path):
     train("sr", train_args(dejavu_dataset, sr_run, max_steps=25, config='{"lr": 3e-3}'))
     sr_log = [r for r in read_log(sr_run) if "l1" in r]
     assert np.mean([r["l1"] for r in sr_log[-5:]]) < sr_log[0]["l1"]
+
+
+def test_bf16_autocast_trains(dejavu_dataset, tmp_path):
+    """The GPU's mixed precision (bf16 autocast, the default under --device cuda) run on the
+    CPU: the same first step as fp32 within bf16's rounding, though not bit-equal, and every
+    loss term still goes down."""
+    from model.train import train
+
+    cfg = '{"lr": 3e-3, "w_ras": 0.0}'
+    fp32, bf16 = str(tmp_path / "fp32"), str(tmp_path / "bf16")
+    train("main", train_args(dejavu_dataset, fp32, max_steps=1, config=cfg))
+    train("main", train_args(dejavu_dataset, bf16, max_steps=50, config=cfg, amp="bf16"))
+    a, log = read_log(fp32)[0], [r for r in read_log(bf16) if "total" in r]
+    assert a["amp"] == "fp32" and log[0]["amp"] == "bf16"
+    for term in ("l1", "ce", "mdn", "kl"):
+        assert log[0][term] != a[term], f"{term}: bf16 gave exactly the fp32 value"
+        assert abs(log[0][term] - a[term]) < 0.05 * abs(a[term]) + 0.02, term
+        late = np.mean([r[term] for r in log[-8:]])
+        assert late < log[0][term], f"{term}: first {log[0][term]:.4f}, last steps {late:.4f}"
 
 
 def test_resume_continues_where_it_stopped(dejavu_dataset, tmp_path):

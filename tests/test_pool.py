@@ -177,3 +177,17 @@ def test_evaluation_reports_each_source_and_the_pool(tiny_checkpoint, tiny_neare
     assert set(r["prior"]) == {"random N(0, I)", "test fonts' μ"}
     md = to_markdown(r, "tiny.pt", "ds", "train")
     assert "**pool**" in md and "pool wins" in md and "closest training font" in md
+
+
+def test_letter_reader_reads_real_glyphs_and_refuses_wrong_ones(dejavu_dataset):
+    """The prior's legibility measure: a font left out of the bank is read as its own letters;
+    the same images under the wrong characters, or blank ones, are not."""
+    from model.data import load_split
+    from model.evaluate import LetterReader
+
+    split = load_split(dejavu_dataset, "train")
+    imgs = np.stack([np.asarray(split.get("images", r)) for r in range(len(split))]).astype(np.float32) / 255
+    reader = LetterReader(imgs[1:])
+    assert reader.rate(imgs[0]) >= 0.8
+    assert reader.rate(np.roll(imgs[0], 1, axis=0)) <= 0.1
+    assert reader.rate(np.zeros_like(imgs[0])) <= 0.1
