@@ -35,6 +35,7 @@ import gradio as gr
 import numpy as np
 
 from model import preview as P
+from model.generate import RANDOM_TEMPERATURE
 from model.glyph import CHARS, GlyphError
 
 from . import map as stylemap
@@ -580,7 +581,7 @@ class StudioApp:
                 with gr.Tab("Random", id="random"):
                     with gr.Row():
                         c["r_seed"] = gr.Number(1, precision=0, label="Seed", elem_id="random-seed")
-                        c["r_temp"] = gr.Slider(0.1, 2.0, value=1.0, step=0.05, label="Temperature (latent scale)")
+                        c["r_temp"] = gr.Slider(0.1, 2.0, value=RANDOM_TEMPERATURE, step=0.05, label="Temperature (latent scale; 1 = N(0, I))")
                         c["r_go"] = gr.Button("Generate", variant="primary")
                         c["r_next"] = gr.Button("Another", elem_id="another")
             gr.HTML('<div class="dvf-section">The current font</div>')

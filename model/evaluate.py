@@ -38,6 +38,8 @@ REF_SETS = {1: "A", 2: "Aa", 4: "ABab", 8: "ABCDabcd"}
 # it under another family name (TeX Gyre Termes / TeXGyreTermesX, IndUni-P / Free Paladin …):
 # the family split cannot see that, so the evaluation also reports the fonts without one.
 TWIN_L1 = 0.01
+# a code "reads as a font" when at least this share of its 52 images reads as the right letter
+READ_FONT = 0.75
 
 
 def iou(a, b):
@@ -189,14 +191,19 @@ def prior_legibility(studio, train, codes: dict, n: int = 64, seed: int = 0, ban
     - ``letter_rate``: the share of the 52 images that a nearest-neighbour classifier reads
       as the letter asked for (case folded: o and O count alike), its bank being the 52
       glyphs of ``bank_fonts`` training fonts at 32² (L2). An image that looks like no
-      letter, or like another one, misses.
+      letter, or like another one, misses;
+    - ``fonts_read``: the share of codes with at least READ_FONT of their images read right.
+    The same draws are also scaled to the app's default temperature.
     A KL weight too small for the latent leaves holes in N(0, I) whose draws look like no
     font at all."""
     imgs = np.stack([np.asarray(train.get("images", r)) for r in range(len(train))]).astype(np.float32) / 255
     flat = torch.from_numpy(imgs.reshape(len(train), -1))
     reader = LetterReader(imgs, bank_fonts)
-    rng = np.random.default_rng(seed)
-    sets = {"random N(0, I)": rng.standard_normal((n, studio.cfg.latent)).astype(np.float32), **codes}
+    from .generate import RANDOM_TEMPERATURE
+
+    draws = np.random.default_rng(seed).standard_normal((n, studio.cfg.latent)).astype(np.float32)
+    t = RANDOM_TEMPERATURE
+    sets = {"random N(0, I)": draws, f"random N(0, {t:g}² I) (the app's default)": draws * t, **codes}
     out = {}
     for name, zs in sets.items():
         best, hits, decoded = [], [], []
@@ -207,7 +214,8 @@ def prior_legibility(studio, train, codes: dict, n: int = 64, seed: int = 0, ban
             q = torch.stack(decoded[s:s + 16]).flatten(1)
             best += (torch.cdist(q, flat, p=1).min(1).values / flat.shape[1]).tolist()
         hits = [reader.rate(img) for img in decoded]
-        out[name] = {"codes": len(zs), "nearest_font_l1": float(np.mean(best)), "letter_rate": float(np.mean(hits))}
+        out[name] = {"codes": len(zs), "nearest_font_l1": float(np.mean(best)), "letter_rate": float(np.mean(hits)),
+                     "fonts_read": float(np.mean(np.array(hits) >= READ_FONT))}
     return out
 
 
@@ -229,12 +237,15 @@ def prior_report(data: str, checkpoint: str, n: int = 64, fonts: int = 64) -> di
 
 def prior_markdown(prior: dict) -> list:
     lines = ["How letter-like the latent prior is: mean L1 (64²) between a code's 52 synthesized images "
-             "and the closest training font's 52 images, and the share of the 52 images a nearest-neighbour "
-             "classifier (52 glyphs of 600 training fonts, 32², case folded) reads as the letter asked for:", "",
-             "| codes | n | L1 to the closest training font ↓ | letters read right ↑ |", "|---|---|---|---|"]
+             "and the closest training font's 52 images; the share of the 52 images a nearest-neighbour "
+             "reader (52 glyphs of 600 training fonts, 32², case folded) reads as the letter asked for; and "
+             f"the share of codes with at least {READ_FONT:.0%} of their images read right:", "",
+             "| codes | n | L1 to the closest training font ↓ | letters read right ↑ | codes that read as a font ↑ |",
+             "|---|---|---|---|---|"]
     for k, v in prior.items():
         rate = f"{v['letter_rate']:.1%}" if "letter_rate" in v else "–"
-        lines.append(f"| {k} | {v['codes']} | {v['nearest_font_l1']:.4f} | {rate} |")
+        fonts = f"{v['fonts_read']:.0%}" if "fonts_read" in v else "–"
+        lines.append(f"| {k} | {v['codes']} | {v['nearest_font_l1']:.4f} | {rate} | {fonts} |")
     return lines
 
 

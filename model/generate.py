@@ -39,6 +39,10 @@ SOURCES = ("model", "nearest", "trace")
 DEFAULT_SOURCES = SOURCES
 FINE_MARGIN = 1.5  # a source's best goes to the fine stage if within this × the glyph's best at 64²
 MIN_INK = 0.25  # a winner draws at least this share of the synthesized image's ink (where any can)
+# random fonts: z ~ N(0, T² I). At T = 1 about half the draws of the shipped checkpoint read
+# as letters (the fonts' codes fill N(0, I) only partly, docs/measurements.md); T = 0.7 keeps
+# them nearer the fonts
+RANDOM_TEMPERATURE = 0.7
 COMPACTNESS = 0.005  # selection score: L1 + this × (commands / budget − 1)⁺
 
 
@@ -610,7 +614,8 @@ def main(argv=None):
     i.add_argument("--t", type=float, default=0.5)
     common(i)
     r = sub.add_parser("random", help="a new font from the latent prior")
-    r.add_argument("--temperature", type=float, default=1.0, help="scale of the latent draw")
+    r.add_argument("--temperature", type=float, default=RANDOM_TEMPERATURE,
+                   help=f"scale of the latent draw (1 = N(0, I); default {RANDOM_TEMPERATURE})")
     common(r)
     a = p.parse_args(argv)
     try:

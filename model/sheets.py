@@ -4,7 +4,9 @@
 
 - ``test_fonts.png``: 8 test-split fonts; per font four rows over a set of letters: ground
   truth, synthesized image, vector glyph (refined), and the references (A B a b) marked.
-- ``random_fonts.png``: 8 fonts drawn from N(0, I), synthesized image over vector glyph.
+- ``random_fonts.png``: 8 fonts drawn from N(0, I), synthesized image over vector glyph, each
+  labelled with how many of its 52 images a nearest-neighbour reader reads as the right letter;
+  ``random_fonts_t0.7.png``: the same seeds at the app's default scale, N(0, 0.7² I).
 """
 from __future__ import annotations
 
@@ -61,22 +63,25 @@ def test_sheet(studio, split, rows, refine=True, chars=SHOW):
     return np.concatenate(blocks, 0)
 
 
-def random_sheet(studio, n=8, refine=False, chars=SHOW):
+def random_sheet(studio, n=8, refine=False, chars=SHOW, reader=None, temperature=1.0):
+    """Seeds 0 … n−1 drawn from N(0, T² I). ``reader`` (an ``evaluate.LetterReader``): label
+    each draw with how many of its 52 synthesized images read as the right letter."""
     blocks = []
     for seed in range(n):
-        z = np.random.default_rng(seed).standard_normal(studio.cfg.latent).astype(np.float32)
+        z = np.random.default_rng(seed).standard_normal(studio.cfg.latent).astype(np.float32) * temperature
         res = studio.generate(z, None, samples=6, refine=refine, seed=seed)
         idx = [CHARS.index(c) for c in chars]
         vec = render([path_data(res.final.get(c) or []) for c in chars], 64)
         near = res.nearest[0][0] if res.nearest else ""
-        blocks += [_label(_tile(res.images64[idx]), f"seed {seed} (near {near})"),
-                   _label(_tile(vec), "  vector"), np.full((10, 190 + 48 * len(chars)), 255, np.uint8)]
+        read = f", {round(reader.rate(res.images64) * 52)}/52 read" if reader is not None else ""
+        blocks += [_label(_tile(res.images64[idx]), f"seed {seed} T={temperature:g} (near {near})"),
+                   _label(_tile(vec), f"  vector{read}"), np.full((10, 190 + 48 * len(chars)), 255, np.uint8)]
     return np.concatenate(blocks, 0)
 
 
 def main(argv=None):
     from .data import load_split
-    from .generate import DEFAULT_CHECKPOINT, DEFAULT_STYLE_MAP, Studio
+    from .generate import DEFAULT_CHECKPOINT, DEFAULT_STYLE_MAP, RANDOM_TEMPERATURE, Studio
 
     p = argparse.ArgumentParser(prog="python -m model.sheets")
     p.add_argument("--data", required=True)
@@ -92,8 +97,16 @@ def main(argv=None):
     rows = np.linspace(0, len(split) - 1, a.fonts).astype(int)
     os.makedirs(a.out, exist_ok=True)
     Image.fromarray(test_sheet(studio, split, rows, not a.no_refine)).save(os.path.join(a.out, "test_fonts.png"))
-    Image.fromarray(random_sheet(studio, 8, not a.no_refine)).save(os.path.join(a.out, "random_fonts.png"))
-    print(f"wrote {a.out}/test_fonts.png and {a.out}/random_fonts.png")
+    from .evaluate import LetterReader
+
+    train = load_split(a.data, "train")
+    reader = LetterReader(np.stack([np.asarray(train.get("images", r)) for r in range(len(train))]).astype(np.float32) / 255)
+    Image.fromarray(random_sheet(studio, 8, not a.no_refine, reader=reader)).save(os.path.join(a.out, "random_fonts.png"))
+    # the app's default scale too
+    t = RANDOM_TEMPERATURE
+    Image.fromarray(random_sheet(studio, 8, not a.no_refine, reader=reader, temperature=t)).save(
+        os.path.join(a.out, f"random_fonts_t{t:g}.png"))
+    print(f"wrote {a.out}/test_fonts.png, {a.out}/random_fonts.png and {a.out}/random_fonts_t{t:g}.png")
     return 0
 
 

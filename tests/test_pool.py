@@ -174,7 +174,9 @@ def test_evaluation_reports_each_source_and_the_pool(tiny_checkpoint, tiny_neare
     for m in ("model", "nearest", "trace", "pool"):
         assert 0 <= t[m]["l1"] < 1
     assert t["nearest"]["commands"] > 0 and t["pool"]["commands"] > 0
-    assert set(r["prior"]) == {"random N(0, I)", "test fonts' μ"}
+    assert len(r["prior"]) == 3 and {"random N(0, I)", "test fonts' μ"} <= set(r["prior"])
+    for v in r["prior"].values():
+        assert 0 <= v["letter_rate"] <= 1 and 0 <= v["fonts_read"] <= 1
     md = to_markdown(r, "tiny.pt", "ds", "train")
     assert "**pool**" in md and "pool wins" in md and "closest training font" in md
 
