@@ -115,14 +115,45 @@ def open_font(path: str) -> list[FontFace]:
         raise GlyphError("corrupt", f"{path}: damaged font file ({type(e).__name__}: {e})") from None
 
 
-def _name(font, *ids):
+def usable_name(s) -> bool:
+    """A name a person can read: printable, with at least two letters or digits (some
+    fonts carry placeholders such as '.\x7f' in their name table)."""
+    return bool(s) and s.isprintable() and sum(ch.isalnum() for ch in s) >= 2
+
+
+def display_names(meta: dict) -> dict:
+    """``meta`` with unusable family / style / full names replaced: from the other names
+    where they are usable, else from the file name."""
+    m = dict(meta)
+    stem = os.path.splitext(os.path.basename(m.get("path") or ""))[0] or "font"
+    ps = m.get("postscript_name") if usable_name(m.get("postscript_name")) else ""
+    if not usable_name(m.get("family")):
+        m["family"] = ps.split("-")[0] if ps else stem.split("-")[0]
+    if not usable_name(m.get("style")):
+        m["style"] = ""
+    if not usable_name(m.get("full_name")):
+        m["full_name"] = f"{m['family']} {m['style']}".strip() if m["style"] else (ps or stem).replace("-", " ")
+    return m
+
+
+def _name(font, *ids, check=usable_name):
+    """The first name record among ``ids`` that passes ``check`` (Windows English first, then
+    any other)."""
     table = font["name"] if "name" in font else None
     if table is None:
         return ""
     for i in ids:
         s = table.getDebugName(i)
-        if s:
+        if check(s and s.strip()):
             return s.strip()
+        for rec in table.names:
+            if rec.nameID == i:
+                try:
+                    t = rec.toUnicode().strip()
+                except (UnicodeDecodeError, ValueError):
+                    continue
+                if check(t):
+                    return t
     return ""
 
 
@@ -172,7 +203,7 @@ def _open_sfnt(path: str, index: int, font) -> FontFace:
     family = _name(font, 16, 1)
     style = _name(font, 17, 2)
     full = _name(font, 4) or f"{family} {style}".strip()
-    meta = {
+    meta = display_names({
         "path": path,
         "face": index,
         "format": "cff" if ("CFF " in font or "CFF2" in font) else "truetype",
@@ -186,9 +217,9 @@ def _open_sfnt(path: str, index: int, font) -> FontFace:
         "panose_family": pan_family,
         "panose_serif": pan_serif,
         "serif_hint": serif_hint(pan_family, pan_serif, full),
-        "license": _name(font, 13)[:300],
+        "license": _name(font, 13, check=bool)[:300],
         "units_per_em": upm,
-    }
+    })
     return FontFace(path, index, upm, meta, font.getGlyphSet(), names, advances)
 
 
@@ -231,6 +262,7 @@ def _open_type1(path: str) -> FontFace:
         "license": str(info.get("Notice", "") or info.get("Copyright", ""))[:300],
         "units_per_em": upm,
     }
+    meta = display_names(meta)
     face = FontFace(path, 0, upm, meta, font.getGlyphSet(), names, advances)
     # Type 1 advances live in the charstrings (hsbw); they are known once drawn.
     from fontTools.pens.basePen import NullPen

@@ -114,9 +114,12 @@ def compute(checkpoint: str, data: str, split_name: str = "train", perplexity: f
     idx = [CHARS.index(c) for c in THUMB_CHARS]
     thumbs = np.stack([np.asarray(split.get("images", r))[idx].reshape(len(idx), 32, 2, 32, 2).mean((2, 4))
                        for r in range(len(split))]).round().astype(np.uint8)
+    from .fonts import display_names
+
     meta = []
     for f in split.fonts:
         rec = {k: f.get(k) for k in META_KEYS}
+        rec.update({k: v for k, v in display_names(f).items() if k in ("family", "style", "full_name")})
         rec["license"] = (rec["license"] or "")[:120]
         meta.append(rec)
     return StyleMap(latents, xy.astype(np.float32), advance, meta, thumbs)

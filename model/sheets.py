@@ -40,6 +40,7 @@ def _label(strip, text, width=190):
 
 def test_sheet(studio, split, rows, refine=True, chars=SHOW):
     from .evaluate import font_outlines
+    from .fonts import display_names
     from .generate import References
 
     blocks = []
@@ -52,7 +53,7 @@ def test_sheet(studio, split, rows, refine=True, chars=SHOW):
         gt_img = render([path_data(gt[c]) for c in chars], 64)
         vec = render([path_data(res.final.get(c) or []) for c in chars], 64)
         synth = res.images64[idx]
-        name = split.fonts[int(row)]["full_name"]
+        name = display_names(split.fonts[int(row)])["full_name"]
         strip = [_label(_tile(gt_img), f"{name}"), _label(_tile(synth), "  synthesized"),
                  _label(_tile(vec), "  vector (refined)" if refine else "  vector (raw)")]
         refmark = np.full_like(strip[0], 255)

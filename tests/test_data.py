@@ -115,3 +115,36 @@ def test_unicase_font_is_dropped(tmp_path, dejavu_sans):
     fb.save(str(d / "Uni.otf"))
     s = build([str(d)], str(tmp_path / "ds"), workers=1, progress=False)
     assert s["dropped"]["unicase"] == 1 and s["kept"] == 0
+
+
+def test_unreadable_names_fall_back_to_usable_ones(tmp_path, dejavu_sans):
+    """Some fonts carry placeholders ('.\\x7f') in their name table; the font reader takes a
+    usable record of the same name ID where there is one, else the file name, and the style
+    map repairs datasets built before."""
+    from fontTools.ttLib import TTFont
+
+    from tests.conftest import build_cff_font
+    from model.fonts import display_names, open_font
+
+    path = build_cff_font(str(tmp_path / "Broken-Named-Bold.otf"), dejavu_sans, chars="AB", family="Junk")
+    f = TTFont(path)
+    name = f["name"]
+    for rec in list(name.names):
+        if rec.nameID in (1, 2, 4, 6, 16, 17):
+            name.removeNames(nameID=rec.nameID)
+    name.setName(".\x7f", 1, 3, 1, 0x409)
+    name.setName("\x7f", 2, 3, 1, 0x409)
+    name.setName(".\x7f", 4, 3, 1, 0x409)
+    name.setName("Broken Named Bold Mac", 4, 1, 0, 0)  # a usable record on another platform
+    f.save(path)
+    meta = open_font(path)[0].metadata
+    assert meta["full_name"] == "Broken Named Bold Mac"
+    assert meta["family"] == "Broken" and meta["style"] == ""
+    for v in (meta["family"], meta["full_name"]):
+        assert v.isprintable()
+    old = {"path": "/x/Roboto-Condensed-Bold.ttf", "family": ".\x7f", "style": "\x7f", "full_name": ".\x7f",
+           "postscript_name": "\x7f"}
+    fixed = display_names(old)
+    assert fixed["full_name"] == "Roboto Condensed Bold" and fixed["family"] == "Roboto"
+    assert display_names({"path": "/x/a.ttf", "family": "DejaVu Sans", "style": "Bold",
+                          "full_name": "DejaVu Sans Bold"})["full_name"] == "DejaVu Sans Bold"
