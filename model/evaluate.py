@@ -150,21 +150,28 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
             "k_nearest": k_nearest, "sources": sources, "fine_per_glyph": float(np.mean(fine_counts)) / len(others)}
 
 
-def _case_fold(i: int) -> int:
-    """A character's index with case folded away (A and a → the same letter)."""
-    return CHARS.index(CHARS[i].upper())
-
-
 class LetterReader:
     """A nearest-neighbour letter classifier: its bank is the 52 glyph images of ``fonts``
     fonts (spread evenly over ``images``, (fonts, 52, S, S) in [0, 1]) at S/2 (L2 distance);
     an image is read as its nearest bank glyph's letter, case folded."""
 
+    FOLDED = torch.tensor([CHARS.index(c.upper()) for c in CHARS])  # A and a → the same letter
+
     def __init__(self, images: np.ndarray, fonts: int = 600):
-        pick = np.unique(np.linspace(0, len(images) - 1, min(fonts, len(images))).astype(int))
-        self.bank = self._small(images[pick])
-        self.label = torch.tensor([_case_fold(i) for i in range(len(CHARS))]).repeat(len(pick))
+        pick = self.pick(len(images), fonts)
+        self.bank = self._small(np.asarray(images)[pick])
+        self.label = self.FOLDED.repeat(len(pick))
         self.bank_sq = (self.bank * self.bank).sum(1)
+
+    @staticmethod
+    def pick(n: int, fonts: int) -> np.ndarray:
+        return np.unique(np.linspace(0, n - 1, min(fonts, n)).astype(int))
+
+    @classmethod
+    def from_split(cls, split, fonts: int = 600) -> "LetterReader":
+        """Reads only the bank's fonts from the shards."""
+        rows = cls.pick(len(split), fonts)
+        return cls(np.stack([np.asarray(split.get("images", int(r))) for r in rows]).astype(np.float32) / 255, fonts)
 
     @staticmethod
     def _small(x) -> torch.Tensor:
@@ -178,8 +185,7 @@ class LetterReader:
 
     def rate(self, images52) -> float:
         """The share of a font's 52 images (in CHARS order) read as the letter they should be."""
-        want = torch.tensor([_case_fold(i) for i in range(len(CHARS))])
-        return float((self.read(images52) == want).float().mean())
+        return float((self.read(images52) == self.FOLDED).float().mean())
 
 
 @torch.no_grad()
@@ -206,7 +212,7 @@ def prior_legibility(studio, train, codes: dict, n: int = 64, seed: int = 0, ban
     sets = {"random N(0, I)": draws, f"random N(0, {t:g}² I) (the app's default)": draws * t, **codes}
     out = {}
     for name, zs in sets.items():
-        best, hits, decoded = [], [], []
+        best, decoded = [], []
         for z in zs:
             zt = torch.from_numpy(np.asarray(z, np.float32))[None].expand(len(CHARS), -1)
             decoded.append(studio.model.decode_image(zt, torch.arange(len(CHARS))))
@@ -243,9 +249,7 @@ def prior_markdown(prior: dict) -> list:
              "| codes | n | L1 to the closest training font ↓ | letters read right ↑ | codes that read as a font ↑ |",
              "|---|---|---|---|---|"]
     for k, v in prior.items():
-        rate = f"{v['letter_rate']:.1%}" if "letter_rate" in v else "–"
-        fonts = f"{v['fonts_read']:.0%}" if "fonts_read" in v else "–"
-        lines.append(f"| {k} | {v['codes']} | {v['nearest_font_l1']:.4f} | {rate} | {fonts} |")
+        lines.append(f"| {k} | {v['codes']} | {v['nearest_font_l1']:.4f} | {v['letter_rate']:.1%} | {v['fonts_read']:.0%} |")
     return lines
 
 

@@ -100,8 +100,7 @@ def main(argv=None):
     Image.fromarray(test_sheet(studio, split, rows, not a.no_refine)).save(os.path.join(a.out, "test_fonts.png"))
     from .evaluate import LetterReader
 
-    train = load_split(a.data, "train")
-    reader = LetterReader(np.stack([np.asarray(train.get("images", r)) for r in range(len(train))]).astype(np.float32) / 255)
+    reader = LetterReader.from_split(load_split(a.data, "train"))
     Image.fromarray(random_sheet(studio, 8, not a.no_refine, reader=reader)).save(os.path.join(a.out, "random_fonts.png"))
     # the app's default scale too
     t = RANDOM_TEMPERATURE
