@@ -49,6 +49,10 @@ class Config:
     w_l1: float = 1.0
     w_percep: float = 0.0
     w_kl: float = 0.1
+    # aggregate-posterior term: the KL from N(0, I) of the Gaussian that moment-matches the
+    # batch's mixture of posteriors, so that the codes of the corpus fill the prior that
+    # random fonts are drawn from (the per-font KL alone left them at ~0.4 variance)
+    w_agg: float = 0.0
     w_ce: float = 1.0
     w_mdn: float = 1.0
     w_ras: float = 1.0
@@ -337,11 +341,13 @@ class DeepVecFont(nn.Module):
         nll = mdn_nll(pi, mdn_mu, ls, feats[..., N_TYPES:])
         losses["mdn"] = (nll * used).sum() / used.sum().clamp(min=1)
         losses["kl"] = -0.5 * torch.mean(1 + logvar - mu.pow(2) - logvar.exp())
+        if cfg.w_agg > 0 and B > 1:
+            losses["agg"] = aggregate_kl(mu, logvar)
         if ndr is not None and cfg.w_ras > 0:
             sampled = gumbel_sequence(logits, pi, mdn_mu, ls, cfg.gumbel_tau)
             losses["ras"] = F.l1_loss(ndr(sampled), tgt_img)
         w = {"l1": cfg.w_l1, "percep": cfg.w_percep, "ce": cfg.w_ce, "mdn": cfg.w_mdn,
-             "kl": cfg.w_kl, "ras": cfg.w_ras}
+             "kl": cfg.w_kl, "agg": cfg.w_agg, "ras": cfg.w_ras}
         losses["total"] = sum(w[k] * v for k, v in losses.items())
         return losses
 
@@ -422,6 +428,16 @@ def mdn_nll(pi, mu, log_sigma, target):
     z = (target[..., None] - mu) / log_sigma.exp()
     log_n = -0.5 * z * z - log_sigma - 0.5 * math.log(2 * math.pi)
     return -torch.logsumexp(log_w + log_n, -1)
+
+
+def aggregate_kl(mu, logvar):
+    """KL(N(m, v) ‖ N(0, 1)) per latent dimension, averaged: (m, v) are the mean and
+    variance of the batch's aggregate posterior, the mixture of the fonts' N(μ_b, σ_b²) —
+    m = mean μ_b, v = var μ_b (unbiased, an estimate for the corpus rather than the batch)
+    + mean σ_b². Zero when the codes of the corpus spread like the prior."""
+    m = mu.mean(0)
+    v = mu.var(0, correction=1) + logvar.exp().mean(0)
+    return 0.5 * torch.mean(v + m * m - 1 - torch.log(v))
 
 
 def gumbel_sequence(logits, pi, mu, log_sigma, tau: float = 1.0):

@@ -78,15 +78,16 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
     ious = {m: [] for m in methods}
     cmds = {m: [] for m in ("gt", *methods[:-1])}
     wins, twins = [], []
-    seconds, fine_counts, codes = [], [], []
+    seconds, fine_counts, codes, logvars = [], [], [], []
     for row in tqdm(rows, desc="evaluating", disable=not progress, file=sys.stderr):
         gt = font_outlines(split, int(row))
         gt_img = render([path_data(gt[c]) for c in others], 256)
         refs = References(ref_chars, {c: gt[c] for c in ref_chars},
                           {c: float(split.get("advance", int(row))[CHARS.index(c)]) for c in ref_chars})
         t = time.perf_counter()
-        z = studio.encode(refs)
+        z, logvar = studio.posterior(refs)
         codes.append(z)
+        logvars.append(logvar)
         res = studio.generate(z, refs, samples=samples, refine=True, sources=sources, k_nearest=k_nearest)
         seconds.append(time.perf_counter() - t)
         fine_counts.append(sum(x.stage == "fine" for c in others for x in res.pool[c]))
@@ -144,7 +145,8 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
     table_clean = tabulate(clean) if any(clean) else None
     nr = validation_by_refs(studio, split, rows)
     prior = prior_legibility(studio, train, {"test fonts' μ": np.stack(codes)})
-    return {"prior": prior, "fonts": int(len(rows)), "table": table, "table_no_twin": table_clean,
+    spread = posterior_spread(np.stack(codes), np.stack(logvars)) if len(codes) > 1 else None
+    return {"prior": prior, "spread": spread, "fonts": int(len(rows)), "table": table, "table_no_twin": table_clean,
             "twins": int(sum(twins)), "gt_commands": float(np.mean(np.concatenate(cmds["gt"]))),
             "by_refs": nr, "seconds_per_font": float(np.mean(seconds)), "samples": samples,
             "k_nearest": k_nearest, "sources": sources, "fine_per_glyph": float(np.mean(fine_counts)) / len(others)}
@@ -234,14 +236,28 @@ def prior_report(data: str, checkpoint: str, n: int = 64, fonts: int = 64) -> di
     studio = Studio(checkpoint, None, nearest=None)
     split, train = load_split(data, "test"), load_split(data, "train")
     rows = np.unique(np.linspace(0, len(split) - 1, min(fonts, len(split))).astype(int))
-    codes = []
+    post = []
     for row in rows:
         gt = font_outlines(split, int(row))
-        codes.append(studio.encode(References(list("ABab"), {c: gt[c] for c in "ABab"})))
-    return prior_legibility(studio, train, {"test fonts' μ": np.stack(codes)}, n=n)
+        post.append(studio.posterior(References(list("ABab"), {c: gt[c] for c in "ABab"})))
+    mu, logvar = (np.stack(x) for x in zip(*post))
+    return {"prior": prior_legibility(studio, train, {"test fonts' μ": mu}, n=n),
+            "spread": posterior_spread(mu, logvar)}
 
 
-def prior_markdown(prior: dict) -> list:
+def posterior_spread(mu: np.ndarray, logvar: np.ndarray) -> dict:
+    """How far the fonts' codes fill the prior: per latent dimension the variance of their
+    aggregate posterior (var μ + mean σ², 1 where it matches N(0, I)) and ``aggregate_kl``,
+    the term ``w_agg`` trains (0 where the moments match)."""
+    from .deepvecfont import aggregate_kl
+
+    var = mu.var(0, ddof=1) + np.exp(logvar).mean(0)
+    q = np.quantile(var, [0.1, 0.5, 0.9])
+    return {"fonts": int(len(mu)), "var_p10": float(q[0]), "var_median": float(q[1]), "var_p90": float(q[2]),
+            "aggregate_kl": float(aggregate_kl(torch.from_numpy(mu), torch.from_numpy(logvar)))}
+
+
+def prior_markdown(prior: dict, spread: dict | None = None) -> list:
     lines = ["How letter-like the latent prior is: mean L1 (64²) between a code's 52 synthesized images "
              "and the closest training font's 52 images; the share of the 52 images a nearest-neighbour "
              "reader (52 glyphs of 600 training fonts, 32², case folded) reads as the letter asked for; and "
@@ -250,6 +266,11 @@ def prior_markdown(prior: dict) -> list:
              "|---|---|---|---|---|"]
     for k, v in prior.items():
         lines.append(f"| {k} | {v['codes']} | {v['nearest_font_l1']:.4f} | {v['letter_rate']:.1%} | {v['fonts_read']:.0%} |")
+    if spread:
+        s = spread
+        lines += ["", f"Spread of the {s['fonts']} test fonts' codes (variance of their aggregate posterior per "
+                  f"latent dimension, 1 = the prior's): 10 / 50 / 90 % quantiles {s['var_p10']:.2f} / "
+                  f"{s['var_median']:.2f} / {s['var_p90']:.2f}; aggregate KL {s['aggregate_kl']:.3f} nats per dimension."]
     return lines
 
 
@@ -316,7 +337,7 @@ def to_markdown(r: dict, checkpoint: str, data: str, split: str) -> str:
     for k, v in r["by_refs"].items():
         lines.append(f"| {k} | {REF_SETS[int(k)]} | {v['l1']:.4f} | {v['mdn']:.4f} | {v['ce']:.4f} |")
     if "prior" in r:
-        lines += [""] + prior_markdown(r["prior"])
+        lines += [""] + prior_markdown(r["prior"], r.get("spread"))
     return "\n".join(lines) + "\n"
 
 
@@ -337,9 +358,9 @@ def main(argv=None):
     a = p.parse_args(argv)
     torch.set_num_threads(cpu_threads())
     if a.prior_only:
-        prior = prior_report(a.data, a.checkpoint)
-        print(json.dumps(prior))
-        print("\n".join(prior_markdown(prior)))
+        rep = prior_report(a.data, a.checkpoint)
+        print(json.dumps(rep))
+        print("\n".join(prior_markdown(rep["prior"], rep["spread"])))
         return 0
     r = evaluate(a.data, a.split, a.n, a.checkpoint, a.style_map, a.samples, a.k_nearest)
     md = to_markdown(r, os.path.relpath(a.checkpoint), a.data, a.split)

@@ -229,22 +229,27 @@ class Studio:
 
     # ---------------------------------------------------------------------- latent
 
-    @torch.no_grad()
     def encode(self, refs: References) -> np.ndarray:
+        """The references' code z = μ."""
+        return self.posterior(refs)[0]
+
+    @torch.no_grad()
+    def posterior(self, refs: References) -> tuple:
+        """The encoder's (μ, log σ²) for the references, each (latent,)."""
         if not 1 <= len(refs.chars) <= 8:
             raise GlyphError("references", f"give 1 to 8 reference glyphs, not {len(refs.chars)}")
         cfg = self.cfg
         tensors = refs.tensors(cfg.max_commands)
         R, T, S = len(refs.chars), cfg.rows, cfg.image_size
         images = render([path_data(tensors[c]) for c in refs.chars], S)
-        mu, _ = self.model.encode(
+        mu, logvar = self.model.encode(
             torch.from_numpy(images)[None],
             torch.from_numpy(np.stack([tensors[c].types for c in refs.chars]).astype(np.int64))[None],
             torch.from_numpy(np.stack([tensors[c].args for c in refs.chars]))[None],
             torch.tensor([[CHARS.index(c) for c in refs.chars]]),
             torch.tensor([[tensors[c].length for c in refs.chars]]),
             torch.ones(1, R, dtype=torch.bool))
-        return mu[0].numpy()
+        return mu[0].numpy(), logvar[0].numpy()
 
     def latent_of(self, font: str) -> np.ndarray:
         """A font's code: a style-map name, or a font file encoded from A B a b."""

@@ -52,6 +52,47 @@ def test_every_loss_term_goes_down(dejavu_dataset, tmp_path):
     assert np.mean([r["l1"] for r in sr_log[-5:]]) < sr_log[0]["l1"]
 
 
+def test_aggregate_kl_is_the_moment_matched_kl():
+    """aggregate_kl: the KL from N(0, 1) of the Gaussian with the batch mixture's moments,
+    per dimension, averaged; zero when the codes spread exactly like the prior."""
+    from model.deepvecfont import aggregate_kl
+
+    mu = torch.tensor([[0.0, 1.0], [1.0, 1.0], [2.0, 1.0]])  # dim 0: mean 1, var 1; dim 1: mean 1, var 0
+    logvar = torch.log(torch.tensor([[0.5, 0.25]] * 3))
+    want = 0.5 * ((1.5 + 1 - 1 - math.log(1.5)) + (0.25 + 1 - 1 - math.log(0.25))) / 2
+    assert aggregate_kl(mu, logvar).item() == pytest.approx(want, rel=1e-6)
+
+    x = torch.randn(64, 8, generator=torch.Generator().manual_seed(0), dtype=torch.float64)
+    x = (x - x.mean(0)) / x.std(0) * math.sqrt(0.75)  # var μ 0.75 + σ² 0.25 = 1, mean 0
+    assert abs(aggregate_kl(x, torch.full_like(x, math.log(0.25))).item()) < 1e-12
+    assert aggregate_kl(0.5 * x, torch.full_like(x, math.log(0.25))).item() > 0.05  # codes too tight
+
+
+def test_aggregate_term_enters_the_training_loss(dejavu_dataset):
+    """With w_agg > 0 the main model's loss gains aggregate_kl of the batch's posteriors,
+    weighted; without it the term is absent."""
+    from model.data import load_split
+    from model.deepvecfont import aggregate_kl
+    from model.train import Batcher
+
+    cfg = make_config("tiny", w_agg=0.5, w_ras=0.0)
+    torch.manual_seed(0)
+    net = DeepVecFont(cfg)
+    batch = {k: torch.as_tensor(v) for k, v in Batcher(load_split(dejavu_dataset, "train"), cfg).batch().items()}
+    torch.manual_seed(1)
+    with_agg = net(batch)
+    net.cfg = make_config("tiny", w_agg=0.0, w_ras=0.0)
+    torch.manual_seed(1)
+    without = net(batch)
+    assert "agg" not in without
+    with torch.no_grad():
+        mu, logvar = net.encode(batch["ref_images"], batch["ref_types"], batch["ref_args"],
+                                batch["ref_chars"], batch["ref_lengths"], batch["ref_mask"])
+    assert with_agg["agg"].item() == pytest.approx(aggregate_kl(mu, logvar).item(), rel=1e-5)
+    assert with_agg["agg"].item() > 0
+    assert (with_agg["total"] - without["total"]).item() == pytest.approx(0.5 * with_agg["agg"].item(), rel=1e-4)
+
+
 def test_bf16_autocast_trains(dejavu_dataset, tmp_path):
     """The GPU's mixed precision (bf16 autocast, the default under --device cuda) run on the
     CPU: the same first step as fp32 within bf16's rounding, though not bit-equal, and every
