@@ -52,7 +52,7 @@ class Config:
     # aggregate-posterior term: the KL from N(0, I) of the Gaussian that moment-matches the
     # batch's mixture of posteriors, so that the codes of the corpus fill the prior that
     # random fonts are drawn from (the per-font KL alone left them at ~0.4 variance)
-    w_agg: float = 0.0
+    w_agg: float = 1.0
     w_ce: float = 1.0
     w_mdn: float = 1.0
     w_ras: float = 1.0
@@ -80,8 +80,9 @@ class Config:
 
 
 PRESETS = {
+    # tiny: for tests; 4 codes a batch are too few to estimate the aggregate moments (w_agg off)
     "tiny": dict(img_base=8, seq_hidden=64, n_gauss=8, feat=64, latent=32, ndr_hidden=64,
-                 ndr_base=8, sr_base=4, batch_fonts=4, targets=4, warmup=5),
+                 ndr_base=8, sr_base=4, batch_fonts=4, targets=4, warmup=5, w_agg=0.0),
     "small": dict(),
     "original": dict(img_base=64, seq_hidden=512, enc_layers=4, dec_layers=4, ndr_hidden=512,
                      ndr_base=64, feat=512, batch_fonts=64, lr=2e-4),
@@ -435,6 +436,8 @@ def aggregate_kl(mu, logvar):
     variance of the batch's aggregate posterior, the mixture of the fonts' N(μ_b, σ_b²) —
     m = mean μ_b, v = var μ_b (unbiased, an estimate for the corpus rather than the batch)
     + mean σ_b². Zero when the codes of the corpus spread like the prior."""
+    dt = torch.promote_types(mu.dtype, torch.float32)  # bf16 codes (autocast): moments in fp32
+    mu, logvar = mu.to(dt), logvar.to(dt)
     m = mu.mean(0)
     v = mu.var(0, correction=1) + logvar.exp().mean(0)
     return 0.5 * torch.mean(v + m * m - 1 - torch.log(v))

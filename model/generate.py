@@ -39,10 +39,10 @@ SOURCES = ("model", "nearest", "trace")
 DEFAULT_SOURCES = SOURCES
 FINE_MARGIN = 1.5  # a source's best goes to the fine stage if within this × the glyph's best at 64²
 MIN_INK = 0.25  # a winner draws at least this share of the synthesized image's ink (where any can)
-# random fonts: z ~ N(0, T² I). At T = 1 about half the draws of the shipped checkpoint read
-# as letters (the fonts' codes fill N(0, I) only partly, docs/measurements.md); T = 0.7 keeps
-# them nearer the fonts
-RANDOM_TEMPERATURE = 0.7
+# random fonts: z ~ N(0, T² I). At T = 1 (the prior itself) 80 % of the shipped checkpoint's
+# draws read as a font, at T = 0.8 91 % (docs/measurements.md): the default trades a little
+# variety for fewer misses
+RANDOM_TEMPERATURE = 0.8
 COMPACTNESS = 0.005  # selection score: L1 + this × (commands / budget − 1)⁺
 
 

@@ -34,6 +34,7 @@ def pack(data: str, out: str, split_name: str = "train", progress: bool = True) 
     from tqdm import tqdm
 
     from .data import load_split
+    from .fonts import display_names
 
     split = load_split(data, split_name)
     types_out, pts_out, cmd_start, pt_start = [], [], [0], [0]
@@ -65,7 +66,7 @@ def pack(data: str, out: str, split_name: str = "train", progress: bool = True) 
         "cmd_start": np.asarray(cmd_start, np.int32),
         "pt_start": np.asarray(pt_start, np.int32),
         "rows": np.asarray([f["row"] for f in split.fonts], np.int32),
-        "names": np.asarray([f.get("full_name") or "" for f in split.fonts], dtype=str),
+        "names": np.asarray([display_names(f)["full_name"] for f in split.fonts], dtype=str),
         "char_commands": counts.mean(0).astype(np.float32),
     }
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
@@ -95,8 +96,16 @@ class NearestOutlines:
 
     def matches(self, meta: list) -> bool:
         """Whether a style map's fonts (their rows and names) are the ones packed here."""
-        return all(int(m["row"]) in self.row_index and self.names[self.row_index[int(m["row"])]] ==
-                   (m.get("full_name") or "") for m in meta)
+        from .fonts import usable_name
+
+        def same(m):
+            if int(m["row"]) not in self.row_index:
+                return False
+            mine = self.names[self.row_index[int(m["row"])]]
+            # an unusable name here (an asset packed before names were repaired, e.g. '.\x7f')
+            # is one the style map shows repaired (model.fonts.display_names)
+            return mine == (m.get("full_name") or "") or not usable_name(mine)
+        return all(same(m) for m in meta)
 
     def counts(self, row: int) -> np.ndarray:
         """Command counts of one training font's 52 letters."""

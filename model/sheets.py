@@ -6,7 +6,7 @@
   truth, synthesized image, vector glyph (refined), and the references (A B a b) marked.
 - ``random_fonts.png``: 8 fonts drawn from N(0, I), synthesized image over vector glyph, each
   labelled with how many of its 52 images a nearest-neighbour reader reads as the right letter;
-  ``random_fonts_t0.7.png``: the same seeds at the app's default scale, N(0, 0.7² I).
+  ``random_fonts_t<T>.png``: the same seeds at the app's default scale T, N(0, T² I).
 """
 from __future__ import annotations
 

@@ -193,3 +193,28 @@ def test_letter_reader_reads_real_glyphs_and_refuses_wrong_ones(dejavu_dataset):
     assert reader.rate(imgs[0]) >= 0.8
     assert reader.rate(np.roll(imgs[0], 1, axis=0)) <= 0.1
     assert reader.rate(np.zeros_like(imgs[0])) <= 0.1
+
+
+def test_shipped_assets_agree_so_the_app_pools_nearest_fonts():
+    """The shipped checkpoint, style map and nearest-font outlines load together with every
+    source on (a style map remade with repaired names once turned the nearest source off)."""
+    from model.generate import SOURCES, Studio
+
+    st = Studio()
+    assert st.nearest is not None, st.nearest_problem
+    assert st.nearest_problem is None and st.style_map is not None
+    assert len(st.nearest) == len(st.style_map.meta)
+    assert "nearest" in SOURCES
+
+
+def test_nearest_asset_accepts_repaired_names_only_for_unusable_ones(dejavu_dataset, tiny_nearest):
+    from model.nearest import NearestOutlines
+
+    asset = NearestOutlines.load(tiny_nearest)
+    row = next(iter(asset.row_index))
+    meta = [{"row": row, "full_name": asset.names[asset.row_index[row]]}]
+    assert asset.matches(meta)
+    assert not asset.matches([{**meta[0], "full_name": "Another Font"}])
+    assert not asset.matches([{**meta[0], "row": max(asset.row_index) + 1}])
+    asset.names[asset.row_index[row]] = ".\x7f"  # as an asset packed before the names were repaired
+    assert asset.matches([{**meta[0], "full_name": "Roboto Condensed Light"}])
