@@ -431,15 +431,19 @@ def mdn_nll(pi, mu, log_sigma, target):
     return -torch.logsumexp(log_w + log_n, -1)
 
 
-def aggregate_kl(mu, logvar):
-    """KL(N(m, v) ‖ N(0, 1)) per latent dimension, averaged: (m, v) are the mean and
-    variance of the batch's aggregate posterior, the mixture of the fonts' N(μ_b, σ_b²) —
-    m = mean μ_b, v = var μ_b (unbiased, an estimate for the corpus rather than the batch)
-    + mean σ_b². Zero when the codes of the corpus spread like the prior."""
-    dt = torch.promote_types(mu.dtype, torch.float32)  # bf16 codes (autocast): moments in fp32
+def aggregate_moments(mu, logvar):
+    """Per latent dimension the mean m and variance v of the aggregate posterior, the mixture
+    of the fonts' N(μ_b, σ_b²): m = mean μ_b, v = var μ_b (unbiased, an estimate for the
+    corpus rather than the batch) + mean σ_b². In fp32 also for bf16 codes (autocast)."""
+    dt = torch.promote_types(mu.dtype, torch.float32)
     mu, logvar = mu.to(dt), logvar.to(dt)
-    m = mu.mean(0)
-    v = mu.var(0, correction=1) + logvar.exp().mean(0)
+    return mu.mean(0), mu.var(0, correction=1) + logvar.exp().mean(0)
+
+
+def aggregate_kl(mu, logvar):
+    """KL(N(m, v) ‖ N(0, 1)) per latent dimension, averaged, for the aggregate moments (m, v)
+    of ``aggregate_moments``. Zero when the codes of the corpus spread like the prior."""
+    m, v = aggregate_moments(mu, logvar)
     return 0.5 * torch.mean(v + m * m - 1 - torch.log(v))
 
 

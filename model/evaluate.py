@@ -249,12 +249,12 @@ def posterior_spread(mu: np.ndarray, logvar: np.ndarray) -> dict:
     """How far the fonts' codes fill the prior: per latent dimension the variance of their
     aggregate posterior (var μ + mean σ², 1 where it matches N(0, I)) and ``aggregate_kl``,
     the term ``w_agg`` trains (0 where the moments match)."""
-    from .deepvecfont import aggregate_kl
+    from .deepvecfont import aggregate_kl, aggregate_moments
 
-    var = mu.var(0, ddof=1) + np.exp(logvar).mean(0)
-    q = np.quantile(var, [0.1, 0.5, 0.9])
+    mu, logvar = torch.from_numpy(mu), torch.from_numpy(logvar)
+    q = np.quantile(aggregate_moments(mu, logvar)[1].numpy(), [0.1, 0.5, 0.9])
     return {"fonts": int(len(mu)), "var_p10": float(q[0]), "var_median": float(q[1]), "var_p90": float(q[2]),
-            "aggregate_kl": float(aggregate_kl(torch.from_numpy(mu), torch.from_numpy(logvar)))}
+            "aggregate_kl": float(aggregate_kl(mu, logvar))}
 
 
 def prior_markdown(prior: dict, spread: dict | None = None) -> list:
