@@ -6,7 +6,7 @@ import argparse
 import os
 import sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from model import DEFAULT_CHECKPOINT, DEFAULT_NEAREST, DEFAULT_STYLE_MAP
 
 
 def launch(checkpoint: str, style_map: str | None, host: str = "127.0.0.1", port: int | None = 7860,
@@ -14,7 +14,7 @@ def launch(checkpoint: str, style_map: str | None, host: str = "127.0.0.1", port
     """Load the model, build the page and serve it; → (demo, local url)."""
     import torch
 
-    from model.generate import DEFAULT_NEAREST, Studio
+    from model.synthesis.studio import DEFAULT_NEAREST, Studio
 
     from .ui import MAX_UPLOAD_BYTES, build
 
@@ -32,9 +32,9 @@ def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m app", description="DeepVecFont studio (web app)")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default: this machine only)")
     p.add_argument("--port", type=int, default=7860)
-    p.add_argument("--checkpoint", default=os.path.join(ROOT, "assets", "deepvecfont.pt"))
-    p.add_argument("--style-map", default=os.path.join(ROOT, "assets", "style_map.npz"))
-    p.add_argument("--nearest", default=os.path.join(ROOT, "assets", "nearest_outlines.npz"),
+    p.add_argument("--checkpoint", default=DEFAULT_CHECKPOINT)
+    p.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
+    p.add_argument("--nearest", default=DEFAULT_NEAREST,
                    help="the training fonts' outlines, for the nearest-font candidates")
     p.add_argument("--share", action="store_true", help="ask Gradio for a public share link")
     return p

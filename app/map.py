@@ -14,7 +14,7 @@ import os
 import gradio as gr
 import plotly
 
-from model.preview import data_uri, thumb_png
+from model.report.preview import data_uri, thumb_png
 
 PLOTLY_JS = os.path.join(os.path.dirname(plotly.__file__), "package_data", "plotly.min.js")
 

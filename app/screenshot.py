@@ -13,7 +13,7 @@ import sys
 import tempfile
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from model import DEFAULT_CHECKPOINT, DEFAULT_STYLE_MAP, EXAMPLES_DIR, ROOT
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 
@@ -26,9 +26,9 @@ def _free_port() -> int:
 
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m app.screenshot")
-    p.add_argument("--checkpoint", default=os.path.join(ROOT, "assets", "deepvecfont.pt"))
-    p.add_argument("--style-map", default=os.path.join(ROOT, "assets", "style_map.npz"))
-    p.add_argument("--font", default=os.path.join(ROOT, "assets", "examples", "Accanthis-ADF-Std-Italic.otf"))
+    p.add_argument("--checkpoint", default=DEFAULT_CHECKPOINT)
+    p.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
+    p.add_argument("--font", default=os.path.join(EXAMPLES_DIR, "Accanthis-ADF-Std-Italic.otf"))
     p.add_argument("--chars", default="Hag")
     p.add_argument("--refine", action="store_true", help="refine before the picture (slower)")
     p.add_argument("--text", default="Hamburgefonstiv\nThe quick brown fox jumps over the lazy dog")
@@ -38,8 +38,8 @@ def main(argv=None):
     a = p.parse_args(argv)
     from playwright.sync_api import sync_playwright
 
-    from model.fonts import open_font
-    from model.glyph import path_data, svg_document, svg_filename
+    from model.outline.fonts import open_font
+    from model.outline.glyph import path_data, svg_document, svg_filename
 
     from .__main__ import launch
 

@@ -1,5 +1,5 @@
 """The studio's page: layout and callbacks. Every callback turns the page's inputs into a
-call of ``model.generate.Studio`` or ``model.preview`` and formats what comes back; results
+call of ``model.synthesis.studio.Studio`` or ``model.preview`` and formats what comes back; results
 live in the session's ``gr.State``, never in this module.
 
 Named endpoints (``api_name``), usable from ``gradio_client``:
@@ -34,14 +34,13 @@ import zipfile
 import gradio as gr
 import numpy as np
 
-from model import preview as P
-from model.generate import RANDOM_TEMPERATURE
-from model.glyph import CHARS, GlyphError
+from model import EXAMPLES_DIR, ROOT
+from model.report import preview as P
+from model.synthesis.studio import RANDOM_TEMPERATURE
+from model.outline.glyph import CHARS, GlyphError
 
 from . import map as stylemap
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-EXAMPLES_DIR = os.path.join(ROOT, "assets", "examples")
 MAX_UPLOAD_BYTES = 5 * 1024 * 1024
 MAX_REFERENCES = 8
 FONT_TYPES = [".ttf", ".otf", ".ttc", ".otc", ".pfb", ".pfa", ".t1"]
@@ -504,7 +503,7 @@ class StudioApp:
                     if sm is not None:
                         c["map"] = stylemap.style_map_component(sm)
                     else:
-                        c["map"] = gr.HTML("<p>No style map: run <code>python -m model.latent_map</code>.</p>")
+                        c["map"] = gr.HTML("<p>No style map: run <code>python -m model.data.style_map</code>.</p>")
                 with gr.Column(scale=2, min_width=340):
                     c["search"] = gr.Textbox(label="Find a font on the map (Enter)", placeholder="e.g. Serif Bold",
                                              elem_id="search")

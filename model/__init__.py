@@ -1,4 +1,18 @@
+"""DeepVecFont, stage by stage: ``outline`` (glyphs, fonts, SVG in and OTF out) → ``data``
+(the corpus, batches, style map, nearest outlines) → ``nets`` (the networks) → ``training``
+→ ``synthesis`` (encode, decode, the candidate pool, refinement, the output folder) →
+``report`` (evaluation, sheets, previews, benchmarks); ``cli`` holds the command lines.
+
+This module owns the two things every stage shares: the torch thread count and the paths of
+the shipped assets (the only place they are spelled)."""
 import os
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ASSETS = os.path.join(ROOT, "assets")
+DEFAULT_CHECKPOINT = os.path.join(ASSETS, "deepvecfont.pt")
+DEFAULT_STYLE_MAP = os.path.join(ASSETS, "style_map.npz")
+DEFAULT_NEAREST = os.path.join(ASSETS, "nearest_outlines.npz")
+EXAMPLES_DIR = os.path.join(ASSETS, "examples")
 
 
 def cpu_threads(default: int | None = None) -> int:

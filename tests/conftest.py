@@ -12,7 +12,7 @@ from fontTools.pens.t2CharStringPen import T2CharStringPen
 from fontTools.pens.transformPen import TransformPen
 from fontTools.ttLib import TTFont
 
-from model.glyph import CHARS
+from model.outline.glyph import CHARS
 
 DEJAVU_DIRS = ["/usr/share/fonts/truetype/dejavu", "/usr/share/fonts/dejavu",
                "/usr/local/share/fonts"]
@@ -115,7 +115,7 @@ def font_folder(tmp_path, dejavu_sans, dejavu_serif):
 @pytest.fixture(scope="session")
 def dejavu_dataset(tmp_path_factory, dejavu_sans):
     """A dataset built from the machine's DejaVu fonts plus slanted CFF versions of them."""
-    from model.data import build
+    from model.data.corpus import build
 
     root = tmp_path_factory.mktemp("dejavu_ds")
     fonts = root / "fonts"
@@ -138,9 +138,9 @@ def tiny_checkpoint(tmp_path_factory, dejavu_dataset):
     the app ships it, with its style map: (checkpoint path, style map path)."""
     import argparse
 
-    from model.export import export
-    from model.latent_map import compute
-    from model.train import train
+    from model.training.export import export
+    from model.data.style_map import compute
+    from model.training.loop import train
 
     root = tmp_path_factory.mktemp("tiny_ckpt")
 
@@ -164,7 +164,7 @@ def tiny_checkpoint(tmp_path_factory, dejavu_dataset):
 @pytest.fixture(scope="session")
 def tiny_nearest(tmp_path_factory, dejavu_dataset):
     """The nearest-font outline asset of the DejaVu dataset (matches tiny_checkpoint's map)."""
-    from model.nearest import pack
+    from model.data.nearest import pack
 
     path = str(tmp_path_factory.mktemp("nearest") / "nearest_outlines.npz")
     pack(dejavu_dataset, path, progress=False)

@@ -15,8 +15,8 @@ import pytest
 from fontTools.ttLib import TTFont
 from PIL import Image
 
-from model.glyph import CHARS, path_data, render, svg_document, svg_filename
-from model.preview import interpolate
+from model.outline.glyph import CHARS, path_data, render, svg_document, svg_filename
+from model.report.preview import interpolate
 
 gradio_client = pytest.importorskip("gradio_client")
 Client, handle_file = gradio_client.Client, gradio_client.handle_file
@@ -37,7 +37,7 @@ def app(tiny_checkpoint, tiny_nearest):
     import torch
 
     from app.__main__ import launch
-    from model.generate import Studio
+    from model.synthesis.studio import Studio
 
     threads = torch.get_num_threads()
     ckpt, smap = tiny_checkpoint
@@ -57,7 +57,7 @@ def client(app):
 @pytest.fixture(scope="module")
 def serif_svgs(tmp_path_factory, dejavu_serif):
     """A B a b of DejaVu Serif as SVG files named by the contract (A_.svg, a.svg)."""
-    from model.fonts import open_font
+    from model.outline.fonts import open_font
 
     d = tmp_path_factory.mktemp("svg_refs")
     face = open_font(dejavu_serif)[0]

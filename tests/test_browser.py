@@ -12,7 +12,7 @@ import zipfile
 
 import pytest
 
-from model.glyph import CHARS, path_data, svg_document, svg_filename
+from model.outline.glyph import CHARS, path_data, svg_document, svg_filename
 
 CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
 from app.screenshot import FLAGS, _free_port  # the one place that knows how to drive Chromium here
@@ -134,7 +134,7 @@ def test_dragging_lambda_changes_the_live_preview(page):
 
 
 def test_upload_generate_download(page, tmp_path, dejavu_serif):
-    from model.fonts import open_font
+    from model.outline.fonts import open_font
 
     face = open_font(dejavu_serif)[0]
     files = []

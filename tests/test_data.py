@@ -5,8 +5,8 @@ import sys
 
 import numpy as np
 
-from model.data import build, family_key, load_index, load_split, split_of
-from model.glyph import CHARS, GlyphTensor, path_data, render
+from model.data.corpus import build, family_key, load_index, load_split, split_of
+from model.outline.glyph import CHARS, GlyphTensor, path_data, render
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -124,7 +124,7 @@ def test_unreadable_names_fall_back_to_usable_ones(tmp_path, dejavu_sans):
     from fontTools.ttLib import TTFont
 
     from tests.conftest import build_cff_font
-    from model.fonts import display_names, open_font
+    from model.outline.fonts import display_names, open_font
 
     path = build_cff_font(str(tmp_path / "Broken-Named-Bold.otf"), dejavu_sans, chars="AB", family="Junk")
     f = TTFont(path)

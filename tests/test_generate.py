@@ -9,8 +9,8 @@ import pytest
 import torch
 from fontTools.ttLib import TTFont
 
-from model.fonts import open_font
-from model.glyph import CHARS, CURVE, LINE, path_data, render, svg_filename
+from model.outline.fonts import open_font
+from model.outline.glyph import CHARS, CURVE, LINE, path_data, render, svg_filename
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -52,7 +52,7 @@ def test_few_shot_from_font_writes_the_contract(tiny_checkpoint, dejavu_serif, t
 
 
 def test_few_shot_from_svg_no_refine(tiny_checkpoint, dejavu_sans, tmp_path):
-    from model.glyph import svg_document
+    from model.outline.glyph import svg_document
 
     ckpt, smap = tiny_checkpoint
     face = open_font(dejavu_sans)[0]
@@ -112,7 +112,7 @@ def test_cli_errors_are_one_line_exit_2(args, needle, tiny_checkpoint, tmp_path,
 
 
 def test_refinement_lowers_l1_and_keeps_command_types(dejavu_serif):
-    from model.refine import refine_batch
+    from model.synthesis.refine import refine_batch
 
     face = open_font(dejavu_serif)[0]
     rng = np.random.default_rng(0)

@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from model.fonts import open_font
-from model.glyph import (CHARS, CURVE, END, LINE, MOVE, GlyphError, GlyphTensor, OutlinePen,
+from model.outline.fonts import open_font
+from model.outline.glyph import (CHARS, CURVE, END, LINE, MOVE, GlyphError, GlyphTensor, OutlinePen,
                          canonicalize, command_count, decode, draw, encode, path_data, render,
                          signed_area, svg_filename, tensor_from_svg_path)
 from tests.conftest import type1_font
@@ -83,7 +83,7 @@ def test_descenders_are_not_clipped(dejavu_sans):
 
 def raw_outline(face, char):
     """The outline as the font draws it, before canonicalisation."""
-    from model.glyph import outline_from_drawable
+    from model.outline.glyph import outline_from_drawable
 
     name = face._names[char]
     return outline_from_drawable(face._glyph_set[name].draw, face._glyph_set, face.units_per_em,
@@ -270,7 +270,7 @@ def test_fast_type1_decryption_is_bit_identical():
 
     from fontTools.misc import eexec
 
-    from model import eexec_fast
+    from model.outline import type1 as eexec_fast
 
     rng = random.Random(7)
     for n in (0, 1, 3, 100, 511, 512, 513, 5000, 70000):

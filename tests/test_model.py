@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 import torch
 
-from model.deepvecfont import (DeepVecFont, NeuralRasterizer, SuperResolution, load_checkpoint,
+from model.nets.deepvecfont import (DeepVecFont, NeuralRasterizer, SuperResolution, load_checkpoint,
                                make_config, mdn_nll, sample_mdn, save_checkpoint)
-from model.glyph import CHARS, END, MOVE, N_CHARS
+from model.outline.glyph import CHARS, END, MOVE, N_CHARS
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -30,7 +30,7 @@ def read_log(run):
 
 
 def test_every_loss_term_goes_down(dejavu_dataset, tmp_path):
-    from model.train import train
+    from model.training.loop import train
 
     ndr_run = str(tmp_path / "ndr")
     train("ndr", train_args(dejavu_dataset, ndr_run, max_steps=60, config='{"lr": 3e-3}'))
@@ -55,7 +55,7 @@ def test_every_loss_term_goes_down(dejavu_dataset, tmp_path):
 def test_aggregate_kl_is_the_moment_matched_kl():
     """aggregate_kl: the KL from N(0, 1) of the Gaussian with the batch mixture's moments,
     per dimension, averaged; zero when the codes spread exactly like the prior."""
-    from model.deepvecfont import aggregate_kl
+    from model.nets.deepvecfont import aggregate_kl
 
     mu = torch.tensor([[0.0, 1.0], [1.0, 1.0], [2.0, 1.0]])  # dim 0: mean 1, var 1; dim 1: mean 1, var 0
     logvar = torch.log(torch.tensor([[0.5, 0.25]] * 3))
@@ -71,9 +71,9 @@ def test_aggregate_kl_is_the_moment_matched_kl():
 def test_aggregate_term_enters_the_training_loss(dejavu_dataset):
     """With w_agg > 0 the main model's loss gains aggregate_kl of the batch's posteriors,
     weighted; without it the term is absent."""
-    from model.data import load_split
-    from model.deepvecfont import aggregate_kl
-    from model.train import Batcher
+    from model.data.corpus import load_split
+    from model.nets.deepvecfont import aggregate_kl
+    from model.training.loop import Batcher
 
     cfg = make_config("tiny", w_agg=0.5, w_ras=0.0)
     torch.manual_seed(0)
@@ -97,7 +97,7 @@ def test_bf16_autocast_trains(dejavu_dataset, tmp_path):
     """The GPU's mixed precision (bf16 autocast, the default under --device cuda) run on the
     CPU: the same first step as fp32 within bf16's rounding, though not bit-equal, and every
     loss term still goes down."""
-    from model.train import train
+    from model.training.loop import train
 
     cfg = '{"lr": 3e-3, "w_ras": 0.0}'
     fp32, bf16 = str(tmp_path / "fp32"), str(tmp_path / "bf16")
@@ -114,7 +114,7 @@ def test_bf16_autocast_trains(dejavu_dataset, tmp_path):
 
 def test_resume_continues_where_it_stopped(dejavu_dataset, tmp_path):
     """Ten steps in one go equal five steps, a stop, and five more after --resume."""
-    from model.train import train
+    from model.training.loop import train
 
     full, split = str(tmp_path / "full"), str(tmp_path / "split")
     cfg = '{"w_ras": 0.0}'
@@ -140,7 +140,7 @@ def test_checkpoint_round_trip_in_a_fresh_process(tmp_path):
         want_sr = mods["sr"](want_img)
     torch.save({"z": z, "chars": chars}, tmp_path / "inp.pt")
     script = (
-        "import torch,sys; from model.deepvecfont import load_checkpoint\n"
+        "import torch,sys; from model.nets.deepvecfont import load_checkpoint\n"
         f"torch.set_num_threads({torch.get_num_threads()})  # the same kernels' partitioning as here\n"
         f"cfg, m, _ = load_checkpoint({path!r})\n"
         f"inp = torch.load({str(tmp_path / 'inp.pt')!r}, weights_only=True)\n"
@@ -230,7 +230,7 @@ def test_any_number_of_references_any_characters():
 
 
 def test_ndr_reads_soft_types():
-    from model.deepvecfont import gumbel_sequence
+    from model.nets.deepvecfont import gumbel_sequence
 
     cfg = make_config("tiny")
     ndr = NeuralRasterizer(cfg)

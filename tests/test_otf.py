@@ -3,9 +3,9 @@ import numpy as np
 from fontTools.pens.transformPen import TransformPen
 from fontTools.ttLib import TTFont
 
-from model.fonts import open_font
-from model.glyph import CHARS, render
-from model.otf import build_otf
+from model.outline.fonts import open_font
+from model.outline.glyph import CHARS, render
+from model.outline.otf import build_otf
 
 
 def test_exported_font_reopens_and_draws_every_letter(tmp_path, dejavu_sans):

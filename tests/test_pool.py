@@ -8,14 +8,14 @@ import sys
 import numpy as np
 import pytest
 
-from model.glyph import CHARS, CURVE, LINE, command_count, path_data, render
+from model.outline.glyph import CHARS, CURVE, LINE, command_count, path_data, render
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 @pytest.fixture(scope="module")
 def studio(tiny_checkpoint, tiny_nearest):
-    from model.generate import Studio
+    from model.synthesis.studio import Studio
 
     ckpt, smap = tiny_checkpoint
     return Studio(ckpt, smap, nearest=tiny_nearest)
@@ -28,7 +28,7 @@ def rectangle_image(size=256):
 
 
 def test_traced_rectangle_is_four_lines():
-    from model.trace import simplify, trace
+    from model.synthesis.trace import simplify, trace
 
     traced = trace(rectangle_image())
     simple = simplify(traced, budget=12)
@@ -41,8 +41,8 @@ def test_traced_rectangle_is_four_lines():
 
 
 def test_simplify_meets_the_budget_and_keeps_the_shape(dejavu_serif):
-    from model.fonts import open_font
-    from model.trace import simplify, trace
+    from model.outline.fonts import open_font
+    from model.synthesis.trace import simplify, trace
 
     face = open_font(dejavu_serif)[0]
     for c in "Sag":
@@ -58,9 +58,9 @@ def test_simplify_meets_the_budget_and_keeps_the_shape(dejavu_serif):
 
 
 def test_outline_asset_decodes_the_dataset(dejavu_dataset, tiny_nearest):
-    from model.data import load_split
-    from model.evaluate import font_outlines
-    from model.nearest import NearestOutlines
+    from model.data.corpus import load_split
+    from model.report.evaluate import font_outlines
+    from model.data.nearest import NearestOutlines
 
     asset = NearestOutlines.load(tiny_nearest)
     train = load_split(dejavu_dataset, "train")
@@ -147,7 +147,7 @@ def test_missing_nearest_asset_runs_with_the_other_sources(tiny_checkpoint, deja
 
 
 def test_asset_of_other_fonts_is_refused(tiny_checkpoint, dejavu_serif):
-    from model.generate import Studio
+    from model.synthesis.studio import Studio
 
     ckpt, smap = tiny_checkpoint
     real = os.path.join(ROOT, "assets", "nearest_outlines.npz")
@@ -159,7 +159,7 @@ def test_asset_of_other_fonts_is_refused(tiny_checkpoint, dejavu_serif):
 
 
 def test_evaluation_reports_each_source_and_the_pool(tiny_checkpoint, tiny_nearest, dejavu_dataset):
-    from model.evaluate import evaluate, to_markdown
+    from model.report.evaluate import evaluate, to_markdown
 
     ckpt, smap = tiny_checkpoint
     r = evaluate(dejavu_dataset, "train", 1, ckpt, smap, samples=2, k_nearest=1, progress=False, nearest=tiny_nearest)
@@ -184,8 +184,8 @@ def test_evaluation_reports_each_source_and_the_pool(tiny_checkpoint, tiny_neare
 def test_letter_reader_reads_real_glyphs_and_refuses_wrong_ones(dejavu_dataset):
     """The prior's legibility measure: a font left out of the bank is read as its own letters;
     the same images under the wrong characters, or blank ones, are not."""
-    from model.data import load_split
-    from model.evaluate import LetterReader
+    from model.data.corpus import load_split
+    from model.report.evaluate import LetterReader
 
     split = load_split(dejavu_dataset, "train")
     imgs = np.stack([np.asarray(split.get("images", r)) for r in range(len(split))]).astype(np.float32) / 255
@@ -198,7 +198,7 @@ def test_letter_reader_reads_real_glyphs_and_refuses_wrong_ones(dejavu_dataset):
 def test_shipped_assets_agree_so_the_app_pools_nearest_fonts():
     """The shipped checkpoint, style map and nearest-font outlines load together with every
     source on (a style map remade with repaired names once turned the nearest source off)."""
-    from model.generate import SOURCES, Studio
+    from model.synthesis.studio import SOURCES, Studio
 
     st = Studio()
     assert st.nearest is not None, st.nearest_problem
@@ -208,7 +208,7 @@ def test_shipped_assets_agree_so_the_app_pools_nearest_fonts():
 
 
 def test_nearest_asset_accepts_repaired_names_only_for_unusable_ones(dejavu_dataset, tiny_nearest):
-    from model.nearest import NearestOutlines
+    from model.data.nearest import NearestOutlines
 
     asset = NearestOutlines.load(tiny_nearest)
     row = next(iter(asset.row_index))

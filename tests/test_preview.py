@@ -13,9 +13,9 @@ import pytest
 from fontTools.ttLib import TTFont
 from PIL import Image
 
-from model import preview as P
-from model.fonts import open_font
-from model.glyph import CHARS, LINE, path_data, render, svg_filename
+from model.report import preview as P
+from model.outline.fonts import open_font
+from model.outline.glyph import CHARS, LINE, path_data, render, svg_filename
 
 
 def _rgb(png: bytes) -> np.ndarray:
@@ -126,7 +126,7 @@ def test_interpolate_and_random_latent_follow_the_cli():
 def studio(tiny_checkpoint):
     import torch
 
-    from model.generate import Studio
+    from model.synthesis.studio import Studio
 
     # one thread, as the app runs it: on 2 busy cores two threads only wait for each other
     threads = torch.get_num_threads()

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 import torch
 
-from model.fonts import open_font
-from model.glyph import CHARS, CURVE, END, LINE, MOVE, GlyphTensor, encode, path_data, render
-from model.raster import (DEFAULT_SOFTNESS, batch_segments, rasterize, render_tensor_glyphs,
+from model.outline.fonts import open_font
+from model.outline.glyph import CHARS, CURVE, END, LINE, MOVE, GlyphTensor, encode, path_data, render
+from model.synthesis.raster import (DEFAULT_SOFTNESS, batch_segments, rasterize, render_tensor_glyphs,
                           segments_from_tensor)
 
 

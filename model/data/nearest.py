@@ -13,7 +13,7 @@ keeps only what decoding needs:
   ``names``, its full name (a style map from another dataset is refused by name);
 - ``char_commands``: the corpus' mean command count per letter (for command budgets).
 
-    python -m model.nearest pack --data DIR [--split train] [--out assets/nearest_outlines.npz]
+    python -m model.data.nearest pack --data DIR [--split train] [--out assets/nearest_outlines.npz]
 """
 from __future__ import annotations
 
@@ -23,18 +23,19 @@ import sys
 
 import numpy as np
 
-from .glyph import CHARS, CURVE, END, LINE, MOVE, N_CHARS, OutlinePen
+from model import DEFAULT_NEAREST
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DEFAULT_PATH = os.path.join(ROOT, "assets", "nearest_outlines.npz")
+from model.outline.glyph import CHARS, CURVE, END, LINE, MOVE, N_CHARS, OutlinePen
+
+DEFAULT_PATH = DEFAULT_NEAREST
 SCALE = 4096.0  # quantisation steps per canvas side (1/16 px at 256²)
 
 
 def pack(data: str, out: str, split_name: str = "train", progress: bool = True) -> dict:
     from tqdm import tqdm
 
-    from .data import load_split
-    from .fonts import display_names
+    from model.data.corpus import load_split
+    from model.outline.fonts import display_names
 
     split = load_split(data, split_name)
     types_out, pts_out, cmd_start, pt_start = [], [], [0], [0]
@@ -96,14 +97,14 @@ class NearestOutlines:
 
     def matches(self, meta: list) -> bool:
         """Whether a style map's fonts (their rows and names) are the ones packed here."""
-        from .fonts import usable_name
+        from model.outline.fonts import usable_name
 
         def same(m):
             if int(m["row"]) not in self.row_index:
                 return False
             mine = self.names[self.row_index[int(m["row"])]]
             # an unusable name here (an asset packed before names were repaired, e.g. '.\x7f')
-            # is one the style map shows repaired (model.fonts.display_names)
+            # is one the style map shows repaired (model.outline.fonts.display_names)
             return mine == (m.get("full_name") or "") or not usable_name(mine)
         return all(same(m) for m in meta)
 
@@ -138,7 +139,7 @@ class NearestOutlines:
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m model.nearest")
+    p = argparse.ArgumentParser(prog="python -m model.data.nearest")
     sub = p.add_subparsers(dest="cmd", required=True)
     k = sub.add_parser("pack", help="write the nearest-font outline asset from a dataset")
     k.add_argument("--data", required=True)

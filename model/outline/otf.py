@@ -15,7 +15,7 @@ from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.t2CharStringPen import T2CharStringPen
 from fontTools.pens.transformPen import TransformPen
 
-from .glyph import CANVAS_EM, CHARS, TOP_EM, draw_outline
+from model.outline.glyph import CANVAS_EM, CHARS, TOP_EM, draw_outline
 
 UPM = 1000
 

@@ -31,8 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fonts import FONT_EXTENSIONS, open_font
-from .glyph import (CHARS, CURVE, DEFAULT_MAX_COMMANDS, END, N_CHARS, GlyphError, GlyphTensor,
+from model.outline.fonts import FONT_EXTENSIONS, open_font
+from model.outline.glyph import (CHARS, CURVE, DEFAULT_MAX_COMMANDS, END, N_CHARS, GlyphError, GlyphTensor,
                     command_count, encode, path_data, render, svg_document, svg_filename)
 
 SHARD_FONTS = 1024
@@ -264,7 +264,7 @@ def build(folders, out: str, max_commands: int = DEFAULT_MAX_COMMANDS, image_siz
 def _timed_process(job):
     t = time.time()
     try:
-        from .fonts import sniff_format
+        from model.outline.fonts import sniff_format
 
         fmt = sniff_format(job[0])
         fmt = {"sfnt": "ttf/otf", "ttc": "ttc", "type1": "type1"}[fmt]

@@ -10,7 +10,7 @@ Public API
   same length, ``None`` entries allowed) says which letter each file is; otherwise the file
   name tells (``char_from_filename``). Returns ``SvgGlyphs(outlines, notes, advances)``, a
   named tuple: ``outlines`` maps char → canonical ``Outline`` on the canvas (ready for
-  ``model.glyph.encode``), ``notes`` is a list of one-line human-readable remarks saying
+  ``model.outline.glyph.encode``), ``notes`` is a list of one-line human-readable remarks saying
   what was done and what was ignored, ``advances`` maps char → the advance width assumed,
   in em.
 - ``read_svg_outline(data, name="glyph.svg", max_bytes=DEFAULT_MAX_BYTES) -> SvgOutline``:
@@ -25,7 +25,7 @@ Public API
 - Helpers others may use: ``parse_transform(text) -> fontTools Transform`` (an SVG transform
   list) and ``outline_bounds(outline) -> (xmin, ymin, xmax, ymax) | None`` (exact bounds).
 
-Every refusal or failure is a ``model.glyph.GlyphError`` whose ``reason`` is one of
+Every refusal or failure is a ``model.outline.glyph.GlyphError`` whose ``reason`` is one of
 ``too-large``, ``unreadable``, ``hostile-svg`` (entity declarations, external references,
 absurd nesting), ``not-svg``, ``bad-svg`` (malformed XML, path data, numbers or
 transforms), ``empty-glyph``, ``unknown-char``, ``duplicate-char``, ``bad-argument``.
@@ -72,7 +72,7 @@ from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.transformPen import TransformPen
 from fontTools.svgLib.path import parse_path
 
-from .glyph import CANVAS_EM, TOP_EM, GlyphError, OutlinePen, canonicalize, draw_outline, signed_area
+from model.outline.glyph import CANVAS_EM, TOP_EM, GlyphError, OutlinePen, canonicalize, draw_outline, signed_area
 
 DEFAULT_MAX_BYTES = 5_000_000
 MAX_DEPTH = 256  # element nesting; far beyond any real export, well below Python's stack

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .glyph import CANVAS_EM, CHARS, CURVE, TOP_EM, path_data, svg_filename
+from model.outline.glyph import CANVAS_EM, CHARS, CURVE, TOP_EM, path_data, svg_filename
 
 # A periodic palette of ten colours that stay apart from each other on white and from the
 # grey glyph body, so that neighbouring commands never share a hue.
@@ -431,7 +431,7 @@ def bench_interpolate(checkpoint: str, style_map: str, updates: int = 40, chars:
     with (one core of two per queue). Fonts ``a``/``b`` index the style map."""
     import torch
 
-    from .generate import Studio
+    from model.synthesis.studio import Studio
 
     torch.set_num_threads(threads)
     studio = Studio(checkpoint, style_map)

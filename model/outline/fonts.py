@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 
-from .glyph import CHARS, GlyphError, canonicalize, outline_from_drawable
+from model.outline.glyph import CHARS, GlyphError, canonicalize, outline_from_drawable
 
 FONT_EXTENSIONS = (".ttf", ".otf", ".ttc", ".otc", ".pfb", ".pfa", ".t1")
 
@@ -88,7 +88,7 @@ class FontFace:
         from fontTools.pens.svgPathPen import SVGPathPen
         from fontTools.pens.transformPen import TransformPen
 
-        from .glyph import canvas_transform
+        from model.outline.glyph import canvas_transform
 
         name = self._names[char]
         pen = SVGPathPen(self._glyph_set)
@@ -226,7 +226,7 @@ def _open_sfnt(path: str, index: int, font) -> FontFace:
 def _open_type1(path: str) -> FontFace:
     from fontTools.t1Lib import T1Font
 
-    from . import eexec_fast
+    from model.outline import type1 as eexec_fast
 
     eexec_fast.install()
     font = T1Font(path)

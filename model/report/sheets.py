@@ -1,6 +1,6 @@
 """Sheets that show what a checkpoint does (PNG, for docs/):
 
-    python -m model.sheets --data DIR [--checkpoint …] [--out docs] [--fonts 8] [--no-refine]
+    python -m model.report.sheets --data DIR [--checkpoint …] [--out docs] [--fonts 8] [--no-refine]
 
 - ``test_fonts.png``: 8 test-split fonts; per font four rows over a set of letters: ground
   truth, synthesized image, vector glyph (refined), and the references (A B a b) marked.
@@ -17,10 +17,10 @@ import sys
 import numpy as np
 import torch
 
-from . import cpu_threads
+from model import cpu_threads
 from PIL import Image, ImageDraw
 
-from .glyph import CHARS, path_data, render
+from model.outline.glyph import CHARS, path_data, render
 
 SHOW = "ABabcdefghRSgjkpqyWxz"
 
@@ -39,9 +39,9 @@ def _label(strip, text, width=190):
 
 
 def test_sheet(studio, split, rows, refine=True, chars=SHOW):
-    from .evaluate import font_outlines
-    from .fonts import display_names
-    from .generate import References
+    from model.report.evaluate import font_outlines
+    from model.outline.fonts import display_names
+    from model.synthesis.studio import References
 
     blocks = []
     for row in rows:
@@ -81,10 +81,10 @@ def random_sheet(studio, n=8, refine=False, chars=SHOW, reader=None, temperature
 
 
 def main(argv=None):
-    from .data import load_split
-    from .generate import DEFAULT_CHECKPOINT, DEFAULT_STYLE_MAP, RANDOM_TEMPERATURE, Studio
+    from model.data.corpus import load_split
+    from model.synthesis.studio import DEFAULT_CHECKPOINT, DEFAULT_STYLE_MAP, RANDOM_TEMPERATURE, Studio
 
-    p = argparse.ArgumentParser(prog="python -m model.sheets")
+    p = argparse.ArgumentParser(prog="python -m model.report.sheets")
     p.add_argument("--data", required=True)
     p.add_argument("--checkpoint", default=DEFAULT_CHECKPOINT)
     p.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
@@ -98,7 +98,7 @@ def main(argv=None):
     rows = np.linspace(0, len(split) - 1, a.fonts).astype(int)
     os.makedirs(a.out, exist_ok=True)
     Image.fromarray(test_sheet(studio, split, rows, not a.no_refine)).save(os.path.join(a.out, "test_fonts.png"))
-    from .evaluate import LetterReader
+    from model.report.evaluate import LetterReader
 
     reader = LetterReader.from_split(load_split(a.data, "train"))
     Image.fromarray(random_sheet(studio, 8, not a.no_refine, reader=reader)).save(os.path.join(a.out, "random_fonts.png"))

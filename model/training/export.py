@@ -1,7 +1,7 @@
 """Assemble the shipped checkpoint from training runs: the main model and the super-
 resolution net (the rasterizer is only needed in training), optionally in fp16.
 
-    python -m model.export --main runs/main/last.pt --sr runs/sr/last.pt --out assets/deepvecfont.pt [--half]
+    python -m model.training.export --main runs/main/last.pt --sr runs/sr/last.pt --out assets/deepvecfont.pt [--half]
 """
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import sys
 
 import torch
 
-from .deepvecfont import load_checkpoint, save_checkpoint
+from model.nets.deepvecfont import load_checkpoint, save_checkpoint
 
 
 def export(main_path: str, sr_path: str | None, out: str, half: bool = True) -> dict:
@@ -32,7 +32,7 @@ def export(main_path: str, sr_path: str | None, out: str, half: bool = True) -> 
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m model.export")
+    p = argparse.ArgumentParser(prog="python -m model.training.export")
     p.add_argument("--main", required=True)
     p.add_argument("--sr")
     p.add_argument("--out", required=True)

@@ -15,7 +15,7 @@ import re
 
 import numpy as np
 
-from .glyph import CURVE, LINE, OutlinePen, canonicalize, command_count
+from model.outline.glyph import CURVE, LINE, OutlinePen, canonicalize, command_count
 
 _PATH = re.compile(r"<path\b([^>]*)/?>", re.S)
 _ATTR = re.compile(r'([a-zA-Z-]+)="([^"]*)"')

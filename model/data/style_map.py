@@ -1,7 +1,7 @@
 """The style map: every training font's latent code (z = μ from A B a b), its T-SNE
 position, its names and metadata, and its advance widths.
 
-    python -m model.latent_map --checkpoint assets/deepvecfont.pt --data data/corpus50
+    python -m model.data.style_map --checkpoint assets/deepvecfont.pt --data data/corpus50
                                --out assets/style_map.npz
 
 The file is a plain ``.npz`` (no pickles): arrays ``latents`` (N, latent) float16, ``xy``
@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from .glyph import CHARS
+from model.outline.glyph import CHARS
 
 META_KEYS = ("full_name", "family", "style", "weight_class", "italic_angle", "width_class",
              "serif_hint", "license", "row", "format")
@@ -84,7 +84,7 @@ class StyleMap:
 @torch.no_grad()
 def encode_split(model, split, refs: str = DEFAULT_REFS, batch: int = 64) -> np.ndarray:
     """z = μ of every font of a dataset split from the given reference characters."""
-    from .train import Batcher
+    from model.training.loop import Batcher
 
     cfg = model.cfg
     ref_idx = [CHARS.index(c) for c in refs]
@@ -102,8 +102,8 @@ def encode_split(model, split, refs: str = DEFAULT_REFS, batch: int = 64) -> np.
 def compute(checkpoint: str, data: str, split_name: str = "train", perplexity: float = 30.0) -> StyleMap:
     from sklearn.manifold import TSNE
 
-    from .data import load_split
-    from .deepvecfont import load_checkpoint
+    from model.data.corpus import load_split
+    from model.nets.deepvecfont import load_checkpoint
 
     _, mods, _ = load_checkpoint(checkpoint)
     split = load_split(data, split_name)
@@ -114,7 +114,7 @@ def compute(checkpoint: str, data: str, split_name: str = "train", perplexity: f
     idx = [CHARS.index(c) for c in THUMB_CHARS]
     thumbs = np.stack([np.asarray(split.get("images", r))[idx].reshape(len(idx), 32, 2, 32, 2).mean((2, 4))
                        for r in range(len(split))]).round().astype(np.uint8)
-    from .fonts import display_names
+    from model.outline.fonts import display_names
 
     meta = []
     for f in split.fonts:
@@ -126,7 +126,7 @@ def compute(checkpoint: str, data: str, split_name: str = "train", perplexity: f
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m model.latent_map")
+    p = argparse.ArgumentParser(prog="python -m model.data.style_map")
     p.add_argument("--checkpoint", default="assets/deepvecfont.pt")
     p.add_argument("--data", default="data/corpus50")
     p.add_argument("--split", default="train")

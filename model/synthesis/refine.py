@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from .glyph import CURVE, LINE, OutlinePen, canonicalize, draw_outline
+from model.outline.glyph import CURVE, LINE, OutlinePen, canonicalize, draw_outline
 
 
 @dataclass
@@ -109,7 +109,7 @@ def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), size
     """Refine several outlines at once against their target images (B, H, W) in [0, 1].
 
     Returns (refined outlines, final L1 per outline at the last size, L1 before)."""
-    from . import raster
+    from model.synthesis import raster
 
     pars = [parametrise(o) for o in outlines]
     P = max(len(p.points) for p in pars)
@@ -172,7 +172,7 @@ def remove_overlaps(outline, max_growth: float = 1.5):
     Falls back to the input if pathops fails."""
     import pathops
 
-    from .glyph import command_count
+    from model.outline.glyph import command_count
 
     try:
         path = pathops.Path()

@@ -21,7 +21,7 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-from .glyph import CURVE, END, LINE, MOVE, N_CHARS, N_TYPES
+from model.outline.glyph import CURVE, END, LINE, MOVE, N_CHARS, N_TYPES
 
 FEAT = N_TYPES + 6  # per-command feature: one-hot type + 6 arguments
 
@@ -316,7 +316,7 @@ class DeepVecFont(nn.Module):
         self.seq_dec = SequenceDecoder(cfg)
 
     def forward(self, batch: dict, ndr=None, percep=None, sample_z: bool = True) -> dict:
-        """The §3.7 loss terms for a training batch (see ``model.train.Batcher``); returns
+        """The §3.7 loss terms for a training batch (see ``model.training.loop.Batcher``); returns
         scalar tensors by name, ``total`` weighted by the config."""
         cfg = self.cfg
         mu, logvar = self.encode(batch["ref_images"], batch["ref_types"], batch["ref_args"],

@@ -27,7 +27,7 @@ can matter, found from bounding boxes, so the work grows with the outline's leng
 The pair kernels run through ``torch.compile`` with RASTER_COMPILE=1 (or
 ``compile=True``), and fall back to eager, with identical results, where compiling fails.
 
-Measured against cairosvg (``model.glyph.render``) on the 52 letters of DejaVu Sans:
+Measured against cairosvg (``model.outline.glyph.render``) on the 52 letters of DejaVu Sans:
 mean |diff| 0.0024 at 64², 0.00054 at 256² (DejaVu Serif 0.0030, 0.00067).
 """
 from __future__ import annotations
@@ -40,7 +40,7 @@ from typing import Sequence
 import numpy as np
 import torch
 
-from .glyph import CURVE, END, LINE, MOVE
+from model.outline.glyph import CURVE, END, LINE, MOVE
 
 DEFAULT_SAMPLES = 16  # per cubic; 8, 16, 24 match cairo equally on DejaVu: 16 is margin
 DEFAULT_SOFTNESS = 0.18  # pixels; the best match to cairo's antialiasing (see bench_raster)
@@ -359,7 +359,7 @@ def rasterize(segments: torch.Tensor, mask: torch.Tensor | None = None, size: in
 
 def segments_from_tensor(types, args, pos=None, always_close: bool = False) -> tuple[torch.Tensor, int]:
     """Glyph command tensor (``model.glyph``: types (T,), args (T, 6) relative, optional
-    pos (T, 2) absolute) → cubic segments (S, 4, 2) and S, drawn as ``model.glyph.draw``
+    pos (T, 2) absolute) → cubic segments (S, 4, 2) and S, drawn as ``model.outline.glyph.draw``
     draws it: stop at the first END, a drawing command with no open contour starts one at
     the pen, a contour that does not end exactly at its start is closed by a line back to
     it (``always_close`` adds that line even when it has zero length, so that S depends on
@@ -436,7 +436,7 @@ def batch_segments(segment_list: Sequence) -> tuple[torch.Tensor, torch.Tensor]:
 
 def render_tensor_glyphs(glyphs: Sequence, size: int = 64, **kwargs) -> torch.Tensor:
     """GlyphTensors → coverage (n, size, size) through ``rasterize`` (the differentiable
-    counterpart of ``model.glyph.render_glyphs``)."""
+    counterpart of ``model.outline.glyph.render_glyphs``)."""
     segs = [segments_from_tensor(g.types, g.args, g.pos)[0] for g in glyphs]
     if not segs:
         return torch.zeros(0, size, size)
@@ -450,8 +450,8 @@ def render_tensor_glyphs(glyphs: Sequence, size: int = 64, **kwargs) -> torch.Te
 def _dejavu_glyphs(name="DejaVuSans.ttf"):
     import glob
 
-    from .fonts import open_font
-    from .glyph import CHARS, encode
+    from model.outline.fonts import open_font
+    from model.outline.glyph import CHARS, encode
 
     path = f"/usr/share/fonts/truetype/dejavu/{name}"
     if not os.path.exists(path):
@@ -467,7 +467,7 @@ def bench_raster(repeats: int = 3, threads: int | None = None) -> dict:
     """Forward + backward ms per glyph at 64² and 256², one glyph ('g') and the 52 letters
     of DejaVu Sans as one batch, eager and compiled (compiled rows run eager where this
     machine cannot compile; ``compiled`` says which), next to cairosvg's forward ms per
-    glyph (``model.glyph.render``, the 52 letters on one sheet), with the mean |diff|
+    glyph (``model.outline.glyph.render``, the 52 letters on one sheet), with the mean |diff|
     from cairosvg. Best of ``repeats`` after a warm-up; the first compile is reported.
     ``threads`` sets torch's intra-op threads for the run (restored after): on a machine
     shared with a training job, 1 thread gives steadier numbers than oversubscribing."""
@@ -481,7 +481,7 @@ def bench_raster(repeats: int = 3, threads: int | None = None) -> dict:
 
 
 def _bench(repeats: int) -> dict:
-    from .glyph import CHARS, path_data, render
+    from model.outline.glyph import CHARS, path_data, render
 
     glyphs = _dejavu_glyphs()
     segs = [segments_from_tensor(g.types, g.args, g.pos)[0] for g in glyphs]
