@@ -1,28 +1,33 @@
 """python -m app [--host 127.0.0.1] [--port 7860] [--checkpoint PATH] [--style-map PATH] [--share]
+                [--session-ttl SECONDS]
 
 Starts the studio on the shipped checkpoint, bound to this machine only unless --host
-says otherwise; a public Gradio share link only with --share."""
+says otherwise; a public Gradio share link only with --share. A visitor's session (its
+fonts, its downloads) ends after --session-ttl seconds without a request."""
 import argparse
 import os
 import sys
 
+import torch
+
 from model import DEFAULT_CHECKPOINT, DEFAULT_NEAREST, DEFAULT_STYLE_MAP
+from model.synthesis.studio import Studio
+
+from .checks import MAX_UPLOAD_BYTES
+from .expiry import DEFAULT_TTL_S, MIN_TTL_S
+from .layout import build
 
 
 def launch(checkpoint: str, style_map: str | None, host: str = "127.0.0.1", port: int | None = 7860,
-           share: bool = False, block: bool = True, nearest: str | None = None):
-    """Load the model, build the page and serve it; → (demo, local url)."""
-    import torch
-
-    from model.synthesis.studio import DEFAULT_NEAREST, Studio
-
-    from .ui import MAX_UPLOAD_BYTES, build
-
+           share: bool = False, block: bool = True, nearest: str | None = None,
+           session_ttl: float = DEFAULT_TTL_S, work_dir: str | None = None):
+    """Load the model, build the page and serve it; → (demo, local url). ``work_dir``: where
+    the downloads are written (default: a new temporary folder)."""
     # Half the cores for torch: generation runs in one queue and the live previews in
     # another, so a refinement never starves the slider (2 cores: one each).
     torch.set_num_threads(max(1, (os.cpu_count() or 2) // 2))
     studio = Studio(checkpoint, style_map, nearest=nearest or DEFAULT_NEAREST)
-    demo, kw = build(studio)
+    demo, kw = build(studio, work_dir, session_ttl)
     _, url, _ = demo.launch(server_name=host, server_port=port, share=share, prevent_thread_lock=not block,
                             max_file_size=MAX_UPLOAD_BYTES, show_error=True, **kw)
     return demo, url
@@ -37,6 +42,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--nearest", default=DEFAULT_NEAREST,
                    help="the training fonts' outlines, for the nearest-font candidates")
     p.add_argument("--share", action="store_true", help="ask Gradio for a public share link")
+    p.add_argument("--session-ttl", type=float, default=DEFAULT_TTL_S, metavar="SECONDS",
+                   help=f"end a session (its fonts, its files) after this long without a request "
+                        f"(default {DEFAULT_TTL_S:g}, at least {MIN_TTL_S:g})")
     return p
 
 
@@ -46,7 +54,10 @@ def main(argv=None):
         print(f"error: no checkpoint at {a.checkpoint}; train one with `python -m model.train` "
               "or pass --checkpoint (see the README)", file=sys.stderr)
         return 2
-    launch(a.checkpoint, a.style_map, a.host, a.port, a.share, nearest=a.nearest)
+    if not a.session_ttl >= MIN_TTL_S:
+        print(f"error: --session-ttl must be at least {MIN_TTL_S:g} seconds", file=sys.stderr)
+        return 2
+    launch(a.checkpoint, a.style_map, a.host, a.port, a.share, nearest=a.nearest, session_ttl=a.session_ttl)
     return 0
 
 

@@ -8,20 +8,18 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
-import socket
 import sys
 import tempfile
 import time
 
+from playwright.sync_api import sync_playwright
+
 from model import DEFAULT_CHECKPOINT, DEFAULT_STYLE_MAP, EXAMPLES_DIR, ROOT
-FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+from model.outline.fonts import open_font
+from model.outline.glyph import path_data, svg_document, svg_filename
 
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+from .__main__ import launch
+from .chromium import FLAGS, free_port
 
 
 def main(argv=None):
@@ -36,13 +34,6 @@ def main(argv=None):
     p.add_argument("--width", type=int, default=1440)
     p.add_argument("--out", default=os.path.join(ROOT, "docs", "screenshot.png"))
     a = p.parse_args(argv)
-    from playwright.sync_api import sync_playwright
-
-    from model.outline.fonts import open_font
-    from model.outline.glyph import path_data, svg_document, svg_filename
-
-    from .__main__ import launch
-
     work = tempfile.mkdtemp(prefix="dvf-shot-")
     face = open_font(a.font)[0]
     files = []
@@ -51,7 +42,7 @@ def main(argv=None):
         with open(path, "w") as f:
             f.write(svg_document(path_data(face.outline(c))))
         files.append(path)
-    demo, url = launch(a.checkpoint, a.style_map, port=_free_port(), block=False)
+    demo, url = launch(a.checkpoint, a.style_map, port=free_port(), block=False)
     try:
         with sync_playwright() as pw:
             ctx = pw.chromium.launch_persistent_context(os.path.join(work, "profile"), executable_path=a.chromium,

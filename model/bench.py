@@ -1,7 +1,7 @@
-"""`python -m model.bench`: the command line of `model.report.bench` under its usual name."""
+"""`python -m model.bench`: the command line of `model.cli.bench` under its usual name."""
 import sys
 
-from model.report.bench import main
+from model.cli.bench import main
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -1,7 +1,7 @@
-"""`python -m model.generate`: the command line of `model.synthesis.studio` under its usual name."""
+"""`python -m model.generate`: the command line of `model.cli.generate` under its usual name."""
 import sys
 
-from model.synthesis.studio import main
+from model.cli.generate import main
 
 if __name__ == "__main__":
     sys.exit(main())

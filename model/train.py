@@ -1,7 +1,7 @@
-"""`python -m model.train`: the command line of `model.training.loop` under its usual name."""
+"""`python -m model.train`: the training command line (``model.cli.train``) under its usual name."""
 import sys
 
-from model.training.loop import main
+from model.cli.train import main
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -136,20 +136,19 @@ def dejavu_dataset(tmp_path_factory, dejavu_sans):
 def tiny_checkpoint(tmp_path_factory, dejavu_dataset):
     """A tiny model trained here for a few dozen steps (rasterizer, main, SR), exported as
     the app ships it, with its style map: (checkpoint path, style map path)."""
-    import argparse
-
+    from model.data.style_map_build import compute
     from model.training.export import export
-    from model.data.style_map import compute
     from model.training.loop import train
+    from model.training.options import TrainOptions
 
     root = tmp_path_factory.mktemp("tiny_ckpt")
 
     def args(run, steps, **kw):
-        a = dict(data=dejavu_dataset, run=str(root / run), preset="tiny", config='{"lr": 3e-3}', minutes=0,
+        a = dict(data=dejavu_dataset, run=str(root / run), preset="tiny", config={"lr": 3e-3}, minutes=0,
                  steps=0, max_steps=steps, resume=False, device="cpu", ndr=None, seed=0, log_every=50,
                  val_every=1000, val_fonts=4, checkpoint_minutes=10.0)
         a.update(kw)
-        return argparse.Namespace(**a)
+        return TrainOptions(**a)
 
     train("ndr", args("ndr", 40))
     train("main", args("main", 80, ndr=str(root / "ndr" / "last.pt")))

@@ -199,7 +199,7 @@ def test_fewshot_from_a_font_file(app, client, dejavu_sans):
 
 
 def test_fewshot_from_an_example_font(app, client):
-    from app.ui import example_fonts
+    from app.fonts import example_fonts
 
     examples = example_fonts()
     if not examples:

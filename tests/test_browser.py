@@ -15,7 +15,7 @@ import pytest
 from model.outline.glyph import CHARS, path_data, svg_document, svg_filename
 
 CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
-from app.screenshot import FLAGS, _free_port  # the one place that knows how to drive Chromium here
+from app.chromium import FLAGS, free_port  # the one place that knows how to drive Chromium here
 
 
 @pytest.fixture(scope="module")
@@ -28,7 +28,7 @@ def page(tiny_checkpoint):
     from app.__main__ import launch
 
     threads = torch.get_num_threads()
-    demo, url = launch(*tiny_checkpoint, port=_free_port(), block=False)
+    demo, url = launch(*tiny_checkpoint, port=free_port(), block=False)
     profile = tempfile.mkdtemp(prefix="dvf-chromium-")
     pw = sync_api.sync_playwright().start()
     try:

@@ -5,7 +5,8 @@ import sys
 
 import numpy as np
 
-from model.data.corpus import build, family_key, load_index, load_split, split_of
+from model.data.corpus import build, family_key, split_of
+from model.data.dataset import load_index, load_split
 from model.outline.glyph import CHARS, GlyphTensor, path_data, render
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -27,7 +28,7 @@ def test_build_counts_keeps_and_drops(font_folder, tmp_path):
         for key in ("path", "family", "style", "full_name", "weight_class", "italic_angle",
                     "width_class", "serif_hint", "license", "lengths", "split"):
             assert key in f, key
-        assert len(f["lengths"]) == 52
+        assert len(f["lengths"]) == 75  # the letters, digits and punctuation
     sans = next(f for f in index["fonts"] if f["full_name"] == "DejaVu Sans")
     assert sans["serif_hint"] == "sans" and sans["weight_class"] == 400
     assert "DejaVu" in sans["license"] or "Bitstream" in sans["license"]
@@ -38,19 +39,22 @@ def test_shards_hold_what_the_font_draws(font_folder, tmp_path):
     build([str(font_folder)], str(out), workers=1, progress=False)
     rows = []
     for split in ("train", "test"):
-        sp = load_split(str(out), split)
+        sp = load_split(str(out), split, chars=None)
         for r in range(len(sp)):
             rows.append((sp, r))
     assert len(rows) == 3
     for sp, r in rows:
         types, args, pos = sp.get("types", r), sp.get("args", r), sp.get("pos", r)
         images = sp.get("images", r)
-        assert images.shape == (52, 64, 64) and images.dtype == np.uint8
+        present = np.asarray(sp.get("present", r))
+        assert images.shape == (75, 64, 64) and images.dtype == np.uint8
         assert isinstance(images, np.memmap)
         assert list(sp.get("lengths", r)) == sp.fonts[r]["lengths"]
-        again = render([path_data(GlyphTensor(types[i], args[i], pos[i])) for i in range(52)], 64)
+        assert present[:52].all()  # a font is kept only with all its letters
+        again = render([path_data(GlyphTensor(types[i], args[i], pos[i])) for i in range(75)], 64)
         assert np.abs(again - images / 255.0).max() <= 1 / 255 + 1e-6
-        assert (sp.get("advance", r) > 0.2).all()
+        assert (images[~present] == 0).all() and (sp.get("lengths", r)[~present] == 0).all()
+        assert (sp.get("advance", r)[present] > 0.2).all()
 
 
 def test_split_is_by_family_and_deterministic():

@@ -94,7 +94,10 @@ def test_interpolate_and_random(tiny_checkpoint, dejavu_sans, dejavu_serif, tmp_
     (["few-shot", "--svg", "__BAD_SVG__"], "svg"),
     (["interpolate", "--a", "No Such Font", "--b", "DejaVu Serif"], "no font named"),
 ])
-def test_cli_errors_are_one_line_exit_2(args, needle, tiny_checkpoint, tmp_path, dejavu_sans):
+def test_cli_errors_are_one_line_exit_2(args, needle, tiny_checkpoint, tmp_path, dejavu_sans, capsys):
+    # in this process: the command line's own main, as `python -m model.generate` runs it
+    # (the tests above run the real module)
+    from model.cli.generate import main
     from tests.conftest import build_cff_font
 
     ckpt, smap = tiny_checkpoint
@@ -105,10 +108,16 @@ def test_cli_errors_are_one_line_exit_2(args, needle, tiny_checkpoint, tmp_path,
     missing = build_cff_font(str(tmp_path / "m.otf"), dejavu_sans, chars="ABab")
     args = [a.replace("__TEXT__", str(text)).replace("__CFF_MISSING__", missing).replace("__BAD_SVG__", str(bad))
             for a in args]
-    r = run_cli(*args, "--out", str(tmp_path / "o"), "--checkpoint", ckpt, "--style-map", smap)
-    assert r.returncode == 2
-    assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1
-    assert needle.lower() in r.stderr.lower()
+    threads = torch.get_num_threads()  # main sets the thread count of the process it runs in
+    try:
+        code = main([*args, "--out", str(tmp_path / "o"), "--checkpoint", ckpt, "--style-map", smap])
+    finally:
+        torch.set_num_threads(threads)
+    err = capsys.readouterr().err
+    assert code == 2
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert needle.lower() in err.lower()
+    assert not (tmp_path / "o").exists()  # nothing written
 
 
 def test_refinement_lowers_l1_and_keeps_command_types(dejavu_serif):

@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from model.outline.charset import FULL
 from model.outline.fonts import open_font
 from model.outline.glyph import (CHARS, CURVE, END, LINE, MOVE, GlyphError, GlyphTensor, OutlinePen,
                          canonicalize, command_count, decode, draw, encode, path_data, render,
@@ -48,15 +49,16 @@ def test_export_svg_cli_matches_font(dejavu_serif, tmp_path):
                        cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     summary = json.loads((out / "summary.json").read_text())
-    assert set(summary["glyphs"]) == set(CHARS)
+    assert set(summary["glyphs"]) == set(FULL)  # DejaVu has the digits and punctuation too
     assert summary["glyphs"]["A"] == "svg/A_.svg" and summary["glyphs"]["a"] == "svg/a.svg"
+    assert summary["glyphs"]["0"] == "svg/zero.svg" and summary["glyphs"]['"'] == "svg/quotedbl.svg"
     import cairosvg
     import io
     from PIL import Image
 
     face = open_font(dejavu_serif)[0]
-    direct = render([face.direct_svg_path(c) for c in CHARS], 256)
-    for i, c in enumerate(CHARS):
+    direct = render([face.direct_svg_path(c) for c in FULL], 256)
+    for i, c in enumerate(FULL):
         svg = (out / summary["glyphs"][c]).read_bytes()
         assert b'viewBox="0 0 1 1"' in svg
         png = cairosvg.svg2png(bytestring=svg, output_width=256, output_height=256, background_color="white")

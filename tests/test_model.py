@@ -1,5 +1,4 @@
 """The networks, their losses, training and checkpoints, on tiny configs and real fonts."""
-import argparse
 import json
 import math
 import os
@@ -13,6 +12,7 @@ import torch
 from model.nets.deepvecfont import (DeepVecFont, NeuralRasterizer, SuperResolution, load_checkpoint,
                                make_config, mdn_nll, sample_mdn, save_checkpoint)
 from model.outline.glyph import CHARS, END, MOVE, N_CHARS
+from model.training.options import TrainOptions
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -22,7 +22,7 @@ def train_args(data, run, **kw):
              resume=False, device="cpu", ndr=None, seed=0, log_every=1, val_every=1000,
              val_fonts=4, checkpoint_minutes=10.0, amp="auto")
     a.update(kw)
-    return argparse.Namespace(**a)
+    return TrainOptions(**a)
 
 
 def read_log(run):
@@ -33,13 +33,13 @@ def test_every_loss_term_goes_down(dejavu_dataset, tmp_path):
     from model.training.loop import train
 
     ndr_run = str(tmp_path / "ndr")
-    train("ndr", train_args(dejavu_dataset, ndr_run, max_steps=60, config='{"lr": 3e-3}'))
+    train("ndr", train_args(dejavu_dataset, ndr_run, max_steps=60, config={"lr": 3e-3}))
     ndr_log = [r for r in read_log(ndr_run) if "l1" in r]
     assert np.mean([r["l1"] for r in ndr_log[-5:]]) < 0.8 * ndr_log[0]["l1"]
 
     run = str(tmp_path / "main")
     train("main", train_args(dejavu_dataset, run, max_steps=60, ndr=os.path.join(ndr_run, "last.pt"),
-                             config='{"lr": 3e-3}'))
+                             config={"lr": 3e-3}))
     log = [r for r in read_log(run) if "total" in r]
     first = log[0]
     for term in ("l1", "ce", "mdn", "kl", "ras", "total"):
@@ -47,7 +47,7 @@ def test_every_loss_term_goes_down(dejavu_dataset, tmp_path):
         assert late < first[term], f"{term}: first {first[term]:.4f}, last steps {late:.4f}"
 
     sr_run = str(tmp_path / "sr")
-    train("sr", train_args(dejavu_dataset, sr_run, max_steps=25, config='{"lr": 3e-3}'))
+    train("sr", train_args(dejavu_dataset, sr_run, max_steps=25, config={"lr": 3e-3}))
     sr_log = [r for r in read_log(sr_run) if "l1" in r]
     assert np.mean([r["l1"] for r in sr_log[-5:]]) < sr_log[0]["l1"]
 
@@ -71,9 +71,9 @@ def test_aggregate_kl_is_the_moment_matched_kl():
 def test_aggregate_term_enters_the_training_loss(dejavu_dataset):
     """With w_agg > 0 the main model's loss gains aggregate_kl of the batch's posteriors,
     weighted; without it the term is absent."""
-    from model.data.corpus import load_split
+    from model.data.batches import Batcher
+    from model.data.dataset import load_split
     from model.nets.deepvecfont import aggregate_kl
-    from model.training.loop import Batcher
 
     cfg = make_config("tiny", w_agg=0.5, w_ras=0.0)
     torch.manual_seed(0)
@@ -99,7 +99,7 @@ def test_bf16_autocast_trains(dejavu_dataset, tmp_path):
     loss term still goes down."""
     from model.training.loop import train
 
-    cfg = '{"lr": 3e-3, "w_ras": 0.0}'
+    cfg = {"lr": 3e-3, "w_ras": 0.0}
     fp32, bf16 = str(tmp_path / "fp32"), str(tmp_path / "bf16")
     train("main", train_args(dejavu_dataset, fp32, max_steps=1, config=cfg))
     train("main", train_args(dejavu_dataset, bf16, max_steps=50, config=cfg, amp="bf16"))
@@ -117,7 +117,7 @@ def test_resume_continues_where_it_stopped(dejavu_dataset, tmp_path):
     from model.training.loop import train
 
     full, split = str(tmp_path / "full"), str(tmp_path / "split")
-    cfg = '{"w_ras": 0.0}'
+    cfg = {"w_ras": 0.0}
     a = train("main", train_args(dejavu_dataset, full, max_steps=10, config=cfg))
     train("main", train_args(dejavu_dataset, split, max_steps=5, config=cfg))
     b = train("main", train_args(dejavu_dataset, split, max_steps=10, config=cfg, resume=True))
@@ -255,3 +255,80 @@ def test_ddp_two_cpu_ranks_end_with_identical_weights(dejavu_dataset, tmp_path):
     assert ddp and ddp[-1]["ranks"] == 2
     assert ddp[-1]["max_weight_diff"] == 0.0
     assert ddp[-1]["rows_per_rank"][0] > 0 and ddp[-1]["rows_disjoint"]
+
+
+def test_warm_start_reproduces_the_letters_before_training(dejavu_dataset, tmp_path):
+    """A letters-only checkpoint widened to the 75-character set: the letters' images,
+    sequences and codes are the old ones (to float rounding: the wider products sum in
+    another order); the new slots draw something (the mean of
+    the letters' conditioning), and a warm-started run trains them."""
+    from model.data.dataset import load_split
+    from model.nets.deepvecfont import Config, warm_start
+    from model.outline.charset import FULL, LETTERS
+    from model.training.loop import train
+
+    cfg = make_config("tiny", w_ras=0.0)
+    cfg.chars = LETTERS
+    torch.manual_seed(3)
+    old = DeepVecFont(cfg).eval()
+    path = str(tmp_path / "letters.pt")
+    save_checkpoint(path, {"main": old}, cfg)
+    wide = warm_start(path, Config(**{**cfg.to_dict(), "chars": FULL})).eval()
+    z = torch.randn(4, cfg.latent, generator=torch.Generator().manual_seed(0))
+    letters = torch.tensor([0, 17, 26, 51])
+    with torch.no_grad():
+        assert torch.allclose(old.decode_image(z, letters), wide.decode_image(z, letters), atol=1e-6)
+        torch.manual_seed(5)
+        a = old.sample_sequences(z, letters, n=2, temperature=0.5)
+        torch.manual_seed(5)
+        b = wide.sample_sequences(z, letters, n=2, temperature=0.5)
+        assert torch.equal(a[0], b[0]) and torch.allclose(a[1], b[1], atol=1e-5)
+        digit = wide.decode_image(z, torch.tensor([52, 55, 60, 74]))
+        assert digit.shape == (4, 64, 64) and digit.sum() > 0
+    # the letters' encoder sees the same stack
+    from model.data.batches import Batcher
+    batch = Batcher(load_split(dejavu_dataset, "train"), cfg).batch(refs=[0, 1, 26, 27])
+    with torch.no_grad():
+        mu_old, _ = old.encode(batch["ref_images"], batch["ref_types"], batch["ref_args"], batch["ref_chars"],
+                               batch["ref_lengths"], batch["ref_mask"])
+        mu_new, _ = wide.encode(batch["ref_images"], batch["ref_types"], batch["ref_args"], batch["ref_chars"],
+                                batch["ref_lengths"], batch["ref_mask"])
+    assert torch.allclose(mu_old, mu_new, atol=1e-6)
+    # a warm-started run on the 75-character dataset: the config is the checkpoint's, widened
+    run = str(tmp_path / "warm")
+    out = train("main", train_args(dejavu_dataset, run, max_steps=3, init=path, config={"w_ras": 0.0}))
+    assert out["module"].cfg.chars == FULL and out["module"].cfg.latent == cfg.latent
+    assert "l1" in out["val"]
+    # validation is reported per group where the split has fonts with those glyphs
+    from model.training.validation import make_val_batches, validate
+    wide_cfg = out["module"].cfg
+    train_split = load_split(dejavu_dataset, "train", FULL)
+    assert any(np.asarray(train_split.get("present", r))[52:].all() for r in range(len(train_split)))
+    batches = make_val_batches(train_split, wide_cfg, 4)
+    assert set(batches) == {"letters", "digits", "punctuation"}
+    v = validate("main", out["module"], None, batches, wide_cfg, torch.device("cpu"))
+    assert {"l1", "mdn", "digits_l1", "digits_mdn", "punctuation_l1", "punctuation_ce"} <= set(v)
+
+
+def test_targets_and_random_references_are_only_glyphs_a_font_has(tmp_path, dejavu_sans):
+    """A font without digits and marks stays in the corpus; the batches never ask for its
+    missing glyphs."""
+    from conftest import build_cff_font
+    from model.data.batches import Batcher
+    from model.data.corpus import build
+    from model.data.dataset import load_split
+    from model.outline.charset import FULL, LETTERS
+
+    fonts = tmp_path / "fonts"
+    fonts.mkdir()
+    build_cff_font(str(fonts / "Letters.otf"), dejavu_sans, chars=LETTERS, family="Letters Only")
+    build([str(fonts)], str(tmp_path / "ds"), workers=1, progress=False)
+    split = load_split(str(tmp_path / "ds"), "train", FULL) if load_split(str(tmp_path / "ds"), "train", FULL).fonts \
+        else load_split(str(tmp_path / "ds"), "test", FULL)
+    cfg = make_config("tiny", random_ref_prob=1.0, targets=40)
+    cfg.chars = FULL
+    batcher = Batcher(split, cfg, seed=0)
+    for _ in range(20):
+        b = batcher.batch(n_fonts=2)
+        assert int(b["tgt_chars"].max()) < 52 and int(b["ref_chars"][b["ref_mask"]].max()) < 52
+        assert (b["tgt_lengths"] > 0).all()

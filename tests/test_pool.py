@@ -58,7 +58,7 @@ def test_simplify_meets_the_budget_and_keeps_the_shape(dejavu_serif):
 
 
 def test_outline_asset_decodes_the_dataset(dejavu_dataset, tiny_nearest):
-    from model.data.corpus import load_split
+    from model.data.dataset import load_split
     from model.report.evaluate import font_outlines
     from model.data.nearest import NearestOutlines
 
@@ -184,7 +184,7 @@ def test_evaluation_reports_each_source_and_the_pool(tiny_checkpoint, tiny_neare
 def test_letter_reader_reads_real_glyphs_and_refuses_wrong_ones(dejavu_dataset):
     """The prior's legibility measure: a font left out of the bank is read as its own letters;
     the same images under the wrong characters, or blank ones, are not."""
-    from model.data.corpus import load_split
+    from model.data.dataset import load_split
     from model.report.evaluate import LetterReader
 
     split = load_split(dejavu_dataset, "train")
@@ -198,13 +198,12 @@ def test_letter_reader_reads_real_glyphs_and_refuses_wrong_ones(dejavu_dataset):
 def test_shipped_assets_agree_so_the_app_pools_nearest_fonts():
     """The shipped checkpoint, style map and nearest-font outlines load together with every
     source on (a style map remade with repaired names once turned the nearest source off)."""
-    from model.synthesis.studio import SOURCES, Studio
+    from model.synthesis.studio import Studio
 
     st = Studio()
     assert st.nearest is not None, st.nearest_problem
     assert st.nearest_problem is None and st.style_map is not None
     assert len(st.nearest) == len(st.style_map.meta)
-    assert "nearest" in SOURCES
 
 
 def test_nearest_asset_accepts_repaired_names_only_for_unusable_ones(dejavu_dataset, tiny_nearest):

@@ -1,4 +1,4 @@
-"""model.preview: the pictures and bundles made from a generated alphabet, checked by their
+"""model.report.preview: the pictures and bundles made from a generated alphabet, checked by their
 pixels and files (real DejaVu outlines, cairosvg, the tiny trained model)."""
 from __future__ import annotations
 
@@ -197,7 +197,9 @@ def test_interpolation_steps_run_from_a_to_b(studio):
 
 
 def test_bench_interpolate_reports_milliseconds(tiny_checkpoint):
+    from model.report.bench import bench_interpolate
+
     ckpt, smap = tiny_checkpoint
-    out = P.bench_interpolate(ckpt, smap, updates=3, chars="Ab")
+    out = bench_interpolate(ckpt, smap, updates=3, chars="Ab")
     assert out["chars"] == 2 and out["updates"] == 3
     assert 0 < out["ms_per_update"]["median"] <= out["ms_per_update"]["max"]

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from model.outline.fonts import open_font
 from model.outline.glyph import (CANVAS_EM, TOP_EM, GlyphError, OutlinePen, command_count, draw_outline, encode,
                          path_data, render, signed_area, svg_document)
-from model.outline.svg.reader import (CAP_EM, XHEIGHT_EM, char_from_filename, load_svg, outline_bounds, read_svg_glyphs,
+from model.outline.svg import (CAP_EM, XHEIGHT_EM, char_from_filename, load_svg, outline_bounds, read_svg_glyphs,
                              read_svg_outline)
 
 NS = 'xmlns="http://www.w3.org/2000/svg"'

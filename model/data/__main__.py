@@ -1,6 +1,6 @@
 """`python -m model.data`: the corpus command line (build, stats, export-svg)."""
 import sys
 
-from model.data.corpus import main
+from model.cli.data import main
 
 sys.exit(main())

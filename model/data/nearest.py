@@ -22,9 +22,11 @@ import os
 import sys
 
 import numpy as np
+from tqdm import tqdm
 
 from model import DEFAULT_NEAREST
-
+from model.data.dataset import load_split
+from model.outline.fonts import display_names, usable_name
 from model.outline.glyph import CHARS, CURVE, END, LINE, MOVE, N_CHARS, OutlinePen
 
 DEFAULT_PATH = DEFAULT_NEAREST
@@ -32,11 +34,6 @@ SCALE = 4096.0  # quantisation steps per canvas side (1/16 px at 256²)
 
 
 def pack(data: str, out: str, split_name: str = "train", progress: bool = True) -> dict:
-    from tqdm import tqdm
-
-    from model.data.corpus import load_split
-    from model.outline.fonts import display_names
-
     split = load_split(data, split_name)
     types_out, pts_out, cmd_start, pt_start = [], [], [0], [0]
     counts = np.zeros((len(split), N_CHARS), np.int32)
@@ -97,8 +94,6 @@ class NearestOutlines:
 
     def matches(self, meta: list) -> bool:
         """Whether a style map's fonts (their rows and names) are the ones packed here."""
-        from model.outline.fonts import usable_name
-
         def same(m):
             if int(m["row"]) not in self.row_index:
                 return False

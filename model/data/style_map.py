@@ -1,8 +1,9 @@
 """The style map: every training font's latent code (z = μ from A B a b), its T-SNE
-position, its names and metadata, and its advance widths.
+position, its names and metadata, and its advance widths. This module owns the file and
+its reading (``StyleMap``); ``model.data.style_map_build`` computes one:
 
-    python -m model.data.style_map --checkpoint assets/deepvecfont.pt --data data/corpus50
-                               --out assets/style_map.npz
+    python -m model.cli.style_map --checkpoint assets/deepvecfont.pt --data data/corpus50
+                                  --out assets/style_map.npz
 
 The file is a plain ``.npz`` (no pickles): arrays ``latents`` (N, latent) float16, ``xy``
 (N, 2) float32 T-SNE coordinates, ``advance`` (N, 52) float16 in em, and ``meta``, one JSON
@@ -13,19 +14,11 @@ nearest fonts of a new design and to borrow their metrics.
 """
 from __future__ import annotations
 
-import argparse
 import json
-import sys
 from dataclasses import dataclass
 
 import numpy as np
-import torch
 
-from model.outline.glyph import CHARS
-
-META_KEYS = ("full_name", "family", "style", "weight_class", "italic_angle", "width_class",
-             "serif_hint", "license", "row", "format")
-DEFAULT_REFS = "ABab"
 THUMB_CHARS = "Aag"
 
 
@@ -79,65 +72,3 @@ class StyleMap:
             return cls(f["latents"].astype(np.float32), f["xy"].astype(np.float32),
                        f["advance"].astype(np.float32), json.loads(str(f["meta"])),
                        f["thumbs"] if "thumbs" in f.files else None)
-
-
-@torch.no_grad()
-def encode_split(model, split, refs: str = DEFAULT_REFS, batch: int = 64) -> np.ndarray:
-    """z = μ of every font of a dataset split from the given reference characters."""
-    from model.training.loop import Batcher
-
-    cfg = model.cfg
-    ref_idx = [CHARS.index(c) for c in refs]
-    batcher = Batcher(split, cfg, seed=0)
-    out = []
-    for s in range(0, len(split), batch):
-        rows = np.arange(s, min(s + batch, len(split)))
-        b = batcher.batch(rows=rows, refs=ref_idx, target_chars=[0])
-        mu, _ = model.encode(b["ref_images"], b["ref_types"], b["ref_args"], b["ref_chars"],
-                             b["ref_lengths"], b["ref_mask"])
-        out.append(mu.numpy())
-    return np.concatenate(out)
-
-
-def compute(checkpoint: str, data: str, split_name: str = "train", perplexity: float = 30.0) -> StyleMap:
-    from sklearn.manifold import TSNE
-
-    from model.data.corpus import load_split
-    from model.nets.deepvecfont import load_checkpoint
-
-    _, mods, _ = load_checkpoint(checkpoint)
-    split = load_split(data, split_name)
-    latents = encode_split(mods["main"], split)
-    xy = TSNE(n_components=2, perplexity=min(perplexity, max(2.0, (len(latents) - 1) / 3)),
-              init="pca", random_state=0).fit_transform(latents.astype(np.float64))
-    advance = np.stack([np.asarray(split.get("advance", r)) for r in range(len(split))])
-    idx = [CHARS.index(c) for c in THUMB_CHARS]
-    thumbs = np.stack([np.asarray(split.get("images", r))[idx].reshape(len(idx), 32, 2, 32, 2).mean((2, 4))
-                       for r in range(len(split))]).round().astype(np.uint8)
-    from model.outline.fonts import display_names
-
-    meta = []
-    for f in split.fonts:
-        rec = {k: f.get(k) for k in META_KEYS}
-        rec.update({k: v for k, v in display_names(f).items() if k in ("family", "style", "full_name")})
-        rec["license"] = (rec["license"] or "")[:120]
-        meta.append(rec)
-    return StyleMap(latents, xy.astype(np.float32), advance, meta, thumbs)
-
-
-def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m model.data.style_map")
-    p.add_argument("--checkpoint", default="assets/deepvecfont.pt")
-    p.add_argument("--data", default="data/corpus50")
-    p.add_argument("--split", default="train")
-    p.add_argument("--out", default="assets/style_map.npz")
-    a = p.parse_args(argv)
-    torch.set_num_threads(2)
-    sm = compute(a.checkpoint, a.data, a.split)
-    sm.save(a.out)
-    print(f"wrote {len(sm)} fonts to {a.out}")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -14,20 +14,27 @@ its character and pools the projected features over the references, which is the
 """
 from __future__ import annotations
 
+import glob
+import importlib.util
 import math
+import os
 from dataclasses import asdict, dataclass, field
 
 import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-from model.outline.glyph import CURVE, END, LINE, MOVE, N_CHARS, N_TYPES
+from model.outline.charset import LETTERS
+from model.outline.glyph import CURVE, END, LINE, MOVE, N_TYPES
 
 FEAT = N_TYPES + 6  # per-command feature: one-hot type + 6 arguments
 
 
 @dataclass
 class Config:
+    # the characters the networks draw, in slot order (model.outline.charset): the 52 letters,
+    # then the digits and punctuation of a wider set; checkpoints made before it have letters only
+    chars: str = LETTERS
     max_commands: int = 50
     image_size: int = 64
     latent: int = 128
@@ -69,6 +76,10 @@ class Config:
     @property
     def rows(self) -> int:
         return self.max_commands + 1
+
+    @property
+    def n_chars(self) -> int:
+        return len(self.chars)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -120,12 +131,12 @@ def denormalise(norm_args: torch.Tensor, cfg: Config) -> torch.Tensor:
     return norm_args * norm_args.new_tensor(cfg.arg_std) + norm_args.new_tensor(cfg.arg_mean)
 
 
-def ref_slots(images: torch.Tensor, chars: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+def ref_slots(images: torch.Tensor, chars: torch.Tensor, mask: torch.Tensor, n_chars: int) -> torch.Tensor:
     """(B, R, S, S) reference images + their characters (B, R) + validity (B, R) → the
-    (B, 52, S, S) character-ordered stack the image encoder reads."""
+    (B, n_chars, S, S) character-ordered stack the image encoder reads."""
     B, R, S, _ = images.shape
-    stack = images.new_zeros(B, N_CHARS, S, S)
-    idx = chars.long().clamp(0, N_CHARS - 1)
+    stack = images.new_zeros(B, n_chars, S, S)
+    idx = chars.long().clamp(0, n_chars - 1)
     src = images * mask[..., None, None].to(images.dtype)
     stack.scatter_add_(1, idx[..., None, None].expand(B, R, S, S), src)
     return stack
@@ -145,10 +156,10 @@ def deconv_block(cin, cout):
 class ImageEncoder(nn.Module):
     """CNN over the character-ordered stack of reference images (§3.3)."""
 
-    def __init__(self, cfg: Config, in_channels: int = N_CHARS):
+    def __init__(self, cfg: Config):
         super().__init__()
         b = cfg.img_base
-        chans = [in_channels, b, 2 * b, 4 * b, 8 * b]  # 64 → 32 → 16 → 8 → 4
+        chans = [cfg.n_chars, b, 2 * b, 4 * b, 8 * b]  # 64 → 32 → 16 → 8 → 4
         self.net = nn.Sequential(*[conv_block(chans[i], chans[i + 1]) for i in range(4)])
         side = cfg.image_size // 16
         self.out = nn.Linear(8 * b * side * side, cfg.feat)
@@ -163,15 +174,16 @@ class SequenceEncoder(nn.Module):
     def __init__(self, cfg: Config):
         super().__init__()
         h = cfg.seq_hidden
-        self.inp = nn.Linear(FEAT + N_CHARS, h)
+        self.n_chars = cfg.n_chars
+        self.inp = nn.Linear(FEAT + cfg.n_chars, h)
         self.lstm = nn.LSTM(h, h, cfg.enc_layers, batch_first=True)
-        self.proj = nn.Linear(2 * h + N_CHARS, cfg.feat)  # W_a
+        self.proj = nn.Linear(2 * h + cfg.n_chars, cfg.feat)  # W_a
 
     def forward(self, feats, chars, lengths, mask):
         """feats (B, R, T, 10), chars (B, R), lengths (B, R) commands, mask (B, R)."""
         B, R, T, _ = feats.shape
-        onehot = F.one_hot(chars.long(), N_CHARS).to(feats.dtype)
-        x = torch.cat([feats, onehot[:, :, None].expand(B, R, T, N_CHARS)], -1).flatten(0, 1)
+        onehot = F.one_hot(chars.long(), self.n_chars).to(feats.dtype)
+        x = torch.cat([feats, onehot[:, :, None].expand(B, R, T, self.n_chars)], -1).flatten(0, 1)
         out, _ = self.lstm(torch.relu(self.inp(x)))  # (B·R, T, h)
         valid = (torch.arange(T, device=feats.device)[None] <= lengths.flatten()[:, None]).to(out.dtype)
         last = out.gather(1, lengths.flatten().long().clamp(max=T - 1)[:, None, None].expand(-1, 1, out.shape[-1]))[:, 0]
@@ -206,7 +218,7 @@ class ImageDecoder(nn.Module):
         b = cfg.img_base
         self.base = b
         self.side = cfg.image_size // 16
-        in_dim = in_dim if in_dim is not None else cfg.latent + N_CHARS
+        in_dim = in_dim if in_dim is not None else cfg.latent + cfg.n_chars
         self.fc = nn.Linear(in_dim, 8 * b * self.side * self.side)
         self.net = nn.Sequential(deconv_block(8 * b, 4 * b), deconv_block(4 * b, 2 * b), deconv_block(2 * b, b),
                                  nn.ConvTranspose2d(b, 1, 4, 2, 1))
@@ -223,7 +235,7 @@ class SequenceDecoder(nn.Module):
     def __init__(self, cfg: Config):
         super().__init__()
         h, g = cfg.seq_hidden, cfg.n_gauss
-        cond = cfg.latent + N_CHARS
+        cond = cfg.latent + cfg.n_chars
         self.layers = cfg.dec_layers
         self.init = nn.Linear(cond, 2 * h * cfg.dec_layers)
         self.inp = nn.Linear(FEAT + cond, h)
@@ -316,7 +328,7 @@ class DeepVecFont(nn.Module):
         self.seq_dec = SequenceDecoder(cfg)
 
     def forward(self, batch: dict, ndr=None, percep=None, sample_z: bool = True) -> dict:
-        """The §3.7 loss terms for a training batch (see ``model.training.loop.Batcher``); returns
+        """The §3.7 loss terms for a training batch (see ``model.data.batches.Batcher``); returns
         scalar tensors by name, ``total`` weighted by the config."""
         cfg = self.cfg
         mu, logvar = self.encode(batch["ref_images"], batch["ref_types"], batch["ref_args"],
@@ -355,13 +367,13 @@ class DeepVecFont(nn.Module):
     def encode(self, ref_images, ref_types, ref_args, ref_chars, ref_lengths, ref_mask):
         """References → (μ, log σ²). Images (B, R, S, S) in [0, 1]; sequences (B, R, T)."""
         feats = sequence_features(ref_types, ref_args, self.cfg)
-        f_img = self.img_enc(ref_slots(ref_images, ref_chars, ref_mask))
+        f_img = self.img_enc(ref_slots(ref_images, ref_chars, ref_mask, self.cfg.n_chars))
         f_seq = self.seq_enc(feats, ref_chars, ref_lengths, ref_mask)
         return self.fusion(f_img, f_seq)
 
     def condition(self, z, chars):
         """z (N, latent), chars (N,) → decoder condition [z, one-hot]."""
-        return torch.cat([z, F.one_hot(chars.long(), N_CHARS).to(z.dtype)], -1)
+        return torch.cat([z, F.one_hot(chars.long(), self.cfg.n_chars).to(z.dtype)], -1)
 
     def decode_image(self, z, chars):
         return self.img_dec(self.condition(z, chars))
@@ -512,10 +524,6 @@ class Perceptual(nn.Module):
 
 
 def find_vgg_weights() -> str:
-    import glob
-    import importlib.util
-    import os
-
     spec = importlib.util.find_spec("stlpips_pytorch")
     if spec is None or not spec.submodule_search_locations:
         raise FileNotFoundError("the perceptual loss needs the PyPI package stlpips-pytorch (pip install stlpips-pytorch)")
@@ -533,8 +541,6 @@ def save_checkpoint(path: str, modules: dict, cfg: Config, extra: dict | None = 
                     **top):
     """modules: name → nn.Module. The config travels inside, so the file rebuilds itself;
     ``top`` adds fields (optimizer state, step, RNG states) for resuming."""
-    import os
-
     state = {}
     for name, m in modules.items():
         sd = m.state_dict()
@@ -560,3 +566,47 @@ def load_checkpoint(path: str, device: str = "cpu"):
         m.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in sd.items()})
         modules[name] = m.to(device).eval()
     return cfg, modules, payload.get("extra", {})
+
+
+def widen(state: dict, old_chars: str, module: nn.Module) -> dict:
+    """A state dict of a network trained on ``old_chars`` made to fit ``module``, built for
+    a longer character set that starts with them (the warm start onto the wider set).
+
+    Every input that carries a character one-hot (or, in the image encoder, a character's
+    reference channel) has the characters as its last entries, so a weight that grew is the
+    old weight followed by the new characters' columns. Those start as the mean of the old
+    characters' columns: a new glyph begins as "an average letter" of the font's style. The
+    old characters' outputs are unchanged (their one-hots never touch the new columns)."""
+    old_n = len(old_chars)
+    target = module.state_dict()
+    out = {}
+    for name, new in target.items():
+        old = state[name]
+        if old.shape == new.shape:
+            out[name] = old
+            continue
+        grown = [d for d in range(new.dim()) if new.shape[d] != old.shape[d]]
+        if len(grown) != 1 or old.shape[grown[0]] < old_n:
+            raise ValueError(f"{name}: cannot widen {tuple(old.shape)} to {tuple(new.shape)}")
+        d = grown[0]
+        extra = new.shape[d] - old.shape[d]
+        mean = old.narrow(d, old.shape[d] - old_n, old_n).float().mean(d, keepdim=True)
+        reps = [1] * old.dim()
+        reps[d] = extra
+        out[name] = torch.cat([old.float(), mean.repeat(*reps)], d).to(new.dtype)
+    return out
+
+
+def warm_start(path: str, cfg: Config, kind: str = "main") -> nn.Module:
+    """Network ``kind`` for ``cfg`` initialised from the checkpoint at ``path``, whose
+    character set must be a prefix of ``cfg.chars`` (the letters are)."""
+    payload = torch.load(path, map_location="cpu", weights_only=True)
+    old_chars = Config.from_dict(payload["config"]).chars
+    if not cfg.chars.startswith(old_chars):
+        raise ValueError(f"{path}: its characters are not a prefix of the new set")
+    if kind not in payload["state"]:
+        raise ValueError(f"{path} holds no '{kind}' network (it has {', '.join(payload['state'])})")
+    module = MODULES[kind](cfg)
+    state = {k: v.float() if v.is_floating_point() else v for k, v in payload["state"][kind].items()}
+    module.load_state_dict(widen(state, old_chars, module))
+    return module

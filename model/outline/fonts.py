@@ -10,9 +10,17 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 
-from model.outline.glyph import CHARS, GlyphError, canonicalize, outline_from_drawable
+from fontTools.pens.basePen import NullPen
+from fontTools.pens.svgPathPen import SVGPathPen
+from fontTools.pens.transformPen import TransformPen
+from fontTools.t1Lib import T1Font
+from fontTools.ttLib import TTCollection, TTFont
 
-FONT_EXTENSIONS = (".ttf", ".otf", ".ttc", ".otc", ".pfb", ".pfa", ".t1")
+from model.outline import type1
+from model.outline.charset import FULL, glyph_name
+from model.outline.glyph import CHARS, GlyphError, canonicalize, canvas_transform, outline_from_drawable
+
+FONT_EXTENSIONS = (".ttf", ".otf", ".ttc", ".otc", ".pfb", ".pfa", ".t1", ".woff", ".woff2")
 
 _WEIGHT_NAMES = {
     "thin": 100, "hairline": 100, "extralight": 200, "ultralight": 200, "light": 300,
@@ -31,14 +39,12 @@ def sniff_format(path: str) -> str:
         raise GlyphError("unreadable", f"{path}: cannot read the file ({e.strerror})") from None
     if len(head) < 4:
         raise GlyphError("unreadable", f"{path}: not a font file (only {len(head)} bytes)")
-    if head[:4] in (b"\x00\x01\x00\x00", b"OTTO", b"true", b"typ1"):
-        return "sfnt"
+    if head[:4] in (b"\x00\x01\x00\x00", b"OTTO", b"true", b"typ1", b"wOFF", b"wOF2"):
+        return "sfnt"  # WOFF and WOFF2 wrap an sfnt; fontTools unpacks them (WOFF2 needs brotli)
     if head[:4] == b"ttcf":
         return "ttc"
     if head[:2] == b"\x80\x01" or head.startswith(b"%!PS-AdobeFont") or head.startswith(b"%!FontType1"):
         return "type1"
-    if head[:4] in (b"wOFF", b"wOF2"):
-        raise GlyphError("unreadable", f"{path}: WOFF web fonts are not read; use the TTF/OTF")
     raise GlyphError("unreadable", f"{path}: not a font file (it starts with {head[:8]!r})")
 
 
@@ -85,11 +91,6 @@ class FontFace:
         """The glyph's outline as SVG path data on the canvas, straight from the font through
         fontTools' own SVGPathPen (quadratics stay quadratic, no canonicalisation): the
         reference rendering that round-trip checks compare against."""
-        from fontTools.pens.svgPathPen import SVGPathPen
-        from fontTools.pens.transformPen import TransformPen
-
-        from model.outline.glyph import canvas_transform
-
         name = self._names[char]
         pen = SVGPathPen(self._glyph_set)
         adv = self._advances.get(name, self.units_per_em)
@@ -103,8 +104,6 @@ def open_font(path: str) -> list[FontFace]:
     try:
         if fmt == "type1":
             return [_open_type1(path)]
-        from fontTools.ttLib import TTCollection, TTFont
-
         if fmt == "ttc":
             coll = TTCollection(path, lazy=True)
             return [_open_sfnt(path, i, f) for i, f in enumerate(coll.fonts)]
@@ -197,7 +196,7 @@ def _open_sfnt(path: str, index: int, font) -> FontFace:
         raise GlyphError("missing-letters", f"{path}: no Unicode cmap")
     if pan_family == 5:
         raise GlyphError("symbol-cmap", f"{path}: symbol font (PANOSE family 'pictorial')")
-    names = {c: best[ord(c)] for c in CHARS if ord(c) in best}
+    names = {c: best[ord(c)] for c in FULL if ord(c) in best}
     hmtx = font["hmtx"].metrics if "hmtx" in font else {}
     advances = {n: float(hmtx[n][0]) for n in names.values() if n in hmtx}
     family = _name(font, 16, 1)
@@ -224,18 +223,14 @@ def _open_sfnt(path: str, index: int, font) -> FontFace:
 
 
 def _open_type1(path: str) -> FontFace:
-    from fontTools.t1Lib import T1Font
-
-    from model.outline import type1 as eexec_fast
-
-    eexec_fast.install()
+    type1.install()
     font = T1Font(path)
     font.parse()
     charstrings = font["CharStrings"]
     matrix = font["FontMatrix"]
     upm = 1.0 / float(matrix[0]) if matrix and matrix[0] else 1000.0
     info = font["FontInfo"] if "FontInfo" in font.font else {}
-    names = {c: c for c in CHARS if c in charstrings}
+    names = {c: glyph_name(c) for c in FULL if glyph_name(c) in charstrings}
     advances = {}
     family = str(info.get("FamilyName", "") or font["FontName"])
     full = str(info.get("FullName", "") or font["FontName"])
@@ -265,13 +260,14 @@ def _open_type1(path: str) -> FontFace:
     meta = display_names(meta)
     face = FontFace(path, 0, upm, meta, font.getGlyphSet(), names, advances)
     # Type 1 advances live in the charstrings (hsbw); they are known once drawn.
-    from fontTools.pens.basePen import NullPen
-
-    for name in names.values():
+    for char, name in list(names.items()):
         cs = charstrings[name]
         try:
             cs.draw(NullPen())
         except Exception as e:
-            raise GlyphError("corrupt", f"{path}: glyph '{name}' cannot be drawn ({e})") from None
+            if char in CHARS:
+                raise GlyphError("corrupt", f"{path}: glyph '{name}' cannot be drawn ({e})") from None
+            del names[char]  # a broken digit or mark counts as missing; the letters decide
+            continue
         advances[name] = float(getattr(cs, "width", upm) or upm)
     return face

@@ -30,9 +30,12 @@ import math
 from dataclasses import dataclass
 from typing import Iterable, Sequence
 
+import cairosvg
 import numpy as np
 from fontTools.pens.basePen import BasePen
 from fontTools.pens.transformPen import TransformPen
+from fontTools.svgLib.path import parse_path
+from PIL import Image
 
 CHARS = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
 N_CHARS = len(CHARS)
@@ -216,10 +219,6 @@ def command_count(outline) -> int:
     return sum(1 + len(segs) for _, segs in outline)
 
 
-def has_curves(outline) -> bool:
-    return any(s[0] == CURVE for _, segs in outline for s in segs)
-
-
 # ---------------------------------------------------------------------------- tensor
 
 
@@ -376,8 +375,6 @@ def svg_document(d: str, size: int = 256) -> str:
 
 def tensor_from_svg_path(d: str, max_commands: int = DEFAULT_MAX_COMMANDS) -> GlyphTensor:
     """Inverse of ``path_data`` for paths on the canvas (no re-canonicalisation)."""
-    from fontTools.svgLib.path import parse_path
-
     pen = OutlinePen()
     parse_path(d, pen)
     return encode(pen.outline(), max_commands)
@@ -391,9 +388,6 @@ def render(paths: Sequence[str], size: int = 64, columns: int = 16) -> np.ndarra
     (n, size, size), ink = 1 − gray/255 on white. Glyphs are laid out on one sheet (each in
     its own clipping viewport at integer pixel offsets, so every cell equals a single
     render) to pay cairosvg's per-call cost once."""
-    import cairosvg
-    from PIL import Image
-
     n = len(paths)
     if n == 0:
         return np.zeros((0, size, size), np.float32)

@@ -9,6 +9,7 @@ widened to the actual ink so that nothing is clipped on screen.
 from __future__ import annotations
 
 import re
+import unicodedata
 
 from fontTools.fontBuilder import FontBuilder
 from fontTools.pens.boundsPen import BoundsPen
@@ -33,8 +34,6 @@ def _ps_name(name: str) -> str:
 def _latin(text: str) -> str:
     """CFF's own strings are Latin-1: fold accents, drop what cannot be said there (the name
     table keeps the full Unicode name)."""
-    import unicodedata
-
     folded = unicodedata.normalize("NFKD", text)
     return "".join(ch for ch in folded if ord(ch) < 256 and not unicodedata.combining(ch)) or "Generated"
 

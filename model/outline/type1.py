@@ -10,6 +10,7 @@ bit-identical (tested against fontTools' own routine).
 from __future__ import annotations
 
 import numpy as np
+from fontTools.misc import eexec
 
 _A, _B = 52845, 22719
 _MASK = 0xFFFF
@@ -57,8 +58,6 @@ def _dispatch(cipher, key):
 def install():
     """Route fontTools' Type 1 decryption through the array version (idempotent)."""
     global _original
-    from fontTools.misc import eexec
-
     if _original is None:
         _original = eexec.decrypt
         eexec.decrypt = _dispatch

@@ -1,31 +1,50 @@
-"""Benchmarks that print numbers (never timed tests).
+"""Benchmarks that print numbers (never timed tests), as ``python -m model.bench`` runs them
+(``model.cli.bench``):
 
-    python -m model.bench train [--data DIR] [--steps N]
-        target glyphs per second of a training step (forward + backward + Adam) for the
-        default layout (each font's references encoded once, K targets decoded) and for the
-        plain loop (one target per font), same number of targets per step, one run.
-    python -m model.bench raster [--threads N]
-        ms per glyph forward+backward of the differentiable rasterizer at 64² and 256², one
-        glyph and 52 batched, eager and compiled, next to cairosvg's forward per glyph.
-    python -m model.bench generate [--checkpoint …] [--font FILE] [--samples 20]
-        encode / decode / score / refine / total seconds for one 52-glyph font.
-    python -m model.bench interpolate [--word WORD] [--threads 1]
-        milliseconds per interpolation-slider update (the app's live preview path).
-    python -m model.bench percep [--data DIR]
-        seconds per main-model step with and without the VGG perceptual term.
+- ``bench_train``: target glyphs per second of a training step (forward + backward + Adam)
+  for the default layout (each font's references encoded once, K targets decoded) and for
+  the plain loop (one target per font), same number of targets per step, one run.
+- ``bench_raster``: ms per glyph forward+backward of the differentiable rasterizer
+  (``model.synthesis.raster``) at 64² and 256², one glyph ('g') and the 52 letters of
+  DejaVu Sans batched, eager and compiled, next to cairosvg's forward per glyph, with the
+  mean |diff| from cairosvg (the numbers in the rasterizer's docstring).
+- ``bench_generate``: encode / decode / pool / score / refine / total seconds for one
+  52-glyph few-shot font (``model.synthesis.pipeline``; README's "one 52-glyph font").
+- ``bench_interpolate``: milliseconds per interpolation-slider update, the app's live
+  preview path (``Studio.preview`` + ``model.report.preview.preview_sheet``); target 150 ms.
+- ``bench_percep``: seconds per main-model step with and without the VGG perceptual term.
+
+Warm-up runs are not counted; raster reports the best of its repeats, interpolate the
+median, 90th percentile and maximum, the others means; the thread count goes with the numbers.
 """
 from __future__ import annotations
 
-import argparse
-import json
+import glob
+import math
 import os
-import sys
 import time
 
 import numpy as np
 import torch
 
-from model import DEFAULT_CHECKPOINT, DEFAULT_STYLE_MAP, cpu_threads
+from model import cpu_threads
+from model.data.batches import Batcher
+from model.data.dataset import load_index, load_split
+from model.nets.deepvecfont import DeepVecFont, NeuralRasterizer, Perceptual, make_config
+from model.outline.fonts import open_font
+from model.outline.glyph import CHARS, encode, path_data, render
+from model.report.preview import preview_sheet
+from model.synthesis.latent import interpolate
+from model.synthesis.pipeline import design, make_font
+from model.synthesis.raster import (DEFAULT_SAMPLES, DEFAULT_SOFTNESS, batch_segments, compiled_in_use, rasterize,
+                                    render_tensor_glyphs, segments_from_tensor)
+from model.synthesis.studio import Studio
+
+DEJAVU_DIR = "/usr/share/fonts/truetype/dejavu"
+INTERPOLATE_TARGET_MS = 150  # the slider's target per update, reported next to the numbers
+
+
+# ---------------------------------------------------------------------- training
 
 
 def _seconds_per_step(model, ndr, batcher, steps, percep=None) -> float:
@@ -45,10 +64,6 @@ def _seconds_per_step(model, ndr, batcher, steps, percep=None) -> float:
 
 
 def bench_train(data: str, steps: int, preset: str = "small") -> dict:
-    from model.data.corpus import load_index, load_split
-    from model.nets.deepvecfont import DeepVecFont, NeuralRasterizer, make_config
-    from model.training.loop import Batcher
-
     torch.set_num_threads(cpu_threads())
     index = load_index(data)
     split = load_split(data, "train")
@@ -75,10 +90,6 @@ def bench_train(data: str, steps: int, preset: str = "small") -> dict:
 
 def bench_percep(data: str, steps: int, preset: str = "small") -> dict:
     """Seconds per main-model training step with and without the perceptual term."""
-    from model.data.corpus import load_index, load_split
-    from model.nets.deepvecfont import DeepVecFont, NeuralRasterizer, Perceptual, make_config
-    from model.training.loop import Batcher
-
     torch.set_num_threads(cpu_threads())
     index = load_index(data)
     split = load_split(data, "train")
@@ -98,82 +109,143 @@ def bench_generate(checkpoint: str, style_map: str, font: str, samples: int, rep
                    sources=("model", "nearest", "trace")) -> dict:
     """Seconds per stage for a whole 52-glyph few-shot font (A B a b from ``font``) with a
     candidate pool of ``sources``."""
-    from model.synthesis.studio import Studio
-
     torch.set_num_threads(cpu_threads())
     studio = Studio(checkpoint, style_map)
     runs = []
     for i in range(repeats + 1):  # the first run warms up
-        t = time.perf_counter()
-        refs = studio.references_from_font(font, "ABab")
-        z = studio.encode(refs)
-        enc = time.perf_counter() - t
-        res = studio.generate(z, refs, samples=samples, refine=True, seed=i, sources=sources)
-        sec = dict(res.seconds)
-        sec["encode"] = round(enc, 3)
-        sec["total"] = round(sec["total"] + enc, 3)
+        d = design(studio, "few-shot", font=font, chars="ABab")
+        res = make_font(studio, d, samples=samples, refine=True, seed=i, sources=sources)
         if i:
-            runs.append(sec)
+            runs.append(dict(res.seconds))
     return {k: round(float(np.mean([r[k] for r in runs])), 3) for k in runs[0]}
 
 
-def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m model.bench")
-    sub = p.add_subparsers(dest="cmd", required=True)
-    t = sub.add_parser("train")
-    t.add_argument("--data", default="data/corpus50")
-    t.add_argument("--steps", type=int, default=5)
-    t.add_argument("--preset", default="small")
-    pc = sub.add_parser("percep")
-    pc.add_argument("--data", default="data/corpus50")
-    pc.add_argument("--steps", type=int, default=3)
-    r_ = sub.add_parser("raster")
-    r_.add_argument("--threads", type=int, default=None)
-    g = sub.add_parser("generate")
-    g.add_argument("--checkpoint", default=DEFAULT_CHECKPOINT)
-    g.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
-    g.add_argument("--font", default="/usr/share/fonts/truetype/dejavu/DejaVuSerif.ttf")
-    g.add_argument("--samples", type=int, default=20)
-    g.add_argument("--repeats", type=int, default=1)
-    g.add_argument("--sources", nargs="+", default=["model", "model,nearest,trace"],
-                   help="candidate pools to time, one after the other in this run")
-    it = sub.add_parser("interpolate")
-    it.add_argument("--checkpoint", default=DEFAULT_CHECKPOINT)
-    it.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
-    it.add_argument("--updates", type=int, default=40)
-    it.add_argument("--word", default=None, help="preview only these letters instead of all 52")
-    it.add_argument("--threads", type=int, default=1)
-    a = p.parse_args(argv)
-    if a.cmd == "interpolate":
-        from model.outline.glyph import CHARS
-        from model.report.preview import bench_interpolate
-
-        r = bench_interpolate(a.checkpoint, a.style_map, a.updates, a.word or CHARS, a.threads)
-        print(json.dumps(r))
-    if a.cmd == "raster":
-        from model.synthesis.raster import bench_raster
-
-        r = bench_raster(threads=a.threads)
-        print(json.dumps(r, indent=1))
-    if a.cmd == "generate":
-        out = {}
-        for src in a.sources:
-            r = out[src] = bench_generate(a.checkpoint, a.style_map, a.font, a.samples, a.repeats, src.split(","))
-            print(f"{src:>20}: " + "  ".join(f"{k} {v:.2f} s" for k, v in r.items()))
-        print(json.dumps(out))
-    if a.cmd == "percep":
-        r = bench_percep(a.data, a.steps)
-        print(f"main step without perceptual: {r['without']} s, with: {r['with']} s ({r['cost_ratio']}x)")
-        print(json.dumps(r))
-    if a.cmd == "train":
-        r = bench_train(a.data, a.steps, a.preset)
-        for name in ("default", "one-target-per-font"):
-            print(f"{name:>22}: {r[name]['target_glyphs_per_second']:8.1f} target glyphs/s "
-                  f"({r[name]['seconds_per_step']} s/step, {r['targets_per_step']} targets/step)")
-        print(f"{'speedup':>22}: {r['speedup']}x   ({r['threads']} threads)")
-        print(json.dumps(r))
-    return 0
+# ---------------------------------------------------------------------- raster
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def _dejavu_glyphs(name="DejaVuSans.ttf"):
+    path = os.path.join(DEJAVU_DIR, name)
+    if not os.path.exists(path):
+        hits = glob.glob(f"/usr/share/fonts/**/{name}", recursive=True)
+        if not hits:
+            raise FileNotFoundError(f"{name} not found: install fonts-dejavu-core")
+        path = hits[0]
+    face = open_font(path)[0]
+    return [encode(face.outline(c), 200) for c in CHARS]
+
+
+def bench_raster(repeats: int = 3, threads: int | None = None) -> dict:
+    """Forward + backward ms per glyph at 64² and 256², one glyph ('g') and the 52 letters
+    of DejaVu Sans as one batch, eager and compiled (compiled rows run eager where this
+    machine cannot compile; ``compiled`` says which), next to cairosvg's forward ms per
+    glyph (``model.outline.glyph.render``, the 52 letters on one sheet), with the mean |diff|
+    from cairosvg. Best of ``repeats`` after a warm-up; the first compile is reported.
+    ``threads`` sets torch's intra-op threads for the run (restored after): on a machine
+    shared with a training job, 1 thread gives steadier numbers than oversubscribing."""
+    previous = torch.get_num_threads()
+    if threads:
+        torch.set_num_threads(threads)
+    try:
+        return _bench(repeats)
+    finally:
+        torch.set_num_threads(previous)
+
+
+def _timed(fn, n, repeats):
+    """(best ms per item of ``repeats`` calls, seconds of the warm-up call)."""
+    t0 = time.perf_counter()
+    fn()  # warm-up, and the compile in compiled mode
+    first = time.perf_counter() - t0
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return 1000.0 * best / n, first
+
+
+def _bench(repeats: int) -> dict:
+    glyphs = _dejavu_glyphs()
+    segs = [segments_from_tensor(g.types, g.args, g.pos)[0] for g in glyphs]
+    batch, mask = batch_segments(segs)
+    one = segs[CHARS.index("g")][None]
+    paths = [path_data(g) for g in glyphs]
+    result = {"threads": torch.get_num_threads(), "segments_52": int(mask.sum()),
+              "segments_g": int(one.shape[1]), "samples": DEFAULT_SAMPLES,
+              "softness_px": DEFAULT_SOFTNESS}
+    for comp in (False, True):
+        for size in (64, 256):
+            row = result.setdefault(f"{size}px", {})
+            for name, (x, m) in (("single", (one, None)), ("batch52", (batch, mask))):
+                def step(x=x, m=m):
+                    x = x.clone().requires_grad_(True)
+                    rasterize(x, m, size, compile=comp).sum().backward()
+                ms, first = _timed(step, x.shape[0], repeats)
+                row[f"{'compiled' if comp else 'eager'}_{name}_ms"] = round(ms, 3)
+                if comp:  # the compiles happen in these warm-ups (none left once cached)
+                    result.setdefault("compiled_warmup_s", {})[f"{size}px_{name}"] = round(first, 1)
+    result["compiled"] = compiled_in_use()
+    for size in (64, 256):
+        row = result[f"{size}px"]
+        row["cairosvg_forward_ms"] = round(_timed(lambda: render(paths, size), len(paths), repeats)[0], 3)
+        with torch.no_grad():
+            img = render_tensor_glyphs(glyphs, size, compile=False).numpy()
+        row["mean_abs_diff_vs_cairosvg"] = round(float(np.abs(img - render(paths, size)).mean()), 5)
+    return result
+
+
+# ------------------------------------------------------------------ live preview
+
+
+def bench_interpolate(checkpoint: str, style_map: str, updates: int = 40, chars: str = CHARS,
+                      threads: int = 1, a: int = 0, b: int = -1) -> dict:
+    """Milliseconds per interpolation-slider update, the app's cheap path end to end on the
+    server: mix the two codes, ``Studio.preview`` (synthesized images + greedy vector
+    glyphs), draw ``preview_sheet``. ``threads`` is the torch thread count the app runs
+    with (one core of two per queue). Fonts ``a``/``b`` index the style map."""
+    torch.set_num_threads(threads)
+    studio = Studio(checkpoint, style_map)
+    if studio.style_map is None:
+        raise FileNotFoundError(f"no style map at {style_map}")
+    za, zb = studio.style_map.latents[a], studio.style_map.latents[b]
+
+    def update(t):
+        t0 = time.perf_counter()
+        z = interpolate(za, zb, t)
+        images, outlines = studio.preview(z, chars)
+        t1 = time.perf_counter()
+        preview_sheet(images, outlines, chars)
+        t2 = time.perf_counter()
+        return t2 - t0, t1 - t0
+
+    for t in (0.0, 0.5):  # warm-up: allocators, lazy imports
+        update(t)
+    # a drag: λ sweeps back and forth in small steps, as slider events arrive
+    ts = [abs(((i / 20.0) % 2.0) - 1.0) for i in range(updates)]
+    total, model = zip(*(update(t) for t in ts))
+    ms = np.asarray(total) * 1e3
+    return {"chars": len(chars), "updates": updates, "threads": threads,
+            "ms_per_update": {"median": round(float(np.median(ms)), 1), "p90": round(float(np.percentile(ms, 90)), 1),
+                              "max": round(float(ms.max()), 1)},
+            "ms_model_median": round(float(np.median(model) * 1e3), 1),
+            "ms_drawing_median": round(float(np.median(ms - np.asarray(model) * 1e3)), 1),
+            "target_ms": INTERPOLATE_TARGET_MS}
+
+
+# ----------------------------------------------------------------------- reports
+
+
+def train_lines(r: dict) -> list:
+    """``bench_train``'s result as ``python -m model.bench train`` prints it (before its JSON)."""
+    lines = [f"{name:>22}: {r[name]['target_glyphs_per_second']:8.1f} target glyphs/s "
+             f"({r[name]['seconds_per_step']} s/step, {r['targets_per_step']} targets/step)"
+             for name in ("default", "one-target-per-font")]
+    return lines + [f"{'speedup':>22}: {r['speedup']}x   ({r['threads']} threads)"]
+
+
+def percep_line(r: dict) -> str:
+    return f"main step without perceptual: {r['without']} s, with: {r['with']} s ({r['cost_ratio']}x)"
+
+
+def generate_line(sources: str, r: dict) -> str:
+    return f"{sources:>20}: " + "  ".join(f"{k} {v:.2f} s" for k, v in r.items())

@@ -3,23 +3,24 @@
     python -m model.evaluate --data DIR [--split test] [--n 100] [--out docs/eval.md]
         [--checkpoint assets/deepvecfont.pt] [--style-map assets/style_map.npz] [--samples 20]
 
-For n fonts of the split (spread evenly over it), with A B a b as references, on the 48
-other glyphs at 256² (cairosvg, ink = 1): mean L1 and IoU (ink > 0.5) against the ground
-truth, and commands per glyph, for
+(the command line is ``model.cli.evaluate``). For n fonts of the split (spread evenly over
+it), with A B a b as references, on the 48 other glyphs at 256² (cairosvg, ink = 1): mean L1
+and IoU (ink > 0.5) against the ground truth, and commands per glyph, for
 - raw: the best-scoring sampled model candidate, unrefined (the paper's w/o R);
 - each candidate source alone, refined (``model``: the paper's w/ R; ``nearest``: the k
   nearest training fonts, §4.9's "refining the most similar fonts"; ``trace``: the
   synthesized image traced and simplified), and the pool, with the share of glyphs each
-  source wins in the pool;
+  source wins in the pool (``model.synthesis.pipeline``);
 - retrieval: the training font whose A B a b look most like the references, as it is;
 - vtracer: the synthesized 256² image traced, as it is;
 - image: the synthesized (super-resolved) image itself, for reference;
 the validation losses (image L1, MDN, command CE) for N_r = 1, 2, 4, 8 references
-(Table 3), and how letter-like random draws from the prior are (``prior_legibility``).
+(Table 3), and how letter-like random draws from the prior are (``prior_legibility``, the
+draws of ``model.synthesis.latent``). ``write_report`` writes the Markdown (``docs/eval.md``)
+and the numbers beside it as JSON.
 """
 from __future__ import annotations
 
-import argparse
 import datetime
 import json
 import os
@@ -29,11 +30,24 @@ import time
 
 import numpy as np
 import torch
+from tqdm import tqdm
 
-from model import cpu_threads
+from model import DEFAULT_NEAREST
+from model.data.batches import Batcher
+from model.data.dataset import load_split
+from model.nets.deepvecfont import aggregate_kl, aggregate_moments
 from model.outline.glyph import CHARS, GlyphTensor, command_count, decode, path_data, render
+from model.synthesis.latent import RANDOM_TEMPERATURE, random_latent
+from model.synthesis.pipeline import fine_stage
+from model.synthesis.pool import SOURCES
+from model.synthesis.references import References
+from model.synthesis.studio import Studio
+from model.synthesis.trace import trace
 
 REF_SETS = {1: "A", 2: "Aa", 4: "ABab", 8: "ABCDabcd"}
+REF_CHARS = list("ABab")  # the references of every evaluated font
+REF_INDEX = [CHARS.index(c) for c in REF_CHARS]
+OTHERS = [c for c in CHARS if c not in REF_CHARS]  # the 48 glyphs measured
 # A test font whose A B a b are this close (mean L1, 64²) to a training font's is a twin of
 # it under another family name (TeX Gyre Termes / TeXGyreTermesX, IndUni-P / Free Paladin …):
 # the family split cannot see that, so the evaluation also reports the fonts without one.
@@ -55,101 +69,123 @@ def font_outlines(split, row):
             for i, c in enumerate(CHARS)}
 
 
+class _Tally:
+    """Per-font measurements of one evaluation run, and their tables."""
+
+    def __init__(self, methods: tuple, sources: list):
+        self.methods, self.sources = methods, sources
+        self.l1 = {m: [] for m in methods}
+        self.ious = {m: [] for m in methods}
+        self.cmds = {m: [] for m in ("gt", *methods[:-1])}
+        self.wins, self.twins = [], []
+        self.seconds, self.fine_counts, self.codes, self.logvars = [], [], [], []
+
+    def add(self, method: str, img: np.ndarray, gt_img: np.ndarray, glyphs: list | None = None):
+        self.l1[method].append(np.abs(img - gt_img).mean((1, 2)))
+        self.ious[method].append(iou(img, gt_img))
+        if glyphs is not None:
+            self.cmds[method].append([command_count(g) for g in glyphs])
+
+    def table(self, keep: list) -> dict:
+        def sel(lists):
+            return np.concatenate([v for v, k in zip(lists, keep) if k])
+
+        table = {m: {"l1": float(np.mean(sel(self.l1[m]))), "iou": float(np.mean(sel(self.ious[m])))}
+                 for m in self.methods}
+        for m in self.cmds:
+            if m in table:
+                table[m]["commands"] = float(np.mean(sel(self.cmds[m])))
+        total = max(1, sum(w[s] for w, k in zip(self.wins, keep) if k for s in self.sources))
+        for s in self.sources:
+            table[s]["wins"] = sum(w[s] for w, k in zip(self.wins, keep) if k) / total
+        return table
+
+
+def _best_of(res, c: str, source: str, stage: str = "fine"):
+    """A source's best outline of a glyph: unrefined by its cheap score (``stage="raw"``),
+    else the fine one that was best after 64²; [] where the source has none."""
+    mine = [x for x in res.pool[c] if x.source == source]
+    if not mine:
+        return []
+    if stage == "raw":
+        return min(mine, key=lambda x: x.raw_score).raw
+    return min((x for x in mine if x.stage == "fine"), key=lambda x: x.coarse_score).outline
+
+
+def _generate_font(studio, split, row: int, tally: _Tally, samples: int, k_nearest: int):
+    """One test font: its ground truth, and its pool generated from A B a b and refined,
+    each source's best refined to the end too → (ground truth outlines, result)."""
+    sources = tally.sources
+    gt = font_outlines(split, row)
+    refs = References(REF_CHARS, {c: gt[c] for c in REF_CHARS},
+                      {c: float(split.get("advance", row)[CHARS.index(c)]) for c in REF_CHARS})
+    t = time.perf_counter()
+    z, logvar = studio.posterior(refs)
+    tally.codes.append(z)
+    tally.logvars.append(logvar)
+    res = studio.generate(z, refs, samples=samples, refine=True, sources=sources, k_nearest=k_nearest)
+    tally.seconds.append(time.perf_counter() - t)
+    tally.fine_counts.append(sum(x.stage == "fine" for c in OTHERS for x in res.pool[c]))
+    # each source alone: its best after the 64² stage, refined to the end
+    missing = [(c, min(mine, key=lambda x: x.coarse_score)) for c in OTHERS for s in sources
+               if (mine := [x for x in res.pool[c] if x.source == s]) and
+               min(mine, key=lambda x: x.coarse_score).stage != "fine"]
+    fine_stage(res, missing)
+    font_wins = {s: 0 for s in sources}
+    for c in OTHERS:
+        if c in res.choice:
+            font_wins[res.pool[c][res.choice[c]].source] += 1
+    tally.wins.append(font_wins)
+    return gt, res
+
+
+def _retrieve(split, train, train_refs: np.ndarray, row: int, tally: _Tally) -> dict:
+    """The training font whose A B a b look most like this font's (its outlines), and
+    whether it is a twin (``TWIN_L1``)."""
+    ref_img = np.asarray(split.get("images", row))[REF_INDEX].astype(np.float32) / 255
+    dist = np.abs(train_refs - ref_img[None]).mean((1, 2, 3))
+    best = int(np.argmin(dist))
+    tally.twins.append(bool(dist[best] < TWIN_L1))
+    return font_outlines(train, best)
+
+
 def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str, samples: int = 20,
              k_nearest: int = 1, progress: bool = True, nearest: str | None = None) -> dict:
-    from tqdm import tqdm
-
-    from model.data.corpus import load_split
-    from model.synthesis.studio import DEFAULT_NEAREST, SOURCES, References, Studio
-    from model.synthesis.trace import trace
-
+    """The evaluation of the module docstring on ``n`` fonts of a split → the report's numbers."""
     studio = Studio(checkpoint, style_map, nearest=nearest or DEFAULT_NEAREST)
     split = load_split(data, split_name)
     train = load_split(data, "train")
     rows = np.unique(np.linspace(0, len(split) - 1, min(n, len(split))).astype(int))
-    ref_chars = list("ABab")
-    others = [c for c in CHARS if c not in ref_chars]
-    oi = [CHARS.index(c) for c in others]
-    ri = [CHARS.index(c) for c in ref_chars]
-    train_refs = np.stack([np.asarray(train.get("images", r))[ri] for r in range(len(train))]).astype(np.float32) / 255
+    oi = [CHARS.index(c) for c in OTHERS]
+    train_refs = np.stack([np.asarray(train.get("images", r))[REF_INDEX]
+                           for r in range(len(train))]).astype(np.float32) / 255
     sources = [s for s in SOURCES if s != "nearest" or studio.nearest is not None]
-    methods = ("raw", *sources, "pool", "retrieval", "vtracer", "image")
-    l1 = {m: [] for m in methods}
-    ious = {m: [] for m in methods}
-    cmds = {m: [] for m in ("gt", *methods[:-1])}
-    wins, twins = [], []
-    seconds, fine_counts, codes, logvars = [], [], [], []
+    tally = _Tally(("raw", *sources, "pool", "retrieval", "vtracer", "image"), sources)
     for row in tqdm(rows, desc="evaluating", disable=not progress, file=sys.stderr):
-        gt = font_outlines(split, int(row))
-        gt_img = render([path_data(gt[c]) for c in others], 256)
-        refs = References(ref_chars, {c: gt[c] for c in ref_chars},
-                          {c: float(split.get("advance", int(row))[CHARS.index(c)]) for c in ref_chars})
-        t = time.perf_counter()
-        z, logvar = studio.posterior(refs)
-        codes.append(z)
-        logvars.append(logvar)
-        res = studio.generate(z, refs, samples=samples, refine=True, sources=sources, k_nearest=k_nearest)
-        seconds.append(time.perf_counter() - t)
-        fine_counts.append(sum(x.stage == "fine" for c in others for x in res.pool[c]))
-        # each source alone: its best after the 64² stage, refined to the end
-        missing = [(c, min(mine, key=lambda x: x.coarse_score)) for c in others for s in sources
-                   if (mine := [x for x in res.pool[c] if x.source == s]) and
-                   min(mine, key=lambda x: x.coarse_score).stage != "fine"]
-        studio._fine(res, missing)
-
-        def best_of(c, s, stage="fine"):
-            mine = [x for x in res.pool[c] if x.source == s]
-            if not mine:
-                return []
-            if stage == "raw":
-                return min(mine, key=lambda x: x.raw_score).raw
-            return min((x for x in mine if x.stage == "fine"), key=lambda x: x.coarse_score).outline
-
-        font_wins = {s: 0 for s in sources}
-        for c in others:
-            if c in res.choice:
-                font_wins[res.pool[c][res.choice[c]].source] += 1
-        wins.append(font_wins)
-        ref_img = np.asarray(split.get("images", int(row)))[ri].astype(np.float32) / 255
-        dist = np.abs(train_refs - ref_img[None]).mean((1, 2, 3))
-        best = int(np.argmin(dist))
-        twins.append(bool(dist[best] < TWIN_L1))
-        retr = font_outlines(train, best)
-        outs = {"raw": [best_of(c, "model", "raw") for c in others]}
-        outs.update({s: [best_of(c, s) for c in others] for s in sources})
-        outs["pool"] = [res.final.get(c) or [] for c in others]
-        outs["retrieval"] = [retr[c] for c in others]
+        gt, res = _generate_font(studio, split, int(row), tally, samples, k_nearest)
+        gt_img = render([path_data(gt[c]) for c in OTHERS], 256)
+        retr = _retrieve(split, train, train_refs, int(row), tally)
+        outs = {"raw": [_best_of(res, c, "model", "raw") for c in OTHERS]}
+        outs.update({s: [_best_of(res, c, s) for c in OTHERS] for s in sources})
+        outs["pool"] = [res.final.get(c) or [] for c in OTHERS]
+        outs["retrieval"] = [retr[c] for c in OTHERS]
         outs["vtracer"] = [trace(res.images256[i]) for i in oi]
         for m, glyphs in outs.items():
-            img = render([path_data(g) for g in glyphs], 256)
-            l1[m].append(np.abs(img - gt_img).mean((1, 2)))
-            ious[m].append(iou(img, gt_img))
-            cmds[m].append([command_count(g) for g in glyphs])
-        synth = res.images256[oi]
-        l1["image"].append(np.abs(synth - gt_img).mean((1, 2)))
-        ious["image"].append(iou(synth, gt_img))
-        cmds["gt"].append([command_count(gt[c]) for c in others])
-    def tabulate(keep):
-        sel = lambda lists: np.concatenate([v for v, k in zip(lists, keep) if k])  # noqa: E731
-        table = {m: {"l1": float(np.mean(sel(l1[m]))), "iou": float(np.mean(sel(ious[m])))} for m in methods}
-        for m in cmds:
-            if m in table:
-                table[m]["commands"] = float(np.mean(sel(cmds[m])))
-        total = max(1, sum(w[s] for w, k in zip(wins, keep) if k for s in sources))
-        for s in sources:
-            table[s]["wins"] = sum(w[s] for w, k in zip(wins, keep) if k) / total
-        return table
-
-    table = tabulate([True] * len(rows))
-    clean = [not t for t in twins]
-    table_clean = tabulate(clean) if any(clean) else None
+            tally.add(m, render([path_data(g) for g in glyphs], 256), gt_img, glyphs)
+        tally.add("image", res.images256[oi], gt_img)
+        tally.cmds["gt"].append([command_count(gt[c]) for c in OTHERS])
+    table = tally.table([True] * len(rows))
+    clean = [not t for t in tally.twins]
+    table_clean = tally.table(clean) if any(clean) else None
     nr = validation_by_refs(studio, split, rows)
-    prior = prior_legibility(studio, train, {"test fonts' μ": np.stack(codes)})
-    spread = posterior_spread(np.stack(codes), np.stack(logvars)) if len(codes) > 1 else None
+    codes = np.stack(tally.codes)
+    prior = prior_legibility(studio, train, {"test fonts' μ": codes})
+    spread = posterior_spread(codes, np.stack(tally.logvars)) if len(tally.codes) > 1 else None
     return {"prior": prior, "spread": spread, "fonts": int(len(rows)), "table": table, "table_no_twin": table_clean,
-            "twins": int(sum(twins)), "gt_commands": float(np.mean(np.concatenate(cmds["gt"]))),
-            "by_refs": nr, "seconds_per_font": float(np.mean(seconds)), "samples": samples,
-            "k_nearest": k_nearest, "sources": sources, "fine_per_glyph": float(np.mean(fine_counts)) / len(others)}
+            "twins": int(sum(tally.twins)), "gt_commands": float(np.mean(np.concatenate(tally.cmds["gt"]))),
+            "by_refs": nr, "seconds_per_font": float(np.mean(tally.seconds)), "samples": samples,
+            "k_nearest": k_nearest, "sources": sources,
+            "fine_per_glyph": float(np.mean(tally.fine_counts)) / len(OTHERS)}
 
 
 class LetterReader:
@@ -207,9 +243,7 @@ def prior_legibility(studio, train, codes: dict, n: int = 64, seed: int = 0, ban
     imgs = np.stack([np.asarray(train.get("images", r)) for r in range(len(train))]).astype(np.float32) / 255
     flat = torch.from_numpy(imgs.reshape(len(train), -1))
     reader = LetterReader(imgs, bank_fonts)
-    from model.synthesis.studio import RANDOM_TEMPERATURE
-
-    draws = np.random.default_rng(seed).standard_normal((n, studio.cfg.latent)).astype(np.float32)
+    draws = random_latent(studio.cfg.latent, seed, 1.0, n=n)
     t = RANDOM_TEMPERATURE
     sets = {"random N(0, I)": draws, f"random N(0, {t:g}² I) (the app's default)": draws * t, **codes}
     out = {}
@@ -230,16 +264,13 @@ def prior_legibility(studio, train, codes: dict, n: int = 64, seed: int = 0, ban
 def prior_report(data: str, checkpoint: str, n: int = 64, fonts: int = 64) -> dict:
     """The prior's legibility alone (``--prior-only``): random codes against the μ of
     ``fonts`` test fonts encoded from their A B a b."""
-    from model.data.corpus import load_split
-    from model.synthesis.studio import References, Studio
-
     studio = Studio(checkpoint, None, nearest=None)
     split, train = load_split(data, "test"), load_split(data, "train")
     rows = np.unique(np.linspace(0, len(split) - 1, min(fonts, len(split))).astype(int))
     post = []
     for row in rows:
         gt = font_outlines(split, int(row))
-        post.append(studio.posterior(References(list("ABab"), {c: gt[c] for c in "ABab"})))
+        post.append(studio.posterior(References(REF_CHARS, {c: gt[c] for c in REF_CHARS})))
     mu, logvar = (np.stack(x) for x in zip(*post))
     return {"prior": prior_legibility(studio, train, {"test fonts' μ": mu}, n=n),
             "spread": posterior_spread(mu, logvar)}
@@ -249,8 +280,6 @@ def posterior_spread(mu: np.ndarray, logvar: np.ndarray) -> dict:
     """How far the fonts' codes fill the prior: per latent dimension the variance of their
     aggregate posterior (var μ + mean σ², 1 where it matches N(0, I)) and ``aggregate_kl``,
     the term ``w_agg`` trains (0 where the moments match)."""
-    from model.nets.deepvecfont import aggregate_kl, aggregate_moments
-
     mu, logvar = torch.from_numpy(mu), torch.from_numpy(logvar)
     q = np.quantile(aggregate_moments(mu, logvar)[1].numpy(), [0.1, 0.5, 0.9])
     return {"fonts": int(len(mu)), "var_p10": float(q[0]), "var_median": float(q[1]), "var_p90": float(q[2]),
@@ -277,8 +306,6 @@ def prior_markdown(prior: dict, spread: dict | None = None) -> list:
 @torch.no_grad()
 def validation_by_refs(studio, split, rows) -> dict:
     """Table 3: validation losses with 1, 2, 4 and 8 references (z = μ)."""
-    from model.training.loop import Batcher
-
     cfg = studio.model.cfg
     batcher = Batcher(split, cfg, seed=0)
     out = {}
@@ -341,37 +368,12 @@ def to_markdown(r: dict, checkpoint: str, data: str, split: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main(argv=None):
-    from model.synthesis.studio import DEFAULT_CHECKPOINT, DEFAULT_STYLE_MAP
-
-    p = argparse.ArgumentParser(prog="python -m model.evaluate")
-    p.add_argument("--data", required=True)
-    p.add_argument("--split", default="test")
-    p.add_argument("--n", type=int, default=100)
-    p.add_argument("--out", default="docs/eval.md")
-    p.add_argument("--checkpoint", default=DEFAULT_CHECKPOINT)
-    p.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
-    p.add_argument("--samples", type=int, default=20)
-    p.add_argument("--k-nearest", type=int, default=1)
-    p.add_argument("--prior-only", action="store_true",
-                   help="only how letter-like random codes are (printed; --out is left alone)")
-    a = p.parse_args(argv)
-    torch.set_num_threads(cpu_threads())
-    if a.prior_only:
-        rep = prior_report(a.data, a.checkpoint)
-        print(json.dumps(rep))
-        print("\n".join(prior_markdown(rep["prior"], rep["spread"])))
-        return 0
-    r = evaluate(a.data, a.split, a.n, a.checkpoint, a.style_map, a.samples, a.k_nearest)
-    md = to_markdown(r, os.path.relpath(a.checkpoint), a.data, a.split)
-    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
-    with open(a.out, "w") as f:
+def write_report(r: dict, out: str, checkpoint: str, data: str, split: str) -> str:
+    """``to_markdown`` at ``out`` and the numbers at the same name with ``.json`` → the Markdown."""
+    md = to_markdown(r, os.path.relpath(checkpoint), data, split)
+    os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
+    with open(out, "w") as f:
         f.write(md)
-    with open(os.path.splitext(a.out)[0] + ".json", "w") as f:
+    with open(os.path.splitext(out)[0] + ".json", "w") as f:
         json.dump(r, f, indent=1)
-    print(md)
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+    return md

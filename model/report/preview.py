@@ -1,7 +1,7 @@
 """Previews of generated fonts: what a person looks at and takes away, as pure functions.
 
 This module owns every picture and bundle made *from* a generated alphabet, never the
-generation itself (``model.generate``) nor the page around it (``app/``):
+generation itself (``model.synthesis``) nor the page around it (``app/``):
 
 - ``command_svg``: one glyph with each drawing command stroked in its own colour of a
   periodic palette and its points marked (the paper's "detailed graphics" figure);
@@ -11,11 +11,13 @@ generation itself (``model.generate``) nor the page around it (``app/``):
 - ``contact_sheet``: a PNG of a whole result, synthesized | raw coloured | refined per
   glyph, references marked.
 - ``typeset`` / ``typeset_png``: a text set in the generated glyphs with their advances.
-- ``interpolate``, ``interpolation_steps``, ``strip_svg``: the paper's interpolation figure.
-- ``random_latent``: the draw of ``python -m model.generate random``.
-- ``bundle``: the download, a zip of the output-contract folder plus the contact sheet.
+- ``interpolation_steps``, ``strip_svg``: the paper's interpolation figure, along
+  ``interpolate`` (owned, with ``random_latent``, by ``model.synthesis.latent`` and
+  importable from here for the app).
+- ``bundle``: the download, a zip of the output-contract folder (written by
+  ``model.synthesis.output`` through ``Studio.write``) plus the contact sheet.
 - ``thumb_png``: the style map's hover thumbnails.
-- ``bench_interpolate``: the cost of one slider update, as ``python -m model.bench`` prints it.
+The cost of one slider update is ``model.report.bench.bench_interpolate``.
 
 Everything is drawn on the canvas of ``docs/glyph-canvas.md`` (``viewBox="0 0 1 1"``, y
 down, baseline at 0.75); SVG goes to the browser as is and through cairosvg to PNG.
@@ -28,13 +30,15 @@ import io
 import math
 import os
 import tempfile
-import time
 import zipfile
 from dataclasses import dataclass
 
+import cairosvg
 import numpy as np
+from PIL import Image
 
 from model.outline.glyph import CANVAS_EM, CHARS, CURVE, TOP_EM, path_data, svg_filename
+from model.synthesis.latent import interpolate, random_latent  # noqa: F401  (random_latent: for app/)
 
 # A periodic palette of ten colours that stay apart from each other on white and from the
 # grey glyph body, so that neighbouring commands never share a hue.
@@ -159,8 +163,6 @@ def glyph_svg(outline, size: int = 160, fill: str = INK, guides: bool = True) ->
 
 def image_png(coverage: np.ndarray, size: int | None = None) -> bytes:
     """Coverage (H, W), ink = 1, → grey PNG, ink dark on white; resized to ``size``."""
-    from PIL import Image
-
     grey = np.clip(255.0 * (1.0 - np.asarray(coverage, np.float32)), 0, 255).astype(np.uint8)
     im = Image.fromarray(grey, "L")
     if size and size != im.width:
@@ -179,8 +181,6 @@ def data_uri(data, mime: str = "image/png") -> str:
 def thumb_png(thumbs: np.ndarray, scale: int = 2) -> bytes:
     """A style map thumbnail row ((k, h, w) uint8 coverage, ink = 255) → one PNG, the
     glyphs side by side, enlarged by ``scale`` for a hover card."""
-    from PIL import Image
-
     row = np.concatenate(list(np.asarray(thumbs)), axis=1)
     im = Image.fromarray(255 - row.astype(np.uint8), "L")
     if scale != 1:
@@ -191,8 +191,6 @@ def thumb_png(thumbs: np.ndarray, scale: int = 2) -> bytes:
 
 
 def svg_png(svg: str, scale: float = 1.0) -> bytes:
-    import cairosvg
-
     return cairosvg.svg2png(bytestring=svg.encode(), background_color="white", scale=scale)
 
 
@@ -287,7 +285,7 @@ class Typeset:
 
 
 def space_width(advances: dict) -> float:
-    """The word space, as ``model.otf`` writes it into the font."""
+    """The word space, as ``model.outline.otf`` writes it into the font."""
     return max(0.2, min(0.4, advances["i"] * 0.9)) if "i" in advances else 0.25
 
 
@@ -355,16 +353,6 @@ def typeset_png(outlines: dict, advances: dict, text: str, em: float = 48.0, max
 # ---------------------------------------------------------------------- interpolation
 
 
-def interpolate(za: np.ndarray, zb: np.ndarray, t: float) -> np.ndarray:
-    """The code at λ = t on the straight line from A to B, as ``model.generate interpolate``."""
-    return ((1.0 - t) * np.asarray(za, np.float32) + t * np.asarray(zb, np.float32)).astype(np.float32)
-
-
-def random_latent(latent: int, seed: int, temperature: float) -> np.ndarray:
-    """The latent draw of ``python -m model.generate random --seed --temperature``."""
-    return np.random.default_rng(seed).standard_normal(latent).astype(np.float32) * temperature
-
-
 def interpolation_steps(studio, za, zb, steps: int = 7, chars: str = "ABGabg"):
     """``steps`` codes evenly from A (λ = 0) to B (λ = 1), each previewed:
     [(λ, images (n, 64, 64), {char: outline}, advances)]."""
@@ -418,45 +406,3 @@ def bundle(studio, result, zip_path: str, name: str = "DeepVecFont Generated", e
             for fn in ("font.otf", "summary.json", "contact_sheet.png"):
                 z.write(os.path.join(tmp, fn), fn)
     return summary
-
-
-# ------------------------------------------------------------------------- benchmark
-
-
-def bench_interpolate(checkpoint: str, style_map: str, updates: int = 40, chars: str = CHARS,
-                      threads: int = 1, a: int = 0, b: int = -1) -> dict:
-    """Milliseconds per interpolation-slider update, the app's cheap path end to end on the
-    server: mix the two codes, ``Studio.preview`` (synthesized images + greedy vector
-    glyphs), draw ``preview_sheet``. ``threads`` is the torch thread count the app runs
-    with (one core of two per queue). Fonts ``a``/``b`` index the style map."""
-    import torch
-
-    from model.synthesis.studio import Studio
-
-    torch.set_num_threads(threads)
-    studio = Studio(checkpoint, style_map)
-    if studio.style_map is None:
-        raise FileNotFoundError(f"no style map at {style_map}")
-    za, zb = studio.style_map.latents[a], studio.style_map.latents[b]
-
-    def update(t):
-        t0 = time.perf_counter()
-        z = interpolate(za, zb, t)
-        images, outlines = studio.preview(z, chars)
-        t1 = time.perf_counter()
-        preview_sheet(images, outlines, chars)
-        t2 = time.perf_counter()
-        return t2 - t0, t1 - t0
-
-    for t in (0.0, 0.5):  # warm-up: allocators, lazy imports
-        update(t)
-    # a drag: λ sweeps back and forth in small steps, as slider events arrive
-    ts = [abs(((i / 20.0) % 2.0) - 1.0) for i in range(updates)]
-    total, model = zip(*(update(t) for t in ts))
-    ms = np.asarray(total) * 1e3
-    return {"chars": len(chars), "updates": updates, "threads": threads,
-            "ms_per_update": {"median": round(float(np.median(ms)), 1), "p90": round(float(np.percentile(ms, 90)), 1),
-                              "max": round(float(ms.max()), 1)},
-            "ms_model_median": round(float(np.median(model) * 1e3), 1),
-            "ms_drawing_median": round(float(np.median(ms - np.asarray(model) * 1e3)), 1),
-            "target_ms": 150}

@@ -1,26 +1,29 @@
 """Sheets that show what a checkpoint does (PNG, for docs/):
 
-    python -m model.report.sheets --data DIR [--checkpoint …] [--out docs] [--fonts 8] [--no-refine]
+    python -m model.cli.sheets --data DIR [--checkpoint …] [--out docs] [--fonts 8] [--no-refine]
 
 - ``test_fonts.png``: 8 test-split fonts; per font four rows over a set of letters: ground
   truth, synthesized image, vector glyph (refined), and the references (A B a b) marked.
 - ``random_fonts.png``: 8 fonts drawn from N(0, I), synthesized image over vector glyph, each
   labelled with how many of its 52 images a nearest-neighbour reader reads as the right letter;
-  ``random_fonts_t<T>.png``: the same seeds at the app's default scale T, N(0, T² I).
+  ``random_fonts_t<T>.png``: the same seeds at the app's default scale T, N(0, T² I)
+  (``model.synthesis.latent``: ``random_latent``, ``RANDOM_TEMPERATURE``).
+
+``write_sheets`` makes all three; the reader is ``model.report.evaluate.LetterReader``.
 """
 from __future__ import annotations
 
-import argparse
 import os
-import sys
 
 import numpy as np
-import torch
-
-from model import cpu_threads
 from PIL import Image, ImageDraw
 
+from model.data.dataset import load_split
+from model.outline.fonts import display_names
 from model.outline.glyph import CHARS, path_data, render
+from model.report.evaluate import REF_CHARS, LetterReader, font_outlines
+from model.synthesis.latent import RANDOM_TEMPERATURE, random_latent
+from model.synthesis.references import References
 
 SHOW = "ABabcdefghRSgjkpqyWxz"
 
@@ -39,14 +42,10 @@ def _label(strip, text, width=190):
 
 
 def test_sheet(studio, split, rows, refine=True, chars=SHOW):
-    from model.report.evaluate import font_outlines
-    from model.outline.fonts import display_names
-    from model.synthesis.studio import References
-
     blocks = []
     for row in rows:
         gt = font_outlines(split, int(row))
-        refs = References(list("ABab"), {c: gt[c] for c in "ABab"})
+        refs = References(REF_CHARS, {c: gt[c] for c in REF_CHARS})
         z = studio.encode(refs)
         res = studio.generate(z, refs, samples=10 if refine else 6, refine=refine)
         idx = [CHARS.index(c) for c in chars]
@@ -65,11 +64,11 @@ def test_sheet(studio, split, rows, refine=True, chars=SHOW):
 
 
 def random_sheet(studio, n=8, refine=False, chars=SHOW, reader=None, temperature=1.0):
-    """Seeds 0 … n−1 drawn from N(0, T² I). ``reader`` (an ``evaluate.LetterReader``): label
+    """Seeds 0 … n−1 drawn from N(0, T² I). ``reader`` (a ``model.report.evaluate.LetterReader``): label
     each draw with how many of its 52 synthesized images read as the right letter."""
     blocks = []
     for seed in range(n):
-        z = np.random.default_rng(seed).standard_normal(studio.cfg.latent).astype(np.float32) * temperature
+        z = random_latent(studio.cfg.latent, seed, temperature)
         res = studio.generate(z, None, samples=6, refine=refine, seed=seed)
         idx = [CHARS.index(c) for c in chars]
         vec = render([path_data(res.final.get(c) or []) for c in chars], 64)
@@ -80,35 +79,17 @@ def random_sheet(studio, n=8, refine=False, chars=SHOW, reader=None, temperature
     return np.concatenate(blocks, 0)
 
 
-def main(argv=None):
-    from model.data.corpus import load_split
-    from model.synthesis.studio import DEFAULT_CHECKPOINT, DEFAULT_STYLE_MAP, RANDOM_TEMPERATURE, Studio
-
-    p = argparse.ArgumentParser(prog="python -m model.report.sheets")
-    p.add_argument("--data", required=True)
-    p.add_argument("--checkpoint", default=DEFAULT_CHECKPOINT)
-    p.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
-    p.add_argument("--out", default="docs")
-    p.add_argument("--fonts", type=int, default=8)
-    p.add_argument("--no-refine", action="store_true")
-    a = p.parse_args(argv)
-    torch.set_num_threads(cpu_threads())
-    studio = Studio(a.checkpoint, a.style_map)
-    split = load_split(a.data, "test")
-    rows = np.linspace(0, len(split) - 1, a.fonts).astype(int)
-    os.makedirs(a.out, exist_ok=True)
-    Image.fromarray(test_sheet(studio, split, rows, not a.no_refine)).save(os.path.join(a.out, "test_fonts.png"))
-    from model.report.evaluate import LetterReader
-
-    reader = LetterReader.from_split(load_split(a.data, "train"))
-    Image.fromarray(random_sheet(studio, 8, not a.no_refine, reader=reader)).save(os.path.join(a.out, "random_fonts.png"))
+def write_sheets(studio, data: str, out: str, fonts: int = 8, refine: bool = True) -> list:
+    """The three sheets of the module docstring, from the test split of ``data``, into
+    ``out`` → their paths."""
+    split = load_split(data, "test")
+    rows = np.linspace(0, len(split) - 1, fonts).astype(int)
+    os.makedirs(out, exist_ok=True)
+    paths = [os.path.join(out, "test_fonts.png"), os.path.join(out, "random_fonts.png"),
+             os.path.join(out, f"random_fonts_t{RANDOM_TEMPERATURE:g}.png")]
+    Image.fromarray(test_sheet(studio, split, rows, refine)).save(paths[0])
+    reader = LetterReader.from_split(load_split(data, "train"))
+    Image.fromarray(random_sheet(studio, 8, refine, reader=reader)).save(paths[1])
     # the app's default scale too
-    t = RANDOM_TEMPERATURE
-    Image.fromarray(random_sheet(studio, 8, not a.no_refine, reader=reader, temperature=t)).save(
-        os.path.join(a.out, f"random_fonts_t{t:g}.png"))
-    print(f"wrote {a.out}/test_fonts.png, {a.out}/random_fonts.png and {a.out}/random_fonts_t{t:g}.png")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+    Image.fromarray(random_sheet(studio, 8, refine, reader=reader, temperature=RANDOM_TEMPERATURE)).save(paths[2])
+    return paths

@@ -1,11 +1,11 @@
 """Differentiable vector rasterizer in pure torch: cubic Bézier glyphs → soft coverage.
 
 This module owns turning glyph outlines (flat lists of cubic segments on the canvas of
-``model.glyph``: (0, 0) top-left, (1, 1) bottom-right, y down) into coverage images whose
-gradients reach every control point, so that refinement can fit outlines to an image. It
-also owns the conversion from command tensors (``segments_from_tensor``), batching
-(``batch_segments``), a convenience renderer (``render_tensor_glyphs``) and its benchmark
-(``bench_raster``).
+``model.outline.glyph``: (0, 0) top-left, (1, 1) bottom-right, y down) into coverage images
+whose gradients reach every control point, so that refinement can fit outlines to an image.
+It also owns the conversion from command tensors (``segments_from_tensor``), batching
+(``batch_segments``) and a renderer of command tensors (``render_tensor_glyphs``); its
+benchmark is ``model.report.bench.bench_raster`` (``python -m model.bench raster``).
 
 Method. Every cubic is sampled at a fixed number of points; the polyline's edges carry
 the geometry. A pixel's coverage is ``sigmoid(signed distance / softness)``: the distance
@@ -28,13 +28,13 @@ The pair kernels run through ``torch.compile`` with RASTER_COMPILE=1 (or
 ``compile=True``), and fall back to eager, with identical results, where compiling fails.
 
 Measured against cairosvg (``model.outline.glyph.render``) on the 52 letters of DejaVu Sans:
-mean |diff| 0.0024 at 64², 0.00054 at 256² (DejaVu Serif 0.0030, 0.00067).
+mean |diff| 0.0024 at 64², 0.00054 at 256² (DejaVu Serif 0.0030, 0.00067), by
+``python -m model.bench raster`` and ``tests/test_raster.py``.
 """
 from __future__ import annotations
 
 import math
 import os
-import time
 from typing import Sequence
 
 import numpy as np
@@ -43,7 +43,7 @@ import torch
 from model.outline.glyph import CURVE, END, LINE, MOVE
 
 DEFAULT_SAMPLES = 16  # per cubic; 8, 16, 24 match cairo equally on DejaVu: 16 is margin
-DEFAULT_SOFTNESS = 0.18  # pixels; the best match to cairo's antialiasing (see bench_raster)
+DEFAULT_SOFTNESS = 0.18  # pixels; the best match to cairo's antialiasing (model.report.bench.bench_raster)
 _SATURATION = 12.0  # softnesses; beyond, coverage is 0 or 1 (sigmoid(-12) ≈ 6e-6), no gradient
 _Y_BANDS = 1024  # horizontal bands filing edges for point-in-glyph queries
 _CHUNK = 1 << 21  # pairs per no-grad pass: bounds memory whatever the batch or outline
@@ -123,6 +123,11 @@ def _want_compile(compile: bool | None) -> bool:
     # opt-in: a first compile costs ~20–30 s per process on 2 cores and saves at most
     # ~0.7 ms a glyph-step (64², batched), so it pays only in long refinement runs
     return os.environ.get("RASTER_COMPILE", "0").lower() not in ("0", "", "false", "no", "off")
+
+
+def compiled_in_use() -> bool:
+    """Whether this process runs compiled kernels (some compiled, none failed)."""
+    return bool(_compiled) and not _compile_failed[0]
 
 
 def _call(name, compile: bool, *args):
@@ -358,7 +363,7 @@ def rasterize(segments: torch.Tensor, mask: torch.Tensor | None = None, size: in
 
 
 def segments_from_tensor(types, args, pos=None, always_close: bool = False) -> tuple[torch.Tensor, int]:
-    """Glyph command tensor (``model.glyph``: types (T,), args (T, 6) relative, optional
+    """Glyph command tensor (``model.outline.glyph``: types (T,), args (T, 6) relative, optional
     pos (T, 2) absolute) → cubic segments (S, 4, 2) and S, drawn as ``model.outline.glyph.draw``
     draws it: stop at the first END, a drawing command with no open contour starts one at
     the pen, a contour that does not end exactly at its start is closed by a line back to
@@ -442,83 +447,3 @@ def render_tensor_glyphs(glyphs: Sequence, size: int = 64, **kwargs) -> torch.Te
         return torch.zeros(0, size, size)
     seg, mask = batch_segments(segs)
     return rasterize(seg, mask, size, **kwargs)
-
-
-# ---------------------------------------------------------------------------- bench
-
-
-def _dejavu_glyphs(name="DejaVuSans.ttf"):
-    import glob
-
-    from model.outline.fonts import open_font
-    from model.outline.glyph import CHARS, encode
-
-    path = f"/usr/share/fonts/truetype/dejavu/{name}"
-    if not os.path.exists(path):
-        hits = glob.glob(f"/usr/share/fonts/**/{name}", recursive=True)
-        if not hits:
-            raise FileNotFoundError(f"{name} not found: install fonts-dejavu-core")
-        path = hits[0]
-    face = open_font(path)[0]
-    return [encode(face.outline(c), 200) for c in CHARS]
-
-
-def bench_raster(repeats: int = 3, threads: int | None = None) -> dict:
-    """Forward + backward ms per glyph at 64² and 256², one glyph ('g') and the 52 letters
-    of DejaVu Sans as one batch, eager and compiled (compiled rows run eager where this
-    machine cannot compile; ``compiled`` says which), next to cairosvg's forward ms per
-    glyph (``model.outline.glyph.render``, the 52 letters on one sheet), with the mean |diff|
-    from cairosvg. Best of ``repeats`` after a warm-up; the first compile is reported.
-    ``threads`` sets torch's intra-op threads for the run (restored after): on a machine
-    shared with a training job, 1 thread gives steadier numbers than oversubscribing."""
-    previous = torch.get_num_threads()
-    if threads:
-        torch.set_num_threads(threads)
-    try:
-        return _bench(repeats)
-    finally:
-        torch.set_num_threads(previous)
-
-
-def _bench(repeats: int) -> dict:
-    from model.outline.glyph import CHARS, path_data, render
-
-    glyphs = _dejavu_glyphs()
-    segs = [segments_from_tensor(g.types, g.args, g.pos)[0] for g in glyphs]
-    batch, mask = batch_segments(segs)
-    one = segs[CHARS.index("g")][None]
-    paths = [path_data(g) for g in glyphs]
-    result = {"threads": torch.get_num_threads(), "segments_52": int(mask.sum()),
-              "segments_g": int(one.shape[1]), "samples": DEFAULT_SAMPLES,
-              "softness_px": DEFAULT_SOFTNESS}
-
-    def timed(fn, n):
-        t0 = time.perf_counter()
-        fn()  # warm-up, and the compile in compiled mode
-        first = time.perf_counter() - t0
-        best = math.inf
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            fn()
-            best = min(best, time.perf_counter() - t0)
-        return 1000.0 * best / n, first
-
-    for comp in (False, True):
-        for size in (64, 256):
-            row = result.setdefault(f"{size}px", {})
-            for name, (x, m) in (("single", (one, None)), ("batch52", (batch, mask))):
-                def step(x=x, m=m):
-                    x = x.clone().requires_grad_(True)
-                    rasterize(x, m, size, compile=comp).sum().backward()
-                ms, first = timed(step, x.shape[0])
-                row[f"{'compiled' if comp else 'eager'}_{name}_ms"] = round(ms, 3)
-                if comp:  # the compiles happen in these warm-ups (none left once cached)
-                    result.setdefault("compiled_warmup_s", {})[f"{size}px_{name}"] = round(first, 1)
-    result["compiled"] = bool(_compiled) and not _compile_failed[0]
-    for size in (64, 256):
-        row = result[f"{size}px"]
-        row["cairosvg_forward_ms"] = round(timed(lambda: render(paths, size), len(paths))[0], 3)
-        with torch.no_grad():
-            img = rasterize(batch, mask, size, compile=False).numpy()
-        row["mean_abs_diff_vs_cairosvg"] = round(float(np.abs(img - render(paths, size)).mean()), 5)
-    return result

@@ -3,19 +3,25 @@
 A candidate outline becomes a set of free points (on-curve points, shared where contours
 close, and curve handles); lines are cubics whose handles sit at thirds of the line, so
 they stay straight. The command types are fixed. Adam moves the points to lower the L1
-between the differentiable rendering (``model.raster``) and the target image, with a small
+between the differentiable rendering (``model.synthesis.raster``) and the target image, with a small
 penalty against points drifting from where they started and against handles collapsing
 onto their end points. Coarse to fine: most steps at a low resolution, the last ones at the
 target's. Afterwards skia-pathops removes self-intersections and overlaps, keeping the fill.
+
+The step counts and sizes a caller asks for are the pipeline's (``model.synthesis.pipeline``);
+the learning rate and penalty weights are ``refine_batch``'s defaults. ``merge_ends`` tidies
+the decoder's sampled contours before they enter the pool.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+import pathops
 import torch
 
-from model.outline.glyph import CURVE, LINE, OutlinePen, canonicalize, draw_outline
+from model.outline.glyph import CURVE, LINE, OutlinePen, canonicalize, command_count, draw_outline
+from model.synthesis import raster
 
 
 @dataclass
@@ -109,8 +115,6 @@ def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), size
     """Refine several outlines at once against their target images (B, H, W) in [0, 1].
 
     Returns (refined outlines, final L1 per outline at the last size, L1 before)."""
-    from model.synthesis import raster
-
     pars = [parametrise(o) for o in outlines]
     P = max(len(p.points) for p in pars)
     S = max(p.n_segments for p in pars)
@@ -170,10 +174,6 @@ def remove_overlaps(outline, max_growth: float = 1.5):
     that would grow the glyph past ``max_growth`` × its commands (+4), the refined outline
     is kept as it is (its fill is the same under nonzero; only the compactness differs).
     Falls back to the input if pathops fails."""
-    import pathops
-
-    from model.outline.glyph import command_count
-
     try:
         path = pathops.Path()
         draw_outline(outline, path.getPen())

@@ -14,6 +14,12 @@ import io
 import re
 
 import numpy as np
+import vtracer
+from fontTools.cu2qu import curve_to_quadratic
+from fontTools.pens.transformPen import TransformPen
+from fontTools.qu2cu import quadratic_to_curves
+from fontTools.svgLib.path import parse_path
+from PIL import Image
 
 from model.outline.glyph import CURVE, LINE, OutlinePen, canonicalize, command_count
 
@@ -24,11 +30,6 @@ _TRANSLATE = re.compile(r"translate\(\s*([-0-9.eE]+)[ ,]+([-0-9.eE]+)\s*\)")
 
 def trace(image: np.ndarray, threshold: float = 0.5):
     """Coverage image (H, W), ink = 1 → canonical outline on the canvas (may be empty)."""
-    import vtracer
-    from fontTools.pens.transformPen import TransformPen
-    from fontTools.svgLib.path import parse_path
-    from PIL import Image
-
     h, w = image.shape
     binary = np.where(image >= threshold, 0, 255).astype(np.uint8)
     if binary.min() == 255:
@@ -85,9 +86,6 @@ def _straight(p0, c1, c2, p, tol):
 
 def _fit_run(p0, segs, tol):
     """Segments of one smooth run → as few lines/cubics as ``tol`` allows."""
-    from fontTools.cu2qu import curve_to_quadratic
-    from fontTools.qu2cu import quadratic_to_curves
-
     if all(s[0] == LINE for s in segs):
         return [(LINE, None, None, segs[-1][3])] if len(segs) > 1 and _collinear(p0, segs, tol) else list(segs)
     quads, cur = [], p0

@@ -1,13 +1,15 @@
 """Assemble the shipped checkpoint from training runs: the main model and the super-
 resolution net (the rasterizer is only needed in training), optionally in fp16.
 
-    python -m model.training.export --main runs/main/last.pt --sr runs/sr/last.pt --out assets/deepvecfont.pt [--half]
+    python -m model.cli.export --main runs/main/last.pt --sr runs/sr/last.pt --out assets/deepvecfont.pt [--half]
+
+``export(main_path, sr_path, out, half=True)`` writes the file and returns what it records
+under ``extra["training"]``: per network the last validation, the source run, its step and
+its training hours.
 """
 from __future__ import annotations
 
-import argparse
 import os
-import sys
 
 import torch
 
@@ -17,7 +19,7 @@ from model.nets.deepvecfont import load_checkpoint, save_checkpoint
 def export(main_path: str, sr_path: str | None, out: str, half: bool = True) -> dict:
     cfg, mods, extra = load_checkpoint(main_path)
     modules = {"main": mods["main"]}
-    info = {"main": {"val": extra.get("val", [])[-1:] , "source": main_path}}
+    info = {"main": {"val": extra.get("val", [])[-1:], "source": main_path}}
     if sr_path:
         _, sr_mods, sr_extra = load_checkpoint(sr_path)
         modules["sr"] = sr_mods["sr"]
@@ -29,19 +31,3 @@ def export(main_path: str, sr_path: str | None, out: str, half: bool = True) -> 
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
     save_checkpoint(out, modules, cfg, {"training": info}, half=half)
     return info
-
-
-def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m model.training.export")
-    p.add_argument("--main", required=True)
-    p.add_argument("--sr")
-    p.add_argument("--out", required=True)
-    p.add_argument("--half", action="store_true", help="store weights as fp16 (half the size)")
-    a = p.parse_args(argv)
-    info = export(a.main, a.sr, a.out, a.half)
-    print(f"wrote {a.out} ({os.path.getsize(a.out) / 2**20:.1f} MiB): {info}")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,0 +1,287 @@
+"""The page's callbacks: each turns the page's inputs into calls of ``Studio`` or
+``model.report.preview`` and formats what comes back with ``app.html``.
+
+A callback that updates only some of its outputs returns (or yields) a dict keyed by the
+output's name in ``app.layout`` ("status", "grid", …); the layout maps the names to its
+components. A refused input updates only "status" (and warns): results on screen stay.
+Every input is checked (``app.checks``: lengths, numbers, names) before any work starts:
+the API reaches these callbacks without the page's own limits.
+"""
+from __future__ import annotations
+
+import os
+import time
+
+import gradio as gr
+
+from model.outline.glyph import CHARS
+from model.report import preview as P
+
+from . import checks, html, session
+from .downloads import Downloads
+from .fonts import GENERATED, Fonts
+
+TARGETS = ["selection only", "interpolation A", "interpolation B"]  # what a click on the map sets
+STRIP_STEPS = 7
+STRIP_TEXT = "Hamburg"
+
+
+def _guarded(gen, uploads=()):
+    """Run a generating callback; a refusal becomes a warning and a status line."""
+    try:
+        yield from gen
+    except Exception as e:  # noqa: BLE001 — the server stays up whatever an input does
+        msg = checks.without_folders(checks.message(e), uploads)
+        gr.Warning(msg)
+        yield {"status": html.not_done(msg)}
+
+
+def _word_chars(word: str) -> str:
+    """The distinct letters of ``word`` in order; none: all 52."""
+    seen = []
+    for c in word or "":
+        if c in CHARS and c not in seen:
+            seen.append(c)
+    return "".join(seen) or CHARS
+
+
+class Generate:
+    """The callbacks that make fonts, switch their glyphs and preview interpolations."""
+
+    def __init__(self, studio, fonts: Fonts, downloads: Downloads):
+        self.studio, self.fonts, self.downloads = studio, fonts, downloads
+
+    # ------------------------------------------------------------------ endpoints that make a font
+    # settings = (refine, seed, samples, text), the last the type tester's
+
+    def fewshot_svg(self, files, chars, refine, seed, samples, text, state, progress=gr.Progress()):
+        paths = [checks.upload_path(f, str(f)) for f in (files or [])]
+
+        def run():
+            settings = checks.settings(refine, seed, samples, text)
+            checks.svg_files(paths)
+            refs = self.studio.references_from_svg(paths, checks.letters_per_file(chars, len(paths)))
+            yield from self._generate(state, self.studio.encode(refs), refs, "Few-shot (SVG)",
+                                      f"{len(paths)} SVG file(s)", {"references_from": "svg"}, settings, progress)
+
+        yield from _guarded(run(), paths)
+
+    def fewshot_font(self, file, chars, refine, seed, samples, text, state, progress=gr.Progress()):
+        path = checks.upload_path(file)
+
+        def run():
+            settings = checks.settings(refine, seed, samples, text)
+            checks.font_file(path)
+            yield from self._from_font(path, os.path.basename(path), chars, settings, state, progress)
+
+        yield from _guarded(run(), [path])
+
+    def fewshot_example(self, example, chars, refine, seed, samples, text, state, progress=gr.Progress()):
+        def run():
+            settings = checks.settings(refine, seed, samples, text)
+            if not isinstance(example, str) or example not in self.fonts.examples:
+                raise checks.Refused(f"no example font named {checks.quoted(example)}")
+            yield from self._from_font(self.fonts.examples[example], example, chars, settings, state, progress)
+
+        yield from _guarded(run())
+
+    def _from_font(self, path, label, ticked, settings, state, progress):
+        refs = self.studio.references_from_font(path, checks.ticked_letters(ticked))
+        yield from self._generate(state, self.studio.encode(refs), refs, f"Few-shot ({refs.source})", label,
+                                  {"references_from": label}, settings, progress)
+
+    def reconstruct(self, font, refine, seed, samples, text, state, progress=gr.Progress()):
+        def run():
+            settings = checks.settings(refine, seed, samples, text)
+            z = self.fonts.latent(font, state)
+            short = font[len(GENERATED):] if font.startswith(GENERATED) else font
+            yield from self._generate(state, z, None, f"{short} (re-drawn)", "its code on the style map",
+                                      {"reconstruct": short}, settings, progress)
+
+        yield from _guarded(run())
+
+    def interpolate(self, a, b, t, refine, seed, samples, text, state, progress=gr.Progress()):
+        def run():
+            settings, t_ = checks.settings(refine, seed, samples, text), checks.mix(t)
+            z = P.interpolate(self.fonts.latent(a, state), self.fonts.latent(b, state), t_)
+            yield from self._generate(state, z, None, f"Interpolation λ={t_:.2f}", f"{a} → {b}",
+                                      {"interpolation": {"a": a, "b": b, "t": t_}}, settings, progress)
+
+        yield from _guarded(run())
+
+    def random_font(self, seed, temperature, refine, samples, text, state, progress=gr.Progress()):
+        """The seed draws both the code and the glyph samples, as the CLI's --seed."""
+        def run():
+            settings, temp = checks.settings(refine, seed, samples, text), checks.temperature(temperature)
+            s = settings[1]
+            z = P.random_latent(self.studio.cfg.latent, s, temp)
+            yield from self._generate(state, z, None, f"Random seed {s} T={temp:g}", "the latent prior",
+                                      {"random": {"seed": s, "temperature": temp}}, settings, progress)
+
+        yield from _guarded(run())
+
+    @staticmethod
+    def next_seed(seed) -> int:
+        try:
+            return min(checks.seed(seed) + 1, checks.MAX_SEED)
+        except checks.Refused:
+            return 0
+
+    def _generate(self, state, z, refs, name, source, extra, settings, progress):
+        """Raw glyphs first (shown at once), then refinement with progress, then the downloads.
+        ``settings``: as ``checks.settings`` returns them."""
+        refine, seed, samples, text = settings
+        state, name = session.numbered(state, name)
+        t0 = time.perf_counter()
+        progress(0.05, desc="drawing glyphs")
+        res = self.studio.generate(z, refs, samples=samples, refine=False, seed=seed)
+        state = session.with_font(state, name, z, self.fonts.place(z), res, source, extra)
+        if refine:
+            out = self._shown(state, text, refining=True,
+                              status=f"Raw glyphs of **{name}** shown; refining the vectors…")
+            out["download"] = gr.update(visible=False)  # the zip on show is the previous font's
+            yield out
+            self.studio.refine(res, progress=lambda f: progress(f, desc="refining glyphs"))  # in place
+        progress(0.98, desc="writing the font and the zip")
+        files = self.downloads.write(self.studio, res, name, extra, state["id"])
+        done = "refined" if refine else "raw, unrefined"
+        yield self._shown(state, text, files=files,
+                          status=f"Generated **{name}** ({done}) in {time.perf_counter() - t0:.1f} s.")
+
+    def _shown(self, state, text, refining=False, files=None, status="") -> dict:
+        """Every output of a generating endpoint for the session's current font."""
+        cur = session.current(state)
+        res = cur["result"]
+        out = {"state": state, "grid": html.grid(res, refining), "info": html.info(cur["name"], cur["source"], res),
+               "status": status, "map": session.map_value(state), "tester": html.tester(res, text),
+               "a": gr.update(choices=self.fonts.choices(state)), "b": gr.update(choices=self.fonts.choices(state))}
+        if files is not None:
+            out["download"] = gr.update(value=files[0], visible=True)
+            out["files"] = files
+        return out
+
+    # ------------------------------------------------------------------ switching a glyph
+
+    def candidates(self, char, state):
+        """The pool of one glyph of the current font, for the candidate list."""
+        res = session.current_result(state)
+        if res is None or not char or char not in res.pool:
+            return gr.update(choices=[], value=None)
+        chosen = res.choice.get(char)
+        choices = [(html.candidate_label(i, x, i == chosen), i) for i, x in enumerate(res.pool[char])]
+        return gr.update(choices=choices, value=chosen)
+
+    def use_candidate(self, char, index, text, state):
+        """Switch one glyph of the current font to another candidate; the downloads follow."""
+        try:
+            return self._switch(char, index, checks.limited(text, checks.MAX_TEXT, "the type tester text"), state)
+        except Exception as e:  # noqa: BLE001
+            msg = checks.message(e)
+            gr.Warning(msg)
+            return {"status": html.not_done(msg)}
+
+    def _switch(self, char, index, text, state) -> dict:
+        cur = session.current(state)
+        i = checks.switchable(cur, char, index)
+        res = cur["result"]
+        self.studio.choose(res, char, i)
+        files = self.downloads.write(self.studio, res, cur["name"], cur["extra"], state["id"])
+        x = res.pool[char][i]
+        out = self._shown(state, text, files=files, status=f"**{char}** now uses candidate {i + 1}: {x.label()} "
+                                                             f"(L1 {x.l1:.4f}, {x.commands} commands).")
+        out["cand"] = self.candidates(char, state)
+        return out
+
+    # ------------------------------------------------------------------ cheap views
+
+    def interp_preview(self, a, b, t, word, state) -> str:
+        """The λ slider's live view: greedy raw glyphs at λ, no refinement."""
+        try:
+            t, word = checks.mix(t), checks.limited(word, checks.MAX_WORD, "the preview word")
+            z = P.interpolate(self.fonts.latent(a, state), self.fonts.latent(b, state), t)
+            chars = _word_chars(word)
+            images, outlines = self.studio.preview(z, chars)
+            sheet = P.preview_sheet(images, outlines, chars, columns=13 if len(chars) > 13 else len(chars))
+            line = None
+            if (word or "").strip():
+                line = P.typeset(outlines, self.studio.advances(z, outlines, None), word, em=40, max_width_em=24).svg
+            return html.live_preview(t, sheet, line)
+        except Exception as e:  # noqa: BLE001
+            return html.problem(checks.message(e))
+
+    def interp_strip(self, a, b, word, state) -> str:
+        """Seven steps from A to B, a word set in each."""
+        try:
+            word = checks.limited(word, checks.MAX_WORD, "the preview word")
+            za, zb = self.fonts.latent(a, state), self.fonts.latent(b, state)
+            text = "".join(c for c in word if c in CHARS or c == " ").strip() or STRIP_TEXT
+            steps = P.interpolation_steps(self.studio, za, zb, STRIP_STEPS, _word_chars(text))
+            return html.strip(P.strip_svg(steps, text))
+        except Exception as e:  # noqa: BLE001
+            return html.problem(checks.message(e))
+
+    @staticmethod
+    def typeset(text, state) -> str:
+        try:
+            text = checks.limited(text, checks.MAX_TEXT, "the type tester text")
+        except checks.Refused as e:
+            return html.problem(str(e))
+        return html.tester(session.current_result(state), text)
+
+
+class StyleMap:
+    """The callbacks of the style map: selection, clicks, search, colouring, A and B."""
+
+    def __init__(self, fonts: Fonts):
+        self.fonts = fonts
+
+    def select_font(self, name, state):
+        if isinstance(name, str) and name in self.fonts.index:
+            state = session.select(state, self.fonts.index[name])
+        return state, session.map_value(state)
+
+    def map_click(self, target, state, evt: gr.EventData):
+        """A click on a point: the map's script sends ``trigger('click', {index, name})``, read
+        as ``evt.index`` (a negative index is the session's font −1 − index)."""
+        index = int(getattr(evt, "index", 0))
+        name = self.fonts.point(index, state)
+        if name is None:
+            return {"status": "⚠️ that point is not on the map"}
+        if index >= 0:
+            state = session.select(state, index)
+        out = {"state": state, "map": session.map_value(state), "status": f"Selected **{name}**."}
+        if index >= 0:
+            out["selected"] = name
+        if target == TARGETS[1]:
+            out["a"] = gr.update(value=name, choices=self.fonts.choices(state))
+        elif target == TARGETS[2]:
+            out["b"] = gr.update(value=name, choices=self.fonts.choices(state))
+        return out
+
+    def search(self, query, state):
+        try:
+            query = checks.limited(query, checks.MAX_QUERY, "the search")
+        except checks.Refused as e:
+            return state, session.map_value(state), gr.update(), html.not_done(str(e))
+        if not query.strip() or self.fonts.map is None:
+            state = session.highlight(state, [])
+            return state, session.map_value(state), gr.update(), ""
+        hits, best = self.fonts.search(query)
+        state = session.highlight(state, hits[:200], best)
+        if best is None:
+            return state, session.map_value(state), gr.update(), f"No font on the map matches “{query}”."
+        msg = f"{len(hits)} font(s) match “{query}”; selected **{self.fonts.names[best]}**."
+        return state, session.map_value(state), self.fonts.names[best], msg
+
+    @staticmethod
+    def colour(field, state):
+        state = session.colour(state, field)
+        return state, session.map_value(state)
+
+    def use_as(self, which, name, state):
+        if not name:
+            return gr.update(), "Choose a font first."
+        if name not in self.fonts.index:
+            return gr.update(), html.not_done(f"no font named {checks.quoted(name)} on the style map")
+        return gr.update(value=name, choices=self.fonts.choices(state)), f"Interpolation {which} = **{name}**."
+

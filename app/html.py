@@ -1,0 +1,105 @@
+"""The HTML and Markdown the page shows: pure functions of the model's results (a
+``model.synthesis.studio.Result``, the previews of ``model.report.preview``), no state and
+no Gradio. Class names are styled by ``app.css``."""
+from __future__ import annotations
+
+import html
+
+from model.outline.glyph import CHARS
+from model.report import preview as P
+
+TITLE = ('<div class="dvf-title"><h1>DeepVecFont studio</h1><p>Few-shot vector fonts: give a few '
+         'letters, get all 52 as images and as vector glyphs, refined and ready to install. Browse '
+         'the style map, blend two fonts, or draw a new one at random.</p></div>')
+NO_MAP = "<p>No style map: run <code>python -m model.data.style_map</code>.</p>"
+SECTION_CURRENT = '<div class="dvf-section">The current font</div>'
+NO_FONT = '<div class="dvf-empty">No font yet.</div>'
+NO_INTERPOLATION = '<div class="dvf-empty">Choose A and B, then drag λ.</div>'
+NO_TESTER = '<div class="dvf-empty">Generate a font to see your text set in it.</div>'
+READY = "Ready. Upload reference glyphs below, or click a point on the map."
+
+_LEGEND = ('<div class="dvf-grid-legend">each letter: <b>synthesized image</b> · <b>raw vector glyph</b>, one '
+           'colour per drawing command · <b>refined glyph</b> and where it came from (model sample, nearest '
+           'training font, traced image)')
+
+
+def problem(message: str) -> str:
+    """What a preview shows in place of itself when it cannot be drawn (the message may
+    quote what a client sent: escaped)."""
+    return f'<div class="dvf-empty">⚠️ {html.escape(message)}</div>'
+
+
+def not_done(message: str) -> str:
+    """The status line of a refused input."""
+    return f"⚠️ **Not done:** {message}"
+
+
+def startup_status(warnings) -> str:
+    return " ".join(f"⚠️ {w}." for w in warnings) or READY
+
+
+def _cell(res, i: int, c: str, images, refs: set, refining: bool) -> str:
+    is_ref = c in refs
+    chosen = res.pool[c][res.choice[c]] if not refining and c in res.choice else None
+    refined = '<div class="dvf-wait">refining…</div>' if refining else P.glyph_svg(res.final.get(c) or [], 72)
+    src = ""
+    if chosen is not None:
+        src = (f'<em class="dvf-src dvf-src-{chosen.source}" title="{html.escape(chosen.detail)}">'
+               f'{html.escape(chosen.source)}</em>')
+    return (f'<div class="dvf-cell{" dvf-ref" if is_ref else ""}" data-char="{c}" data-source="'
+            f'{chosen.source if chosen is not None else ""}">'
+            f'<div class="dvf-cell-head"><b>{c}</b>{"<span>reference</span>" if is_ref else ""}{src}</div>'
+            f'<div class="dvf-panels"><img alt="synthesized {c}" src="{P.data_uri(P.image_png(images[i], 96))}"/>'
+            f'{P.command_svg(res.raw.get(c) or [], 72)}{refined}</div></div>')
+
+
+def grid(res, refining: bool = False) -> str:
+    """All 52 letters: synthesized image, raw glyph, refined glyph (or a wait mark) and its source."""
+    images = res.images256 if res.images256 is not None else res.images64
+    refs = set(res.references)
+    cells = "".join(_cell(res, i, c, images, refs, refining) for i, c in enumerate(CHARS))
+    return _LEGEND + (' (refining…)' if refining else '') + '</div><div class="dvf-grid">' + cells + "</div>"
+
+
+def info(name: str, source: str, res) -> str:
+    """The current font's heading (Markdown): where it came from, timing, nearest training fonts."""
+    near = ", ".join(f"**{n}** ({d:.2f})" for n, d in res.nearest) or "—"
+    refs = " ".join(res.references) if res.references else "none (its own code)"
+    secs = res.seconds
+    timing = f"{secs.get('total', 0):.1f} s" + (f" (refinement {secs['refine']:.1f} s)" if secs.get("refine") else "")
+    lines = [f"### {name}", f"{source} · references: {refs} · {timing}", f"**3 nearest training fonts:** {near}"]
+    if res.notes:
+        lines.append("<small>" + " · ".join(res.notes[:6]) + "</small>")
+    return "\n\n".join(lines)
+
+
+def tester(res, text: str) -> str:
+    """The type tester: ``text`` set in the font of ``res`` (None: no font yet)."""
+    if res is None:
+        return NO_TESTER
+    ts = P.typeset(res.final, res.advances, text or "", em=44, max_width_em=24)
+    note = (f'<div class="dvf-note">not in the font (shown as boxes): {" ".join(ts.missing)}</div>'
+            if ts.missing else "")
+    return f'<div class="dvf-tester">{ts.svg}</div>{note}'
+
+
+def live_preview(t: float, sheet: str, line_svg: str | None = None) -> str:
+    """The λ slider's view: an optional typeset word above the preview sheet."""
+    line = f'<div class="dvf-tester">{line_svg}</div>' if line_svg is not None else ""
+    return (f'<div class="dvf-live" data-t="{t:.3f}"><div class="dvf-live-head">λ = {t:.2f} · '
+            f'synthesized image | raw vector glyph (greedy, unrefined)</div>{line}{sheet}</div>')
+
+
+def strip(svg: str) -> str:
+    return f'<div class="dvf-strip-wrap">{svg}</div>'
+
+
+def candidate_label(i: int, cand, chosen: bool) -> str:
+    """One entry of a glyph's candidate list: number, source, L1 at its stage, commands."""
+    if cand.stage == "fine":
+        l1 = f"L1 {cand.l1:.4f}"
+    elif cand.stage == "coarse":
+        l1 = f"L1 at 64² {cand.l1:.4f}"
+    else:
+        l1 = "unrefined"
+    return f"{i + 1}. {cand.label()} · {l1} · {cand.commands} commands{' · chosen' if chosen else ''}"

@@ -1,0 +1,253 @@
+"""The studio's page: the ``gr.Blocks`` tree and the wiring of its events to the callbacks
+of ``app.handlers``. Results live in the session's ``gr.State`` (``app.session``).
+
+Named endpoints (``api_name``), usable from ``gradio_client``:
+  fewshot_svg(files, chars, refine, seed, samples, text)       references from SVG glyph files
+  fewshot_font(file, chars, refine, seed, samples, text)       references from a TTF/OTF/Type 1 file
+  fewshot_example(example, chars, refine, seed, samples, text) a test-split example font
+  reconstruct(font, refine, seed, samples, text)               a style-map font from its own code
+  interpolate(a, b, t, refine, seed, samples, text)            the font at λ
+  random_font(seed, temperature, refine, samples, text)        a font from the latent prior
+  interp_preview(a, b, t, word)                                the slider's live view (cheap)
+  interp_strip(a, b, word)                                     7 steps from A to B
+  typeset(text)                                                the type tester
+  candidates(char)                                             one glyph's candidate pool (a list)
+  use_candidate(char, index, text)                             switch that glyph; downloads follow
+  select_font(name), search(query), colour(field)              the style map
+Generating endpoints return (grid html, info, status, zip, files, map, tester html, A, B)
+(``text`` is the type tester's); a refused input leaves every result as it was and says
+why in the status. A session's fonts are named "★ <name>" as A or B of an interpolation;
+a font name is looked up on the map and among the session's fonts, never opened as a path.
+Every free-text input has a length limit (``app.checks``), checked by the handler as well
+as by the page. A session idle for the session TTL ends (``app.expiry``).
+"""
+from __future__ import annotations
+
+import functools
+import inspect
+
+import gradio as gr
+
+from model.outline.glyph import CHARS
+from model.synthesis.references import MAX_REFERENCES
+from model.synthesis.studio import RANDOM_TEMPERATURE
+
+from . import html, session
+from . import map as stylemap
+from .checks import MAX_LETTERS, MAX_QUERY, MAX_SAMPLES, MAX_SEED, MAX_TEXT, MAX_WORD
+from .css import CSS, THEME
+from .downloads import Downloads
+from .expiry import DEFAULT_TTL_S, Expiry
+from .fonts import FONT_TYPES, Fonts
+from .handlers import TARGETS, Generate, StyleMap
+
+DEFAULT_TEXT = "Hamburgefonstiv\nThe quick brown fox jumps over the lazy dog"
+DEFAULT_REFERENCES = list("ABab")
+# what a generating endpoint returns, in order
+OUTPUTS = ("state", "grid", "info", "status", "download", "files", "map", "tester", "a", "b")
+
+
+def build(studio, work_dir: str | None = None, session_ttl: float = DEFAULT_TTL_S) -> tuple[gr.Blocks, dict]:
+    """The Blocks and what ``launch`` needs besides (css, the session sweeper's lifespan;
+    head-free: scripts ride on the map). Gradio's copies of the files go after a TTL too."""
+    fonts, downloads = Fonts(studio), Downloads(work_dir, session_ttl)
+    expiry = Expiry(session_ttl, downloads)
+    c = {}
+    ttl = max(1, int(session_ttl))
+    with gr.Blocks(title="DeepVecFont studio", delete_cache=(max(1, min(1800, ttl // 2)), ttl)) as demo:
+        c["state"] = gr.State(session.initial, delete_callback=expiry.ended)
+        gr.HTML(html.TITLE)
+        _map_panel(c, fonts, list(getattr(studio, "warnings", [])))
+        with gr.Tabs():
+            _fewshot_tab(c, fonts)
+            _interpolation_tab(c, fonts)
+            _random_tab(c)
+        _current_font(c)
+        gen = Generate(studio, fonts, downloads)
+        _wire_generation(c, gen)
+        _wire_views(c, gen)
+        _wire_map(c, StyleMap(fonts), fonts.map is not None)
+        preview_in = [c["a"], c["b"], c["t"], c["word"], c["state"]]
+        demo.load(gen.interp_preview, preview_in, c["live"], api_name=False)
+        demo.load(gen.interp_strip, [c["a"], c["b"], c["word"], c["state"]], c["strip"], api_name=False)
+    demo.queue(default_concurrency_limit=1, max_size=64)
+    demo.dvf = {"downloads": downloads, "expiry": expiry}  # for the tests and app.soak to look into
+    return demo, {"css": CSS, "allowed_paths": [stylemap.PLOTLY_JS, downloads.work], "theme": THEME,
+                  "app_kwargs": {"lifespan": expiry.lifespan}}
+
+
+# ---------------------------------------------------------------------------- the tree
+
+
+def _map_panel(c: dict, fonts: Fonts, warnings: list):
+    with gr.Row(equal_height=False):
+        with gr.Column(scale=3, min_width=480):
+            c["map"] = stylemap.style_map_component(fonts.map) if fonts.map is not None else gr.HTML(html.NO_MAP)
+        with gr.Column(scale=2, min_width=340):
+            c["search"] = gr.Textbox(label="Find a font on the map (Enter)", placeholder="e.g. Serif Bold",
+                                     elem_id="search", max_length=MAX_QUERY)
+            # custom values reach the handlers, which refuse any name not on the map (a short
+            # message, where Gradio's own check would list all the map's names)
+            c["selected"] = gr.Dropdown(fonts.names, value=None, label="Selected font (click the map, or pick it "
+                                        "here)", elem_id="selected-font", allow_custom_value=True)
+            with gr.Row():
+                c["recon"] = gr.Button("Generate this font", variant="secondary", elem_id="recon-btn", scale=2,
+                                       min_width=140)
+                c["as_a"] = gr.Button("Use as A", scale=1, min_width=80)
+                c["as_b"] = gr.Button("Use as B", scale=1, min_width=80)
+            c["target"] = gr.Radio(TARGETS, value=TARGETS[0], label="A click on the map sets", elem_id="click-target")
+            c["colour"] = gr.Radio(list(stylemap.COLOUR_FIELDS), value=session.DEFAULT_COLOUR,
+                                   label="Colour the map by", elem_id="colour-by")
+            c["status"] = gr.Markdown(html.startup_status(warnings), elem_id="status", elem_classes=["dvf-status"])
+            with gr.Accordion("Generation settings", open=False):
+                c["refine"] = gr.Checkbox(True, label="Refine the vector glyphs (slower, cleaner)", elem_id="refine")
+                c["samples"] = gr.Slider(1, MAX_SAMPLES, value=20, step=1, label="Candidates per glyph (N_s)")
+                c["seed"] = gr.Number(0, minimum=0, maximum=MAX_SEED, step=1, label="Sampling seed")
+
+
+def _fewshot_tab(c: dict, fonts: Fonts):
+    refs_label = f"Reference letters (1 to {MAX_REFERENCES})"
+    with gr.Tab("Few-shot", id="fewshot"), gr.Tabs():
+        with gr.Tab("SVG glyphs"), gr.Row():
+            c["svg_files"] = gr.File(file_count="multiple", file_types=[".svg"], type="filepath",
+                                     label=f"1 to {MAX_REFERENCES} SVG files, one glyph each (A_.svg, a.svg, "
+                                           "uni0041.svg, glyph-b.svg …)", elem_id="svg-files", scale=3)
+            with gr.Column(scale=2):
+                c["svg_chars"] = gr.Textbox(label="Which letter each file is (optional)",
+                                            placeholder="one per file in upload order, ? = from its name",
+                                            elem_id="svg-chars", max_length=MAX_LETTERS)
+                c["svg_go"] = gr.Button("Generate from the SVG glyphs", variant="primary", elem_id="svg-go")
+        with gr.Tab("Font file"):
+            with gr.Row():
+                c["font_file"] = gr.File(file_types=FONT_TYPES, type="filepath",
+                                         label="A TTF, OTF, TTC or Type 1 font", scale=2, elem_id="font-file")
+                c["font_go"] = gr.Button("Generate from the ticked letters", variant="primary", scale=1,
+                                         elem_id="font-go")
+            c["font_chars"] = gr.CheckboxGroup(list(CHARS), value=DEFAULT_REFERENCES, label=refs_label,
+                                               elem_id="font-chars")
+        with gr.Tab("Example font"):
+            names = list(fonts.examples)
+            with gr.Row():
+                c["example"] = gr.Dropdown(names, value=names[0] if names else None, allow_custom_value=False,
+                                           label="Test-split fonts the model has not seen", scale=2)
+                c["example_go"] = gr.Button("Generate from the ticked letters", variant="primary", scale=1)
+            c["example_chars"] = gr.CheckboxGroup(list(CHARS), value=DEFAULT_REFERENCES, label=refs_label)
+
+
+def _interpolation_tab(c: dict, fonts: Fonts):
+    a0, b0 = fonts.ends()
+    with gr.Tab("Interpolation", id="interp"):
+        with gr.Row():
+            c["a"] = gr.Dropdown(fonts.names, value=a0, label="Font A", allow_custom_value=True, elem_id="font-a")
+            c["b"] = gr.Dropdown(fonts.names, value=b0, label="Font B", allow_custom_value=True, elem_id="font-b")
+            c["word"] = gr.Textbox("", label="Preview a word (empty: all 52 letters)", placeholder="e.g. Hamburg",
+                                   elem_id="word", max_length=MAX_WORD)
+        with gr.Row():
+            c["t"] = gr.Slider(0, 1, value=0.5, step=0.01, label="λ (A → B): drag for a live preview; release for "
+                               "the refined font", elem_id="lambda", scale=4)
+            c["interp_go"] = gr.Button("Refine at λ", variant="primary", scale=1, elem_id="interp-go")
+        c["live"] = gr.HTML(html.NO_INTERPOLATION, elem_id="live-preview")
+        c["strip"] = gr.HTML("", elem_id="strip")
+
+
+def _random_tab(c: dict):
+    with gr.Tab("Random", id="random"), gr.Row():
+        c["r_seed"] = gr.Number(1, minimum=0, maximum=MAX_SEED, step=1, label="Seed", elem_id="random-seed")
+        c["r_temp"] = gr.Slider(0.1, 2.0, value=RANDOM_TEMPERATURE, step=0.05,
+                                label="Temperature (latent scale; 1 = N(0, I))")
+        c["r_go"] = gr.Button("Generate", variant="primary")
+        c["r_next"] = gr.Button("Another", elem_id="another")
+
+
+def _current_font(c: dict):
+    gr.HTML(html.SECTION_CURRENT)
+    c["info"] = gr.Markdown("", elem_id="font-info")
+    with gr.Row(equal_height=False):
+        with gr.Column(scale=3):
+            c["text"] = gr.Textbox(DEFAULT_TEXT, lines=2, label="Type tester", elem_id="tester-text",
+                                   max_length=MAX_TEXT)
+            c["tester"] = gr.HTML(html.NO_TESTER, elem_id="tester")
+        with gr.Column(scale=1, min_width=260):
+            c["download"] = gr.DownloadButton("Download zip (52 SVGs, font.otf, contact sheet)", visible=False,
+                                              variant="primary", elem_id="download")
+            c["files"] = gr.File(label="Files", file_count="multiple", interactive=False, elem_id="files")
+    with gr.Row(equal_height=True):
+        c["char"] = gr.Dropdown(list(CHARS), value=None, label="Switch a glyph: letter", scale=1, min_width=120,
+                                elem_id="pick-char")
+        c["cand"] = gr.Dropdown([], value=None, label="its candidates (source, L1 to the synthesized image, "
+                                "commands)", scale=4, elem_id="pick-cand")
+        c["use"] = gr.Button("Use this candidate", scale=1, min_width=140, elem_id="pick-use")
+    c["grid"] = gr.HTML(html.NO_FONT, elem_id="glyph-grid")
+
+
+# ---------------------------------------------------------------------------- the wiring
+
+
+def _named(fn, c: dict):
+    """``fn`` as Gradio calls it: its dicts, keyed by output name, keyed by component
+    instead. ``functools.wraps`` keeps the signature Gradio reads (``gr.Progress``,
+    ``gr.EventData``)."""
+    if inspect.isgeneratorfunction(fn):
+        @functools.wraps(fn)
+        def each(*args, **kwargs):
+            for out in fn(*args, **kwargs):
+                yield {c[k]: v for k, v in out.items()}
+        return each
+
+    @functools.wraps(fn)
+    def once(*args, **kwargs):
+        return {c[k]: v for k, v in fn(*args, **kwargs).items()}
+    return once
+
+
+def _wire_generation(c: dict, gen: Generate):
+    outs = [c[k] for k in OUTPUTS]
+    settings = [c["refine"], c["seed"], c["samples"], c["text"], c["state"]]
+    heavy = dict(outputs=outs, concurrency_id="generate", concurrency_limit=1)
+    c["svg_go"].click(_named(gen.fewshot_svg, c), [c["svg_files"], c["svg_chars"]] + settings,
+                      api_name="fewshot_svg", **heavy)
+    c["font_go"].click(_named(gen.fewshot_font, c), [c["font_file"], c["font_chars"]] + settings,
+                       api_name="fewshot_font", **heavy)
+    c["example_go"].click(_named(gen.fewshot_example, c), [c["example"], c["example_chars"]] + settings,
+                          api_name="fewshot_example", **heavy)
+    c["recon"].click(_named(gen.reconstruct, c), [c["selected"]] + settings, api_name="reconstruct", **heavy)
+    interp_in = [c["a"], c["b"], c["t"]] + settings
+    c["interp_go"].click(_named(gen.interpolate, c), interp_in, api_name="interpolate", **heavy)
+    c["t"].release(_named(gen.interpolate, c), interp_in, api_name=False, trigger_mode="always_last", **heavy)
+    random_in = [c["r_seed"], c["r_temp"], c["refine"], c["samples"], c["text"], c["state"]]
+    c["r_go"].click(_named(gen.random_font, c), random_in, api_name="random_font", **heavy)
+    c["r_next"].click(gen.next_seed, c["r_seed"], c["r_seed"], api_name=False, queue=False).then(
+        _named(gen.random_font, c), random_in, api_name=False, **heavy)
+
+
+def _wire_views(c: dict, gen: Generate):
+    live = dict(outputs=c["live"], concurrency_id="preview", concurrency_limit=1, show_progress="hidden",
+                trigger_mode="always_last")
+    preview_in = [c["a"], c["b"], c["t"], c["word"], c["state"]]
+    strip_in = [c["a"], c["b"], c["word"], c["state"]]
+    c["t"].change(gen.interp_preview, preview_in, api_name="interp_preview", **live)
+    for comp in (c["a"], c["b"], c["word"]):
+        comp.change(gen.interp_preview, preview_in, api_name=False, **live)
+        comp.change(gen.interp_strip, strip_in, c["strip"], api_name="interp_strip" if comp is c["a"] else False,
+                    concurrency_id="preview", concurrency_limit=1, trigger_mode="always_last")
+    c["char"].change(gen.candidates, [c["char"], c["state"]], c["cand"], api_name="candidates")
+    c["use"].click(_named(gen.use_candidate, c), [c["char"], c["cand"], c["text"], c["state"]],
+                   [c[k] for k in OUTPUTS] + [c["cand"]], api_name="use_candidate", concurrency_id="generate",
+                   concurrency_limit=1)
+    c["text"].change(gen.typeset, [c["text"], c["state"]], c["tester"], api_name="typeset",
+                     trigger_mode="always_last", show_progress="hidden")
+
+
+def _wire_map(c: dict, smap: StyleMap, clickable: bool):
+    c["selected"].input(smap.select_font, [c["selected"], c["state"]], [c["state"], c["map"]],
+                        api_name="select_font")
+    c["search"].submit(smap.search, [c["search"], c["state"]], [c["state"], c["map"], c["selected"], c["status"]],
+                       api_name="search")
+    c["colour"].change(smap.colour, [c["colour"], c["state"]], [c["state"], c["map"]], api_name="colour")
+    if clickable:
+        c["map"].click(_named(smap.map_click, c), [c["target"], c["state"]],
+                       [c["state"], c["map"], c["selected"], c["status"], c["a"], c["b"]], api_name=False)
+    c["as_a"].click(lambda n, s: smap.use_as("A", n, s), [c["selected"], c["state"]], [c["a"], c["status"]],
+                    api_name=False)
+    c["as_b"].click(lambda n, s: smap.use_as("B", n, s), [c["selected"], c["state"]], [c["b"], c["status"]],
+                    api_name=False)

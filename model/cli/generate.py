@@ -1,0 +1,98 @@
+"""Generation: from references (a font file or SVG glyphs), from two fonts (interpolation) or
+from a seed (random sampling) to a whole 52-letter alphabet, refined and exported.
+
+    python -m model.generate few-shot --font FILE [--chars ABab] --out DIR
+    python -m model.generate few-shot --svg A_.svg a.svg … [--chars Aa] --out DIR
+    python -m model.generate interpolate --a FONT --b FONT [--t 0.5] --out DIR
+    python -m model.generate random [--seed N] [--temperature T] --out DIR
+    common: [--checkpoint assets/deepvecfont.pt] [--style-map assets/style_map.npz]
+            [--samples 20] [--no-refine] [--name FAMILY] [--seed N]
+            [--sources model,nearest,trace] [--k-nearest 1] [--compactness 0.005]
+
+FONT in ``interpolate`` is a font's name on the style map or a font file. Every command
+writes the output contract's folder (``docs/glyph-canvas.md``): ``svg/`` (refined glyphs),
+``raw/`` (the best-scoring unrefined candidates), ``font.otf`` and ``summary.json`` (with,
+per glyph, the winning candidate's source, its L1 to the synthesized image before and after
+refinement and its command count, and the whole candidate pool).
+
+This module is the argument parser only: the design comes from
+``model.synthesis.pipeline.design``, the font from ``make_font``, the folder from
+``Studio.write`` (``model.synthesis.output``). A bad input is one line on stderr, exit 2.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+import torch
+
+from model import DEFAULT_CHECKPOINT, DEFAULT_NEAREST, DEFAULT_STYLE_MAP, cpu_threads
+from model.outline.glyph import GlyphError
+from model.synthesis.latent import RANDOM_TEMPERATURE
+from model.synthesis.pipeline import design, make_font
+from model.synthesis.pool import COMPACTNESS, DEFAULT_SOURCES
+from model.synthesis.studio import Studio
+
+
+def _common(sp):
+    sp.add_argument("--out", required=True)
+    sp.add_argument("--checkpoint", default=DEFAULT_CHECKPOINT)
+    sp.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
+    sp.add_argument("--samples", type=int, default=20, help="candidates per glyph (N_s)")
+    sp.add_argument("--no-refine", action="store_true")
+    sp.add_argument("--name", default=None, help="family name of the OpenType font")
+    sp.add_argument("--seed", type=int, default=0)
+    sp.add_argument("--seq-temperature", type=float, default=0.6)
+    sp.add_argument("--sources", default=",".join(DEFAULT_SOURCES),
+                    help="candidate sources for refinement, of model,nearest,trace (the paper's own "
+                         "setting: --sources model --compactness 0)")
+    sp.add_argument("--k-nearest", type=int, default=1, help="nearest training fonts in the pool")
+    sp.add_argument("--compactness", type=float, default=COMPACTNESS,
+                    help="selection weight of commands over the letter's budget")
+    sp.add_argument("--nearest", default=DEFAULT_NEAREST, help="the nearest-font outline asset")
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m model.generate", description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="cmd", required=True)
+    f = sub.add_parser("few-shot", help="from reference glyphs")
+    f.add_argument("--font")
+    f.add_argument("--svg", nargs="+")
+    f.add_argument("--chars", default=None)
+    _common(f)
+    i = sub.add_parser("interpolate", help="between two fonts")
+    i.add_argument("--a", required=True)
+    i.add_argument("--b", required=True)
+    i.add_argument("--t", type=float, default=0.5)
+    _common(i)
+    r = sub.add_parser("random", help="a new font from the latent prior")
+    r.add_argument("--temperature", type=float, default=RANDOM_TEMPERATURE,
+                   help=f"scale of the latent draw (1 = N(0, I); default {RANDOM_TEMPERATURE})")
+    _common(r)
+    # what one command does not ask for, the design does not use
+    p.set_defaults(font=None, svg=None, chars=None, a=None, b=None, t=0.5, temperature=RANDOM_TEMPERATURE)
+    return p
+
+
+def main(argv=None):
+    a = parser().parse_args(argv)
+    try:
+        torch.set_num_threads(cpu_threads())
+        studio = Studio(a.checkpoint, a.style_map, nearest=a.nearest)
+        d = design(studio, a.cmd, font=a.font, svg=a.svg, chars=a.chars, a=a.a, b=a.b, t=a.t, seed=a.seed,
+                   temperature=a.temperature)
+        res = make_font(studio, d, samples=a.samples, refine=not a.no_refine, seed=a.seed,
+                        temperature=a.seq_temperature, sources=[s.strip() for s in a.sources.split(",") if s.strip()],
+                        k_nearest=a.k_nearest, compactness=a.compactness)
+        studio.write(res, a.out, a.name or d.name, d.extra)
+    except (GlyphError, FileNotFoundError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    print(f"wrote {a.out}: 52 glyphs, font.otf ({res.seconds['total']:.1f} s)")
+    for note in res.notes:
+        print(f"note: {note}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

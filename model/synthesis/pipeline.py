@@ -1,0 +1,259 @@
+"""The generation pipeline for one latent code: pool → scores → refinement → a ``Result``.
+
+- ``design``: where a font's code comes from, as ``python -m model.generate`` names it:
+  ``few-shot`` (references from a font file or SVG files, encoded), ``interpolate`` (two
+  fonts' codes, style-map names or font files, mixed at λ = t), ``random`` (a seeded draw
+  from the prior, ``model.synthesis.latent``) → a ``Design`` (code, references, default
+  family name, what the summary records about it, the seconds it took).
+- ``generate``: the candidate pool of ``model.synthesis.pool`` for the synthesized images
+  (``Studio.images``, ``Studio.candidates``), scored, the best model samples kept, then
+  ``refine_result`` unless asked not to.
+- ``refine_result``: coarse to fine, only survivors go fine. Every candidate is refined at 64²
+  (30 steps); per glyph each source's best goes on to 128² and 256² (20 + 10 steps,
+  ``fine_stage``) unless its 64² score is more than ``FINE_MARGIN`` × the glyph's best
+  behind; skia-pathops removes overlaps; the best by the selection score wins among the fine
+  candidates within the margin that draw at least ``MIN_INK`` of the synthesized image's
+  ink (``COARSE``, ``FINE``: steps per size of ``model.synthesis.refine.refine_batch``).
+  ``tests/test_pool.py`` holds the margin rule to within 0.002 L1 of the best single source.
+- ``choose``: switch one glyph to another candidate of its pool (refined first).
+
+Seconds per stage go into ``Result.seconds`` (encode, decode, pool, score, refine, total),
+which the summary and ``python -m model.bench generate`` report.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+
+from model.outline.glyph import CHARS, GlyphError, command_count, path_data, render
+from model.synthesis import pool as P
+from model.synthesis.latent import RANDOM_TEMPERATURE, interpolate, random_latent
+from model.synthesis.references import References
+from model.synthesis.refine import refine_batch, remove_overlaps
+
+FINE_MARGIN = 1.5  # a source's best goes to the fine stage if within this × the glyph's best at 64²
+MIN_INK = 0.25  # a winner draws at least this share of the synthesized image's ink (where any can)
+COARSE = dict(steps=(30,), sizes=(64,))
+FINE = dict(steps=(20, 10), sizes=(128, 256))
+
+
+@dataclass
+class Result:
+    """One generated alphabet: everything the CLI writes and the app shows."""
+
+    z: np.ndarray
+    images64: np.ndarray  # (52, 64, 64) synthesized
+    images256: np.ndarray  # (52, 256, 256) super-resolved
+    raw: dict  # char → outline (best-scoring candidate, unrefined)
+    final: dict  # char → outline (refined, or raw with --no-refine)
+    advances: dict  # char → em
+    references: list
+    seconds: dict
+    scores: dict = field(default_factory=dict)  # char → {"raw_l1":…, "refined_l1":…}
+    nearest: list = field(default_factory=list)  # [(full name, distance)]
+    notes: list = field(default_factory=list)
+    pool: dict = field(default_factory=dict)  # char → [Candidate], kept for refinement and switching
+    choice: dict = field(default_factory=dict)  # char → index of the chosen candidate in its pool
+    budgets: dict = field(default_factory=dict)  # char → typical command count
+    sources: list = field(default_factory=list)
+    compactness: float = P.COMPACTNESS
+    refined: bool = False
+
+
+# ------------------------------------------------------------------------ designs
+
+
+@dataclass
+class Design:
+    """A font's code and where it came from."""
+
+    z: np.ndarray
+    refs: References | None
+    name: str  # the family name unless one is given
+    extra: dict  # what summary.json records about the design
+    seconds: float = 0.0  # reading and encoding the references, or finding the codes
+
+
+def design(studio, cmd: str, font: str | None = None, svg: list | None = None, chars: str | None = None,
+           a: str | None = None, b: str | None = None, t: float = 0.5, seed: int = 0,
+           temperature: float = RANDOM_TEMPERATURE) -> Design:
+    """The code of ``few-shot`` (``font`` or ``svg``, ``chars``), ``interpolate`` (``a``,
+    ``b``, ``t``) or ``random`` (``seed``, ``temperature``)."""
+    refs, extra = None, {}
+    t0 = time.perf_counter()
+    if cmd == "few-shot":
+        if bool(font) == bool(svg):
+            raise GlyphError("references", "give either --font FILE or --svg FILE …")
+        refs = studio.references_from_font(font, chars or "ABab") if font else studio.references_from_svg(svg, chars)
+        z = studio.encode(refs)
+        name = f"{refs.source} DVF"
+    elif cmd == "interpolate":
+        if not 0.0 <= t <= 1.0:
+            raise GlyphError("interpolate", f"--t must be within 0 and 1, not {t}")
+        z = interpolate(studio.latent_of(a), studio.latent_of(b), t)
+        name = "DVF Interpolated"
+        extra = {"interpolation": {"a": a, "b": b, "t": t}}
+    else:
+        z = random_latent(studio.cfg.latent, seed, temperature)
+        name = f"DVF Random {seed}"
+        extra = {"random": {"seed": seed, "temperature": temperature}}
+    return Design(z, refs, name, extra, time.perf_counter() - t0)
+
+
+def make_font(studio, d: Design, **options) -> Result:
+    """``generate`` for a design, its encoding time counted in the result's seconds."""
+    res = generate(studio, d.z, d.refs, **options)
+    res.seconds["encode"] = round(d.seconds, 3)
+    res.seconds["total"] = round(res.seconds["total"] + d.seconds, 3)
+    return res
+
+
+# --------------------------------------------------------------------- generation
+
+
+def generate(studio, z: np.ndarray, refs: References | None = None, samples: int = 20, refine: bool = True,
+             seed: int = 0, temperature: float = 0.6, keep: int = 3, sources=P.DEFAULT_SOURCES, k_nearest: int = 1,
+             compactness: float = P.COMPACTNESS, progress=None) -> Result:
+    """The whole pipeline for one latent code: gather the candidate pool (``sources``:
+    model samples, the ``k_nearest`` training fonts' glyphs aligned to the synthesized
+    image, the synthesized image traced and simplified), score every candidate with
+    cairo against the synthesized image, keep the ``keep`` best model samples, then
+    refine (``refine=False`` stops before; ``refine_result`` can finish the same
+    result later). The selection score is L1 to the synthesized image plus ``compactness`` ×
+    the share of commands over the letter's budget."""
+    t0 = time.perf_counter()
+    sources, notes = P.check_sources(sources, studio.nearest, studio.style_map, studio.nearest_problem)
+    seconds = {"encode": 0.0}
+    img64, img256 = studio.images(z)
+    budgets = P.budgets(studio.nearest, studio.style_map, z, refs)
+    pool = {c: [] for c in CHARS}
+    if "model" in sources:
+        P.add_model(pool, studio.candidates(z, samples, temperature, seed))
+    t1 = time.perf_counter()
+    seconds["decode"] = t1 - t0
+    if "nearest" in sources:
+        P.add_nearest(pool, studio.nearest, studio.style_map, z, k_nearest, img256)
+    if "trace" in sources:
+        P.add_trace(pool, img256, budgets)
+    t2 = time.perf_counter()
+    seconds["pool"] = t2 - t1
+    P.score(pool, img64, budgets, compactness)
+    raw, choice = P.keep_best(pool, keep)
+    seconds["score"] = time.perf_counter() - t2
+    seconds["refine"] = 0.0
+    seconds["total"] = time.perf_counter() - t0
+    res = Result(np.asarray(z), img64, img256, raw, dict(raw), {}, refs.chars if refs else [],
+                 {k: round(v, 3) for k, v in seconds.items()}, pool=pool, choice=choice, budgets=budgets,
+                 sources=list(sources), compactness=compactness)
+    res.advances = studio.advances(z, res.final, refs)
+    if studio.style_map is not None:
+        idx, d = studio.style_map.nearest(z, 3)
+        res.nearest = [(studio.style_map.meta[i]["full_name"], float(dd)) for i, dd in zip(idx, d)]
+    res.notes = (list(refs.notes) if refs else []) + notes
+    for c in CHARS:
+        res.scores[c] = P.score_entry(res, c)
+    if refine:
+        refine_result(res, progress)
+    return res
+
+
+# --------------------------------------------------------------------- refinement
+
+
+def _in_margin(cand, lead: float) -> bool:
+    return cand.coarse_score <= FINE_MARGIN * lead + 0.002
+
+
+def coarse_stage(res: Result, items: list) -> None:
+    """The 64² stage for (char, candidate) pairs, in place."""
+    t64 = torch.from_numpy(res.images256[[CHARS.index(c) for c, _ in items]])
+    coarse, after64, _ = refine_batch([cand.raw for _, cand in items], t64, **COARSE)
+    for (c, cand), o, v in zip(items, coarse, after64):
+        cand.outline, cand.stage, cand.l1 = o, "coarse", float(v)
+        cand.score = cand.coarse_score = float(v) + P.compactness(command_count(o), res.budgets[c], res.compactness)
+
+
+def fine_stage(res: Result, items: list) -> None:
+    """The fine stage (128², 256²) and overlap removal for (char, candidate) pairs, in place."""
+    if not items:
+        return
+    t256 = torch.from_numpy(res.images256[[CHARS.index(c) for c, _ in items]])
+    raw_l1 = (torch.from_numpy(render([path_data(x.raw) for _, x in items], 256)) - t256).abs().mean((1, 2))
+    start = [x.outline if x.stage == "coarse" else x.raw for _, x in items]
+    fine, after, _ = refine_batch(start, t256, **FINE)
+    fine = [remove_overlaps(o) for o in fine]
+    inks = render([path_data(o) for o in fine], 64).sum((1, 2))
+    for (c, x), o, v, r, k in zip(items, fine, after, raw_l1, inks):
+        x.outline, x.stage, x.ink = o, "fine", float(k)
+        x.raw_l1, x.l1 = float(r), float(v)
+        x.score = x.l1 + P.compactness(x.commands, res.budgets[c], res.compactness)
+
+
+def _survivors(res: Result, fine_all: bool) -> list:
+    """Per glyph each source's best after 64², unless far behind the glyph's best."""
+    survivors = []
+    for c in CHARS:
+        best = [min(mine, key=lambda x: x.score) for s in res.sources
+                if (mine := [x for x in res.pool.get(c, []) if x.source == s])]
+        # a source whose best is far behind at 64² does not catch up at 256²: skip it
+        lead = min((x.score for x in best), default=0.0)
+        survivors += [(c, x) for x in best if fine_all or _in_margin(x, lead)]
+    return survivors
+
+
+def _pick(res: Result, c: str) -> None:
+    """The winner of one glyph among its fine candidates within the margin."""
+    if res.pool.get(c):
+        lead = min(x.coarse_score for x in res.pool[c])
+        fine = [i for i, x in enumerate(res.pool[c]) if x.stage == "fine" and _in_margin(x, lead)]
+        want = MIN_INK * float(res.images64[CHARS.index(c)].sum())
+        # a candidate refined to (nearly) nothing matches a faint image well: it must not win
+        inked = [i for i in fine if res.pool[c][i].ink >= max(want, 1.0)] or \
+            [i for i in fine if res.pool[c][i].ink >= 1.0]
+        res.choice[c] = min(inked or fine, key=lambda i: res.pool[c][i].score)
+        res.final[c] = res.pool[c][res.choice[c]].outline
+    res.scores[c] = P.score_entry(res, c)
+
+
+def refine_result(res: Result, progress=None, fine_all: bool = False) -> Result:
+    """Refine a result's pool against its synthesized images, in place (see the module
+    docstring). The other candidates stay in ``res.pool`` (``choose`` switches to one).
+    ``fine_all`` takes every source's best to the fine stage (the evaluation measures
+    each source alone that way); the choice still follows the margin rule."""
+    t2 = time.perf_counter()
+    flat = [(c, cand) for c in CHARS for cand in res.pool.get(c, [])]
+    if flat:
+        coarse_stage(res, flat)
+        if progress:
+            progress(0.5)
+        fine_stage(res, _survivors(res, fine_all))
+        for c in CHARS:
+            _pick(res, c)
+        if progress:
+            progress(1.0)
+    dt = time.perf_counter() - t2
+    res.seconds["refine"] = round(dt, 3)
+    res.seconds["total"] = round(res.seconds["total"] + dt, 3)
+    res.refined = True
+    return res
+
+
+def choose(res: Result, char: str, index: int) -> Result:
+    """Switch one glyph to another candidate of its pool (refined to the fine stage
+    first if it was not), in place."""
+    cands = res.pool.get(char) or []
+    if not 0 <= index < len(cands):
+        raise GlyphError("candidate", f"'{char}' has {len(cands)} candidates; there is no number {index + 1}")
+    if cands[index].stage != "fine":
+        if cands[index].stage == "raw":
+            t64 = torch.from_numpy(res.images256[[CHARS.index(char)]])
+            (o,), _, _ = refine_batch([cands[index].raw], t64, **COARSE)
+            cands[index].outline, cands[index].stage = o, "coarse"
+        fine_stage(res, [(char, cands[index])])
+    res.choice[char] = index
+    res.final[char] = cands[index].outline
+    res.scores[char] = P.score_entry(res, char)
+    return res

@@ -1,0 +1,210 @@
+"""The candidate pool: per glyph the outlines refinement may start from, and their scores.
+
+The one owner of
+- the sources (``SOURCES``): ``model`` (sampled sequences of the decoder), ``nearest`` (the
+  k nearest training fonts' own glyphs, from ``model.data.nearest``, scaled and moved onto
+  the synthesized image's ink box by ``align``), ``trace`` (the synthesized 256² image
+  traced by vtracer and simplified to the letter's budget, ``model.synthesis.trace``);
+  ``check_sources`` turns ``nearest`` off, with a note, where its asset or the style map
+  is missing;
+- the command budget per letter (``budgets``);
+- the selection score: L1 to the synthesized image plus ``COMPACTNESS`` × (commands /
+  budget − 1)⁺ (``compactness``); ``score`` gives every candidate its cheap score (cairo at
+  64²), ``keep_best`` keeps the ``keep`` best model samples and picks the raw winner;
+- how a candidate is written down (``candidate_row``, ``score_entry``), for the summary.
+
+``Candidate`` is one outline of a glyph with its history through refinement; a pool is
+{char: [Candidate]} over the 52 ``CHARS``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from fontTools.pens.boundsPen import BoundsPen
+from fontTools.pens.transformPen import TransformPen
+
+from model.outline.glyph import CHARS, N_CHARS, GlyphError, OutlinePen, canonicalize, command_count, draw_outline, \
+    path_data, render
+from model.synthesis.trace import simplify, trace
+
+SOURCES = ("model", "nearest", "trace")
+DEFAULT_SOURCES = SOURCES
+COMPACTNESS = 0.005  # selection score: L1 + this × (commands / budget − 1)⁺
+DEFAULT_BUDGET = 25.0  # commands per letter when neither references nor the outline asset say
+
+
+@dataclass
+class Candidate:
+    """One candidate outline of a glyph in the pool."""
+
+    source: str  # model | nearest | trace
+    detail: str  # "sample 3", the nearest font's name, "vtracer"
+    raw: list  # the outline as it entered the pool
+    outline: list = None  # refined as far as ``stage``
+    stage: str = "raw"  # raw | coarse (64²) | fine (256², overlaps removed)
+    raw_score: float = float("nan")  # cairo L1 at 64² to the synthesized image (+ compactness)
+    raw_l1: float = float("nan")  # L1 at 256² before refinement (fine candidates)
+    l1: float = float("nan")  # L1 at 256² after refinement (fine) or at 64² (coarse)
+    score: float = float("nan")
+    coarse_score: float = float("nan")  # score after the 64² stage
+    ink: float = 0.0  # coverage sum at 64² of the fine outline
+
+    def __post_init__(self):
+        if self.outline is None:
+            self.outline = self.raw
+
+    @property
+    def commands(self) -> int:
+        return command_count(self.outline)
+
+    def label(self) -> str:
+        return {"model": f"model {self.detail}", "nearest": f"nearest font {self.detail}",
+                "trace": f"traced image ({self.detail})"}.get(self.source, self.source)
+
+
+def compactness(commands: int, budget: int, weight: float) -> float:
+    """The selection score's penalty for commands over the letter's budget."""
+    return weight * max(0.0, commands / max(budget, 1) - 1.0)
+
+
+# ------------------------------------------------------------------------ sources
+
+
+def check_sources(sources, nearest, style_map, nearest_problem: str | None) -> tuple[tuple, list]:
+    """The sources asked for, without repeats and checked → (sources, notes): ``nearest``
+    is dropped, with a note saying why, where the outline asset or the style map is missing."""
+    sources = tuple(dict.fromkeys(sources))
+    bad = [s for s in sources if s not in SOURCES]
+    if bad or not sources:
+        raise GlyphError("sources", f"candidate sources are {', '.join(SOURCES)}, not "
+                         f"{', '.join(bad) or 'none'}")
+    notes = []
+    if "nearest" in sources and (nearest is None or style_map is None):
+        why = nearest_problem or "there is no style map"
+        notes.append(f"nearest-font candidates are off: {why}; the pool uses "
+                     f"{', '.join(s for s in sources if s != 'nearest') or 'nothing'}")
+        sources = tuple(s for s in sources if s != "nearest")
+        if not sources:
+            raise GlyphError("sources", notes[0])
+    return sources, notes
+
+
+def budgets(nearest, style_map, z: np.ndarray, refs) -> dict:
+    """Typical command count per letter for this design: the corpus' mean per letter
+    scaled by how the references compare with the corpus' mean for their letters; with
+    no references, the median of the 5 nearest training fonts; without the outline
+    asset, the references' mean (or the corpus mean of 25)."""
+    typical = None if nearest is None else nearest.char_commands
+    if refs and refs.outlines and typical is not None:
+        ratio = float(np.median([command_count(refs.outlines[c]) / max(typical[CHARS.index(c)], 1.0)
+                                 for c in refs.chars]))
+        counts = typical * ratio
+    elif typical is not None and style_map is not None:
+        idx, _ = style_map.nearest(z, 5)
+        counts = np.median(np.stack([nearest.counts(style_map.meta[i]["row"]) for i in idx]), 0)
+    elif refs and refs.outlines:
+        counts = np.full(N_CHARS, np.mean([command_count(o) for o in refs.outlines.values()]))
+    else:
+        counts = np.full(N_CHARS, DEFAULT_BUDGET)
+    return {c: int(max(5, round(float(counts[i])))) for i, c in enumerate(CHARS)}
+
+
+def align(outline, image: np.ndarray):
+    """Scale and move an outline so that its bounding box matches the ink box (> 0.5) of an
+    image of the canvas (scale kept within ½ and 2 per axis)."""
+    ink = image > 0.5
+    b = BoundsPen(None)
+    draw_outline(outline, b)
+    if not ink.any() or b.bounds is None:
+        return outline
+    h, w = image.shape
+    cols, rows = np.nonzero(ink.any(0))[0], np.nonzero(ink.any(1))[0]
+    ix0, ix1, iy0, iy1 = cols[0] / w, (cols[-1] + 1) / w, rows[0] / h, (rows[-1] + 1) / h
+    bx0, by0, bx1, by1 = b.bounds
+    sx = float(np.clip((ix1 - ix0) / max(bx1 - bx0, 1e-6), 0.5, 2.0))
+    sy = float(np.clip((iy1 - iy0) / max(by1 - by0, 1e-6), 0.5, 2.0))
+    # keep the centres together (clipped scales would otherwise shift the glyph)
+    dx = (ix0 + ix1) / 2 - sx * (bx0 + bx1) / 2
+    dy = (iy0 + iy1) / 2 - sy * (by0 + by1) / 2
+    pen = OutlinePen()
+    draw_outline(outline, TransformPen(pen, (sx, 0, 0, sy, dx, dy)))
+    return canonicalize(pen.outline())
+
+
+def add_model(pool: dict, samples: list) -> None:
+    """Model samples (a list over CHARS of lists of outlines) into the pool."""
+    for c, cs in zip(CHARS, samples):
+        pool[c] += [Candidate("model", f"sample {k + 1}", o) for k, o in enumerate(cs)]
+
+
+def add_nearest(pool: dict, nearest, style_map, z: np.ndarray, k: int, img256: np.ndarray) -> None:
+    """The ``k`` nearest training fonts' glyphs, each aligned to its synthesized image."""
+    idx, _ = style_map.nearest(z, k)
+    for i in idx:
+        row, name = style_map.meta[i]["row"], style_map.meta[i]["full_name"]
+        for j, c in enumerate(CHARS):
+            pool[c].append(Candidate("nearest", name, align(nearest.outline(row, c), img256[j])))
+
+
+def add_trace(pool: dict, img256: np.ndarray, budget: dict) -> None:
+    """Each synthesized image traced and simplified to its letter's budget."""
+    for j, c in enumerate(CHARS):
+        # a faint synthesized image (a weak model) is traced at half its own peak
+        traced = trace(img256[j], threshold=min(0.5, max(0.05, 0.5 * float(img256[j].max()))))
+        if traced:
+            pool[c].append(Candidate("trace", "vtracer", simplify(traced, budget[c])))
+
+
+# ------------------------------------------------------------------------- scores
+
+
+def score(pool: dict, img64: np.ndarray, budget: dict, weight: float) -> None:
+    """Every candidate's cheap score, in place: cairo L1 at 64² to the synthesized image
+    plus the compactness penalty."""
+    flat = [(c, cand) for c in CHARS for cand in pool[c]]
+    if flat:
+        rendered = render([path_data(cand.raw) for _, cand in flat], 64)
+        l1 = np.abs(rendered - img64[[CHARS.index(c) for c, _ in flat]]).mean((1, 2))
+        for (c, cand), v in zip(flat, l1):
+            cand.raw_score = float(v) + compactness(cand.commands, budget[c], weight)
+
+
+def keep_best(pool: dict, keep: int) -> tuple[dict, dict]:
+    """Keep the ``keep`` best-scoring model samples per glyph (in place) → (raw, choice):
+    the raw winner's outline per glyph ([] where the pool is empty) and its index."""
+    raw, choice = {}, {}
+    for c in CHARS:
+        model = sorted((x for x in pool[c] if x.source == "model"), key=lambda x: x.raw_score)[:keep]
+        pool[c] = model + [x for x in pool[c] if x.source != "model"]
+        if not pool[c]:
+            raw[c] = []  # nothing decodable: an empty glyph (reported in the summary)
+            continue
+        choice[c] = min(range(len(pool[c])), key=lambda i: pool[c][i].raw_score)
+        raw[c] = pool[c][choice[c]].raw
+    return raw, choice
+
+
+# ---------------------------------------------------------------------- summaries
+
+
+def _r(v):
+    return None if v != v else round(float(v), 5)
+
+
+def candidate_row(x: Candidate, stage: bool = False) -> dict:
+    """A candidate as the summary records it (with its stage where ``stage``)."""
+    row = {"source": x.source, "detail": x.detail}
+    if stage:
+        row["stage"] = x.stage
+    row.update({"raw_l1": _r(x.raw_l1), "refined_l1": _r(x.l1) if x.stage == "fine" else None,
+                "commands": x.commands})
+    return row
+
+
+def score_entry(res, c: str) -> dict:
+    """The summary's ``scores`` entry of one glyph: its chosen candidate and budget."""
+    i = res.choice.get(c)
+    if i is None:
+        return {"source": None, "commands": 0}
+    return {**candidate_row(res.pool[c][i]), "budget": res.budgets.get(c)}

@@ -1,0 +1,85 @@
+"""Reference glyphs: what a few-shot font is made from, read from a font file or SVG files.
+
+The one owner of what counts as a valid set of references:
+- 1 to ``MAX_REFERENCES`` (8, the most the encoder was trained on: ``model.nets``) of the
+  52 letters A–Z, a–z, each at most once (``check_chars``, ``check_count``);
+- no reference over the checkpoint's command limit (``check_commands``);
+- from a font, every asked-for letter present (``from_font``); from SVG, the letters the
+  files name (``from_svg``, via ``model.outline.svg``).
+A broken rule raises ``GlyphError`` with its reason: ``references``, ``unreadable``,
+``missing-letters``, ``too-many-commands`` (the SVG reader adds its own).
+
+``References`` carries the canonical outlines, the advances where the source knows them
+(a font does; SVG files may), notes for the person and the source's name.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+from model.outline.fonts import open_font
+from model.outline.glyph import CHARS, GlyphError, command_count, encode
+from model.outline.svg import read_svg_glyphs
+
+MAX_REFERENCES = 8  # the most reference glyphs the encoder reads
+
+
+@dataclass
+class References:
+    chars: list  # characters
+    outlines: dict  # char → canonical outline
+    advances: dict = field(default_factory=dict)  # char → em, where known
+    notes: list = field(default_factory=list)
+    source: str = ""
+
+    def tensors(self, max_commands):
+        return {c: encode(self.outlines[c], max_commands) for c in self.chars}
+
+
+def check_count(n: int, what: str = "glyphs") -> None:
+    if not 1 <= n <= MAX_REFERENCES:
+        raise GlyphError("references", f"give 1 to {MAX_REFERENCES} reference {what}, not {n}")
+
+
+def check_chars(chars: str) -> list:
+    """The reference characters of a string (white space ignored), checked."""
+    chars = [c for c in chars if not c.isspace()]
+    bad = [c for c in chars if c not in CHARS]
+    if bad:
+        raise GlyphError("references", f"references must be letters A–Z or a–z, not {' '.join(bad)}")
+    if len(set(chars)) != len(chars):
+        raise GlyphError("references", "a reference character is given twice")
+    check_count(len(chars), "characters")
+    return chars
+
+
+def check_commands(outlines: dict, max_commands: int) -> None:
+    for c, o in outlines.items():
+        n = command_count(o)
+        if n > max_commands:
+            raise GlyphError("too-many-commands", f"reference '{c}' has {n} drawing commands; the model reads "
+                             f"at most {max_commands} (simplify the outline)")
+
+
+def from_font(path: str, chars: str, face: int, max_commands: int) -> References:
+    faces = open_font(path)
+    if not 0 <= face < len(faces):
+        raise GlyphError("unreadable", f"{path}: no face {face}")
+    f = faces[face]
+    chars = check_chars(chars)
+    missing = [c for c in chars if not f.has(c)]
+    if missing:
+        raise GlyphError("missing-letters", f"{os.path.basename(path)} has no glyph for {' '.join(missing)}")
+    outlines = {c: f.outline(c) for c in chars}
+    check_commands(outlines, max_commands)
+    return References(chars, outlines, {c: f.advance(c) for c in chars},
+                      source=f.metadata.get("full_name") or os.path.basename(path))
+
+
+def from_svg(files: list, chars: str | None, max_commands: int) -> References:
+    """``files``: paths, or (file name, bytes) pairs."""
+    items = [(os.path.basename(p), open(p, "rb").read()) if isinstance(p, str) else p for p in files]
+    outlines, notes, advances = read_svg_glyphs(items, list(chars) if chars else None)
+    check_commands(outlines, max_commands)
+    order = [c for c in CHARS if c in outlines]
+    return References(order, outlines, advances, notes, source="SVG references")
