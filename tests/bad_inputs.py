@@ -86,7 +86,7 @@ def cli_cases(root: str, fonts: dict, make: bool = True) -> list[Case]:
         Case("svg-billion-laughs", ["few-shot", "--svg", svg("bomb"), "--chars", "A", "--out", out("b")], ["a_.svg"]),
         Case("svg-nan", ["few-shot", "--svg", svg("nan"), "--chars", "A", "--out", out("n")], ["number"]),
         Case("svg-no-character-name", ["few-shot", "--svg", svg("star", "star.svg"), "--out", out("s")],
-             ["star.svg", "character"]),
+             ["star.svg", "letter"]),
         Case("svg-missing", ["few-shot", "--svg", os.path.join(root, "nope.svg"), "--chars", "A", "--out", out("m")],
              ["nope.svg"]),
         # D4 and broken fonts

@@ -27,10 +27,15 @@ import sys
 import torch
 
 from model import DEFAULT_CHECKPOINT, DEFAULT_NEAREST, DEFAULT_STYLE_MAP, cpu_threads
+from model.outline.files import MAX_FONT_BYTES, regular_file
 from model.outline.glyph import GlyphError
+from model.outline.svg import DEFAULT_MAX_BYTES
 from model.synthesis.latent import RANDOM_TEMPERATURE
 from model.synthesis.pipeline import design, make_font
-from model.synthesis.pool import COMPACTNESS, DEFAULT_SOURCES
+from model.synthesis.limits import check_generation, check_range, check_temperature
+from model.synthesis.output import check_out
+from model.synthesis.pool import COMPACTNESS, DEFAULT_SOURCES, check_source_names
+from model.synthesis.references import check_chars
 from model.synthesis.studio import Studio
 
 
@@ -74,9 +79,34 @@ def parser() -> argparse.ArgumentParser:
     return p
 
 
+def check(a) -> None:
+    """Everything that can be judged without the model, before it loads: the output folder,
+    every number, the reference characters and the files named."""
+    check_out(a.out)
+    check_generation(a.samples, a.seq_temperature, a.k_nearest, a.compactness, a.seed, a.name)
+    check_source_names(a.sources)
+    if a.cmd == "few-shot":
+        if a.chars is not None:
+            if not a.chars.strip():
+                raise GlyphError("references", "--chars is empty: name 1 to 8 reference characters, e.g. ABab")
+            check_chars(a.chars)
+        for path in ([a.font] if a.font else []):
+            regular_file(path, "--font", MAX_FONT_BYTES)
+        for path in a.svg or []:
+            regular_file(path, "--svg", DEFAULT_MAX_BYTES)
+    elif a.cmd == "interpolate":
+        check_range(a.t, "--t", 0.0, 1.0)
+    else:
+        check_temperature(a.temperature)
+    for flag, path in (("--checkpoint", a.checkpoint), ("--style-map", a.style_map)):
+        if path:
+            regular_file(path, flag)
+
+
 def main(argv=None):
     a = parser().parse_args(argv)
     try:
+        check(a)
         torch.set_num_threads(cpu_threads())
         studio = Studio(a.checkpoint, a.style_map, nearest=a.nearest)
         d = design(studio, a.cmd, font=a.font, svg=a.svg, chars=a.chars, a=a.a, b=a.b, t=a.t, seed=a.seed,
@@ -86,9 +116,9 @@ def main(argv=None):
                         k_nearest=a.k_nearest, compactness=a.compactness)
         studio.write(res, a.out, a.name or d.name, d.extra)
     except (GlyphError, FileNotFoundError) as e:
-        print(f"error: {e}", file=sys.stderr)
+        print(f"error: {' '.join(str(e).split())}", file=sys.stderr)
         return 2
-    print(f"wrote {a.out}: 52 glyphs, font.otf ({res.seconds['total']:.1f} s)")
+    print(f"wrote {a.out}: {len(res.final)} glyphs, font.otf ({res.seconds['total']:.1f} s)")
     for note in res.notes:
         print(f"note: {note}")
     return 0

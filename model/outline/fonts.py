@@ -18,6 +18,7 @@ from fontTools.ttLib import TTCollection, TTFont
 
 from model.outline import type1
 from model.outline.charset import FULL, glyph_name
+from model.outline.files import MAX_FONT_BYTES, regular_file
 from model.outline.glyph import CHARS, GlyphError, canonicalize, canvas_transform, outline_from_drawable
 
 FONT_EXTENSIONS = (".ttf", ".otf", ".ttc", ".otc", ".pfb", ".pfa", ".t1", ".woff", ".woff2")
@@ -31,7 +32,9 @@ _WEIGHT_NAMES = {
 
 
 def sniff_format(path: str) -> str:
-    """'sfnt', 'ttc' or 'type1' from the file's magic bytes; GlyphError otherwise."""
+    """'sfnt', 'ttc' or 'type1' from the file's magic bytes; GlyphError otherwise (also for
+    what is no regular file, or is larger than any font: ``model.outline.files``)."""
+    regular_file(path, "font", MAX_FONT_BYTES)
     try:
         with open(path, "rb") as f:
             head = f.read(64)

@@ -17,9 +17,11 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
+import tempfile
 
 from model import ROOT
-from model.outline.glyph import CHARS, command_count, path_data, svg_document, svg_filename
+from model.outline.glyph import CHARS, GlyphError, command_count, path_data, svg_document, svg_filename
 from model.outline.otf import build_otf
 from model.synthesis.pool import candidate_row
 
@@ -28,8 +30,71 @@ def _checkpoint_name(checkpoint: str) -> str:
     return os.path.relpath(checkpoint, ROOT) if checkpoint.startswith(ROOT) else checkpoint
 
 
+def check_out(out: str) -> str:
+    """``out`` if a result can be written there, checked before any work: a folder that does
+    not exist yet (its nearest existing parent a writable folder), an empty folder, or an
+    earlier output folder (it holds ``summary.json``; it is replaced whole). GlyphError
+    ("output") otherwise."""
+    if not out or not out.strip():
+        raise GlyphError("output", "--out is empty: name the folder to write")
+    path = os.path.abspath(out)
+    if os.path.lexists(path):
+        if not os.path.isdir(path):
+            raise GlyphError("output", f"--out {out}: not a folder (a file is there)")
+        entries = os.listdir(path)
+        if entries and "summary.json" not in entries:
+            raise GlyphError("output", f"--out {out}: not empty and not an earlier output folder "
+                                       f"(it holds {', '.join(sorted(entries)[:3])}…); choose another folder")
+        parent = os.path.dirname(path)
+    else:
+        parent = os.path.dirname(path)
+        while not os.path.lexists(parent):
+            parent = os.path.dirname(parent)
+        if not os.path.isdir(parent):
+            raise GlyphError("output", f"--out {out}: {parent} is a file, not a folder")
+    try:  # the one sure test of writability: make (and remove) a folder there
+        os.rmdir(tempfile.mkdtemp(prefix=".dvf-probe-", dir=parent))
+    except OSError as e:
+        raise GlyphError("output", f"--out {out}: cannot write in {parent} ({e.strerror})") from None
+    return path
+
+
+def _replace(tmp: str, out: str) -> None:
+    """Move the finished folder ``tmp`` to ``out``; an earlier ``out`` is removed only after."""
+    if not os.path.lexists(out):
+        os.rename(tmp, out)
+        return
+    old = tempfile.mkdtemp(prefix=f".{os.path.basename(out)}.old-", dir=os.path.dirname(out))
+    os.rmdir(old)
+    os.rename(out, old)
+    os.rename(tmp, out)
+    shutil.rmtree(old, ignore_errors=True)
+
+
 def write(res, out: str, checkpoint: str, name: str = "DeepVecFont Generated", extra: dict | None = None) -> dict:
-    """Write a result's folder at ``out`` (made where missing) → the summary written."""
+    """Write a result's folder at ``out`` → the summary written. The folder is written next
+    to ``out`` under a temporary name and renamed at the end, so a failure (a full disk)
+    leaves no half-written folder and an earlier output whole; OSError is raised as
+    GlyphError("output")."""
+    out = check_out(out)
+    os.makedirs(os.path.dirname(out), exist_ok=True)
+    tmp = tempfile.mkdtemp(prefix=f".{os.path.basename(out)}.tmp-", dir=os.path.dirname(out))
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o777 & ~umask)  # a folder like any other the user makes, not mkdtemp's 0700
+    try:
+        summary = _write_into(res, tmp, checkpoint, name, extra)
+        _replace(tmp, out)
+    except OSError as e:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise GlyphError("output", f"cannot write {out}: {e.strerror or e}") from None
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return summary
+
+
+def _write_into(res, out: str, checkpoint: str, name: str, extra: dict | None) -> dict:
     os.makedirs(os.path.join(out, "svg"), exist_ok=True)
     os.makedirs(os.path.join(out, "raw"), exist_ok=True)
     glyphs, raw = {}, {}

@@ -30,6 +30,7 @@ import torch
 
 from model.outline.glyph import CHARS, GlyphError, command_count, path_data, render
 from model.synthesis import pool as P
+from model.synthesis.limits import check_generation, check_range, check_temperature
 from model.synthesis.latent import RANDOM_TEMPERATURE, interpolate, random_latent
 from model.synthesis.references import References
 from model.synthesis.refine import refine_batch, remove_overlaps
@@ -87,16 +88,18 @@ def design(studio, cmd: str, font: str | None = None, svg: list | None = None, c
     if cmd == "few-shot":
         if bool(font) == bool(svg):
             raise GlyphError("references", "give either --font FILE or --svg FILE …")
+        if chars is not None and not chars.strip():
+            raise GlyphError("references", "--chars is empty: name 1 to 8 reference characters, e.g. ABab")
         refs = studio.references_from_font(font, chars or "ABab") if font else studio.references_from_svg(svg, chars)
         z = studio.encode(refs)
         name = f"{refs.source} DVF"
     elif cmd == "interpolate":
-        if not 0.0 <= t <= 1.0:
-            raise GlyphError("interpolate", f"--t must be within 0 and 1, not {t}")
+        check_range(t, "--t", 0.0, 1.0)
         z = interpolate(studio.latent_of(a), studio.latent_of(b), t)
         name = "DVF Interpolated"
         extra = {"interpolation": {"a": a, "b": b, "t": t}}
     else:
+        check_temperature(temperature)
         z = random_latent(studio.cfg.latent, seed, temperature)
         name = f"DVF Random {seed}"
         extra = {"random": {"seed": seed, "temperature": temperature}}
@@ -124,6 +127,7 @@ def generate(studio, z: np.ndarray, refs: References | None = None, samples: int
     refine (``refine=False`` stops before; ``refine_result`` can finish the same
     result later). The selection score is L1 to the synthesized image plus ``compactness`` ×
     the share of commands over the letter's budget."""
+    check_generation(samples, temperature, k_nearest, compactness, seed)
     t0 = time.perf_counter()
     sources, notes = P.check_sources(sources, studio.nearest, studio.style_map, studio.nearest_problem)
     seconds = {"encode": 0.0}

@@ -71,6 +71,15 @@ def compactness(commands: int, budget: int, weight: float) -> float:
 # ------------------------------------------------------------------------ sources
 
 
+def check_source_names(sources: str) -> tuple:
+    """The comma-separated source names of the command line, checked against ``SOURCES``."""
+    names = tuple(dict.fromkeys(s.strip() for s in (sources or "").split(",") if s.strip()))
+    bad = [s for s in names if s not in SOURCES]
+    if bad or not names:
+        raise GlyphError("sources", f"--sources are of {', '.join(SOURCES)}, not {', '.join(bad) or 'none'}")
+    return names
+
+
 def check_sources(sources, nearest, style_map, nearest_problem: str | None) -> tuple[tuple, list]:
     """The sources asked for, without repeats and checked → (sources, notes): ``nearest``
     is dropped, with a note saying why, where the outline asset or the style map is missing."""

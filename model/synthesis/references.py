@@ -19,7 +19,8 @@ from dataclasses import dataclass, field
 
 from model.outline.fonts import open_font
 from model.outline.glyph import CHARS, GlyphError, command_count, encode
-from model.outline.svg import read_svg_glyphs
+from model.outline.files import read_bytes
+from model.outline.svg import DEFAULT_MAX_BYTES, read_svg_glyphs
 
 MAX_REFERENCES = 8  # the most reference glyphs the encoder reads
 
@@ -78,7 +79,9 @@ def from_font(path: str, chars: str, face: int, max_commands: int) -> References
 
 def from_svg(files: list, chars: str | None, max_commands: int) -> References:
     """``files``: paths, or (file name, bytes) pairs."""
-    items = [(os.path.basename(p), open(p, "rb").read()) if isinstance(p, str) else p for p in files]
+    items = [(os.path.basename(p), read_bytes(p, "SVG file", DEFAULT_MAX_BYTES)) if isinstance(p, str) else p
+             for p in files]
+    check_count(len(items), "SVG files")
     outlines, notes, advances = read_svg_glyphs(items, list(chars) if chars else None)
     check_commands(outlines, max_commands)
     order = [c for c in CHARS if c in outlines]

@@ -29,6 +29,7 @@ from model import DEFAULT_CHECKPOINT, DEFAULT_NEAREST, DEFAULT_STYLE_MAP
 from model.data.nearest import NearestOutlines
 from model.data.style_map import StyleMap
 from model.nets.deepvecfont import load_checkpoint
+from model.outline.files import regular_file
 from model.outline.glyph import CHARS, N_CHARS, GlyphError, GlyphTensor, OutlinePen, canonicalize, draw, path_data, \
     render
 from model.synthesis import output, pipeline, references, spacing
@@ -49,6 +50,28 @@ def _codes(z: np.ndarray, n: int) -> torch.Tensor:
     return torch.from_numpy(np.asarray(z, np.float32))[None].expand(n, -1)
 
 
+def _load_model(path: str, device: str):
+    """The checkpoint's networks, or GlyphError("checkpoint") naming what is wrong with it
+    (the loader executes nothing: ``weights_only``)."""
+    regular_file(path, "checkpoint")
+    try:
+        cfg, mods, extra = load_checkpoint(path, device)
+    except Exception as e:  # torch raises many kinds for a file that is no checkpoint
+        raise GlyphError("checkpoint", f"checkpoint {path}: not a DeepVecFont checkpoint "
+                                       f"({type(e).__name__})") from None
+    if "main" not in mods:
+        raise GlyphError("checkpoint", f"checkpoint {path}: holds no main model (only {', '.join(mods)})")
+    return cfg, mods, extra
+
+
+def _load_style_map(path: str) -> StyleMap:
+    regular_file(path, "style map")
+    try:
+        return StyleMap.load(path)
+    except Exception as e:  # a damaged .npz fails in zipfile, numpy or json
+        raise GlyphError("style-map", f"style map {path}: unreadable ({type(e).__name__})") from None
+
+
 class Studio:
     """Loads a checkpoint (and the style map) once and generates alphabets."""
 
@@ -57,10 +80,10 @@ class Studio:
         if not os.path.exists(checkpoint):
             raise FileNotFoundError(f"no checkpoint at {checkpoint}")
         self.checkpoint = checkpoint
-        self.cfg, mods, self.extra = load_checkpoint(checkpoint, device)
+        self.cfg, mods, self.extra = _load_model(checkpoint, device)
         self.model = mods["main"]
         self.sr = mods.get("sr")
-        self.style_map = StyleMap.load(style_map) if style_map and os.path.exists(style_map) else None
+        self.style_map = _load_style_map(style_map) if style_map and os.path.exists(style_map) else None
         self.warnings = []
         if self.style_map is not None and self.style_map.latents.shape[1] != self.cfg.latent:
             # a map made with another checkpoint would name the wrong neighbours
@@ -74,9 +97,12 @@ class Studio:
         if not path or not os.path.exists(path):
             return None, f"{path or 'the nearest-font outline asset'} is missing"
         try:
+            regular_file(path, "nearest-font asset")
             asset = NearestOutlines.load(path)
-        except (OSError, ValueError, KeyError) as e:
-            return None, f"{path} is unreadable ({e})"
+        except GlyphError as e:
+            return None, str(e)
+        except Exception as e:  # a damaged .npz fails in zipfile, numpy or the asset's own checks
+            return None, f"{path} is unreadable ({type(e).__name__})"
         if self.style_map is not None and not asset.matches(self.style_map.meta):
             return None, f"{path} holds other fonts than the style map"
         return asset, None

@@ -19,6 +19,7 @@ the shape) are ``bad-svg``.
 from __future__ import annotations
 
 import math
+import re
 
 from fontTools.misc.transform import Identity
 from fontTools.pens.transformPen import TransformPen
@@ -32,6 +33,8 @@ from model.outline.svg.safexml import SVG_NS, XLINK_NS, split_tag
 from model.outline.svg.styles import INHERITED, PROPERTIES, CssRule, paint_kind, parse_css, parse_declarations, \
     parse_opacity
 from model.outline.svg.units import parse_length, parse_numbers
+
+_NOT_A_NUMBER = re.compile(r"(?i)\b(nan|inf(inity)?)\b")
 
 MAX_DEPTH = 256  # element nesting; far beyond any real export, well below Python's stack
 MAX_ELEMENTS = 20_000  # elements visited after expanding <use>; guards against <use> bombs
@@ -240,6 +243,9 @@ class ElementReader:
             if local == "path":
                 d = el.get("d") or ""
                 if d.strip():
+                    if _NOT_A_NUMBER.search(d):
+                        raise GlyphError("bad-svg", f"{name}: the <path> data holds a value that is not a "
+                                                    "number (NaN or infinity)")
                     parse_path(d, tpen)
             elif local == "rect":
                 w = parse_length(el.get("width"), ref_w, 0.0, "width", name)
