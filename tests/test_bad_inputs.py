@@ -68,3 +68,19 @@ def test_a_failed_write_leaves_the_earlier_output_whole(corpus, tiny_checkpoint,
     again = _run(ok[:-3] + ["--samples", "3", "--no-refine", "--name", "Again"], tiny_checkpoint, tiny_nearest)
     assert again.returncode == 0, again.stderr
     assert json.load(open(os.path.join(out, "summary.json"))) != before
+
+
+def test_a_variable_font_is_read_at_its_default_instance_and_says_so(tmp_path, dejavu_sans):
+    from fontTools.fontBuilder import FontBuilder
+    from fontTools.ttLib import TTFont
+
+    from model.outline.glyph import CHARS
+    from model.synthesis.references import from_font
+
+    fb = FontBuilder(font=TTFont(dejavu_sans))  # a real font given an fvar table
+    fb.setupFvar([("wght", 100, 400, 900, "Weight")], [])
+    path = str(tmp_path / "Variable.ttf")
+    fb.save(path)
+    refs = from_font(path, "ABab", 0, 50)
+    assert refs.chars == list("ABab") and set(refs.outlines) <= set(CHARS)
+    assert any("variable font" in n and "wght 400" in n for n in refs.notes), refs.notes

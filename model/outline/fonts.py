@@ -222,6 +222,8 @@ def _open_sfnt(path: str, index: int, font) -> FontFace:
         "license": _name(font, 13, check=bool)[:300],
         "units_per_em": upm,
     })
+    if "fvar" in font:  # a variable font is read at its default instance
+        meta["variable_axes"] = {a.axisTag: a.defaultValue for a in font["fvar"].axes}
     return FontFace(path, index, upm, meta, font.getGlyphSet(), names, advances)
 
 

@@ -73,7 +73,11 @@ def from_font(path: str, chars: str, face: int, max_commands: int) -> References
         raise GlyphError("missing-letters", f"{os.path.basename(path)} has no glyph for {' '.join(missing)}")
     outlines = {c: f.outline(c) for c in chars}
     check_commands(outlines, max_commands)
-    return References(chars, outlines, {c: f.advance(c) for c in chars},
+    notes = []
+    if f.metadata.get("variable_axes"):
+        axes = ", ".join(f"{k} {v:g}" for k, v in f.metadata["variable_axes"].items())
+        notes.append(f"{os.path.basename(path)} is a variable font: its default instance ({axes}) was read")
+    return References(chars, outlines, {c: f.advance(c) for c in chars}, notes,
                       source=f.metadata.get("full_name") or os.path.basename(path))
 
 
