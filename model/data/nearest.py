@@ -13,11 +13,10 @@ keeps only what decoding needs:
   ``names``, its full name (a style map from another dataset is refused by name);
 - ``char_commands``: the corpus' mean command count per letter (for command budgets).
 
-    python -m model.data.nearest pack --data DIR [--split train] [--out assets/nearest_outlines.npz]
+    python -m model.cli.nearest pack --data DIR [--split train] [--out assets/nearest_outlines.npz]
 """
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 
@@ -131,24 +130,3 @@ class NearestOutlines:
         if opened:
             pen.closePath()
         return pen.outline()
-
-
-def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m model.data.nearest")
-    sub = p.add_subparsers(dest="cmd", required=True)
-    k = sub.add_parser("pack", help="write the nearest-font outline asset from a dataset")
-    k.add_argument("--data", required=True)
-    k.add_argument("--split", default="train")
-    k.add_argument("--out", default=DEFAULT_PATH)
-    a = p.parse_args(argv)
-    try:
-        r = pack(a.data, a.out, a.split)
-    except FileNotFoundError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    print(f"wrote {a.out}: {r['fonts']} fonts, {r['glyphs']} glyphs, {r['bytes'] / 2 ** 20:.2f} MiB")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

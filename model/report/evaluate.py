@@ -35,6 +35,7 @@ from tqdm import tqdm
 from model import DEFAULT_NEAREST
 from model.data.batches import Batcher
 from model.data.dataset import load_split
+from model.data.twins import TWIN_L1  # the same design under two names: model.data.twins
 from model.nets.deepvecfont import aggregate_kl, aggregate_moments
 from model.outline.glyph import CHARS, GlyphTensor, command_count, decode, path_data, render
 from model.synthesis.latent import RANDOM_TEMPERATURE, random_latent
@@ -48,10 +49,6 @@ REF_SETS = {1: "A", 2: "Aa", 4: "ABab", 8: "ABCDabcd"}
 REF_CHARS = list("ABab")  # the references of every evaluated font
 REF_INDEX = [CHARS.index(c) for c in REF_CHARS]
 OTHERS = [c for c in CHARS if c not in REF_CHARS]  # the 48 glyphs measured
-# A test font whose A B a b are this close (mean L1, 64²) to a training font's is a twin of
-# it under another family name (TeX Gyre Termes / TeXGyreTermesX, IndUni-P / Free Paladin …):
-# the family split cannot see that, so the evaluation also reports the fonts without one.
-TWIN_L1 = 0.01
 # a code "reads as a font" when at least this share of its 52 images reads as the right letter
 READ_FONT = 0.75
 
