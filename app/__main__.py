@@ -1,5 +1,5 @@
 """python -m app [--host 127.0.0.1] [--port 7860] [--checkpoint PATH] [--style-map PATH] [--share]
-                [--session-ttl SECONDS]
+                [--session-ttl SECONDS] [--work-dir DIR]
 
 Starts the studio on the shipped checkpoint, bound to this machine only unless --host
 says otherwise; a public Gradio share link only with --share. A visitor's session (its
@@ -45,6 +45,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--session-ttl", type=float, default=DEFAULT_TTL_S, metavar="SECONDS",
                    help=f"end a session (its fonts, its files) after this long without a request "
                         f"(default {DEFAULT_TTL_S:g}, at least {MIN_TTL_S:g})")
+    p.add_argument("--work-dir", default=None, help="where the downloads are written (default: a new temporary folder)")
     return p
 
 
@@ -57,7 +58,8 @@ def main(argv=None):
     if not a.session_ttl >= MIN_TTL_S:
         print(f"error: --session-ttl must be at least {MIN_TTL_S:g} seconds", file=sys.stderr)
         return 2
-    launch(a.checkpoint, a.style_map, a.host, a.port, a.share, nearest=a.nearest, session_ttl=a.session_ttl)
+    launch(a.checkpoint, a.style_map, a.host, a.port, a.share, nearest=a.nearest, session_ttl=a.session_ttl,
+           work_dir=a.work_dir)
     return 0
 
 

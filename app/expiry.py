@@ -6,9 +6,11 @@ candidates) and its own copy of the page's configuration, updated with every val
 ``gr.State(time_to_live=…)`` alone frees only the dict, and counts from its last write, so
 a visitor who only types in the tester would lose the font while still at work. Here a
 task on the server's event loop (started by the app's lifespan) drops every session whose
-last request is older than the TTL: Gradio's ``delete_state`` runs the state's
-``delete_callback`` (``Expiry.ended``: the session's download folder goes), then the
-session's entry leaves Gradio's store, and the freed memory is handed back to the system.
+last request is older than the TTL, counting a request waiting in the queue or running as
+use (a visitor queued behind others, or waiting for a long refinement, is not idle):
+Gradio's ``delete_state`` runs the state's ``delete_callback`` (``Expiry.ended``: the
+session's download folder goes), then the session's entry leaves Gradio's store, and the
+freed memory is handed back to the system.
 """
 from __future__ import annotations
 
@@ -24,6 +26,18 @@ DEFAULT_TTL_S = 3600.0
 MIN_TTL_S = 2.0
 
 log = logging.getLogger(__name__)
+
+
+def busy_sessions(app) -> set:
+    """The sessions with a request waiting in Gradio's queue or running (read from the
+    queue's own lists; nothing, should a Gradio release name them otherwise)."""
+    try:
+        queue = app.get_blocks()._queue
+        waiting = [e for q in list(queue.event_queue_per_concurrency_id.values()) for e in list(q.queue)]
+        running = [e for job in list(queue.active_jobs) if job for e in job]
+        return {e.session_hash for e in waiting + running if getattr(e, "session_hash", None)}
+    except AttributeError:
+        return set()
 
 
 def _trim():
@@ -57,11 +71,15 @@ class Expiry:
         except Exception:  # noqa: BLE001
             log.exception("could not remove an ended session's files")
 
-    def sweep(self, holder, now: datetime.datetime | None = None) -> int:
-        """End every session of Gradio's ``StateHolder`` idle for longer than the TTL; → how many."""
+    def sweep(self, holder, busy=(), now: datetime.datetime | None = None) -> int:
+        """End every session of Gradio's ``StateHolder`` idle for longer than the TTL (and not
+        ``busy``); → how many."""
         now = now or datetime.datetime.now()
+        for sid in busy:
+            if sid in holder.time_last_used:
+                holder.time_last_used[sid] = now  # in use: idle from the end of its request on
         idle = [sid for sid, last in list(holder.time_last_used.items())
-                if (now - last).total_seconds() > self.ttl_s]
+                if (now - last).total_seconds() > self.ttl_s and sid not in busy]
         for sid in idle:
             holder.delete_state(sid)  # calls ended() for the session's state
             holder.session_data.pop(sid, None)
@@ -76,7 +94,7 @@ class Expiry:
         while True:
             await asyncio.sleep(self.every_s)
             try:
-                self.sweep(app.state_holder)
+                self.sweep(app.state_holder, busy_sessions(app))
             except Exception:  # noqa: BLE001 — the next round tries again
                 log.exception("session sweep failed")
 

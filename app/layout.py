@@ -32,7 +32,7 @@ from model.outline.glyph import CHARS
 from model.synthesis.references import MAX_REFERENCES
 from model.synthesis.studio import RANDOM_TEMPERATURE
 
-from . import html, session
+from . import html, inputs, session
 from . import map as stylemap
 from .checks import MAX_LETTERS, MAX_QUERY, MAX_SAMPLES, MAX_SEED, MAX_TEXT, MAX_WORD
 from .css import CSS, THEME
@@ -88,21 +88,22 @@ def _map_panel(c: dict, fonts: Fonts, warnings: list):
                                      elem_id="search", max_length=MAX_QUERY)
             # custom values reach the handlers, which refuse any name not on the map (a short
             # message, where Gradio's own check would list all the map's names)
-            c["selected"] = gr.Dropdown(fonts.names, value=None, label="Selected font (click the map, or pick it "
-                                        "here)", elem_id="selected-font", allow_custom_value=True)
+            c["selected"] = inputs.Dropdown(fonts.names, value=None, label="Selected font (click the map, or pick "
+                                            "it here)", elem_id="selected-font", allow_custom_value=True)
             with gr.Row():
                 c["recon"] = gr.Button("Generate this font", variant="secondary", elem_id="recon-btn", scale=2,
                                        min_width=140)
                 c["as_a"] = gr.Button("Use as A", scale=1, min_width=80)
                 c["as_b"] = gr.Button("Use as B", scale=1, min_width=80)
-            c["target"] = gr.Radio(TARGETS, value=TARGETS[0], label="A click on the map sets", elem_id="click-target")
-            c["colour"] = gr.Radio(list(stylemap.COLOUR_FIELDS), value=session.DEFAULT_COLOUR,
-                                   label="Colour the map by", elem_id="colour-by")
+            c["target"] = inputs.Radio(TARGETS, value=TARGETS[0], label="A click on the map sets",
+                                       elem_id="click-target")
+            c["colour"] = inputs.Radio(list(stylemap.COLOUR_FIELDS), value=session.DEFAULT_COLOUR,
+                                       label="Colour the map by", elem_id="colour-by")
             c["status"] = gr.Markdown(html.startup_status(warnings), elem_id="status", elem_classes=["dvf-status"])
             with gr.Accordion("Generation settings", open=False):
                 c["refine"] = gr.Checkbox(True, label="Refine the vector glyphs (slower, cleaner)", elem_id="refine")
-                c["samples"] = gr.Slider(1, MAX_SAMPLES, value=20, step=1, label="Candidates per glyph (N_s)")
-                c["seed"] = gr.Number(0, minimum=0, maximum=MAX_SEED, step=1, label="Sampling seed")
+                c["samples"] = inputs.Slider(1, MAX_SAMPLES, value=20, step=1, label="Candidates per glyph (N_s)")
+                c["seed"] = inputs.Number(0, minimum=0, maximum=MAX_SEED, step=1, label="Sampling seed")
 
 
 def _fewshot_tab(c: dict, fonts: Fonts):
@@ -123,28 +124,29 @@ def _fewshot_tab(c: dict, fonts: Fonts):
                                          label="A TTF, OTF, TTC or Type 1 font", scale=2, elem_id="font-file")
                 c["font_go"] = gr.Button("Generate from the ticked letters", variant="primary", scale=1,
                                          elem_id="font-go")
-            c["font_chars"] = gr.CheckboxGroup(list(CHARS), value=DEFAULT_REFERENCES, label=refs_label,
+            c["font_chars"] = inputs.CheckboxGroup(list(CHARS), value=DEFAULT_REFERENCES, label=refs_label,
                                                elem_id="font-chars")
         with gr.Tab("Example font"):
             names = list(fonts.examples)
             with gr.Row():
-                c["example"] = gr.Dropdown(names, value=names[0] if names else None, allow_custom_value=False,
-                                           label="Test-split fonts the model has not seen", scale=2)
+                c["example"] = inputs.Dropdown(names, value=names[0] if names else None, allow_custom_value=False,
+                                               label="Test-split fonts the model has not seen", scale=2,
+                                               elem_id="example-font")
                 c["example_go"] = gr.Button("Generate from the ticked letters", variant="primary", scale=1)
-            c["example_chars"] = gr.CheckboxGroup(list(CHARS), value=DEFAULT_REFERENCES, label=refs_label)
+            c["example_chars"] = inputs.CheckboxGroup(list(CHARS), value=DEFAULT_REFERENCES, label=refs_label)
 
 
 def _interpolation_tab(c: dict, fonts: Fonts):
     a0, b0 = fonts.ends()
     with gr.Tab("Interpolation", id="interp"):
         with gr.Row():
-            c["a"] = gr.Dropdown(fonts.names, value=a0, label="Font A", allow_custom_value=True, elem_id="font-a")
-            c["b"] = gr.Dropdown(fonts.names, value=b0, label="Font B", allow_custom_value=True, elem_id="font-b")
+            c["a"] = inputs.Dropdown(fonts.names, value=a0, label="Font A", allow_custom_value=True, elem_id="font-a")
+            c["b"] = inputs.Dropdown(fonts.names, value=b0, label="Font B", allow_custom_value=True, elem_id="font-b")
             c["word"] = gr.Textbox("", label="Preview a word (empty: all 52 letters)", placeholder="e.g. Hamburg",
                                    elem_id="word", max_length=MAX_WORD)
         with gr.Row():
-            c["t"] = gr.Slider(0, 1, value=0.5, step=0.01, label="λ (A → B): drag for a live preview; release for "
-                               "the refined font", elem_id="lambda", scale=4)
+            c["t"] = inputs.Slider(0, 1, value=0.5, step=0.01, label="λ (A → B): drag for a live preview; release "
+                                   "for the refined font", elem_id="lambda", scale=4)
             c["interp_go"] = gr.Button("Refine at λ", variant="primary", scale=1, elem_id="interp-go")
         c["live"] = gr.HTML(html.NO_INTERPOLATION, elem_id="live-preview")
         c["strip"] = gr.HTML("", elem_id="strip")
@@ -152,9 +154,9 @@ def _interpolation_tab(c: dict, fonts: Fonts):
 
 def _random_tab(c: dict):
     with gr.Tab("Random", id="random"), gr.Row():
-        c["r_seed"] = gr.Number(1, minimum=0, maximum=MAX_SEED, step=1, label="Seed", elem_id="random-seed")
-        c["r_temp"] = gr.Slider(0.1, 2.0, value=RANDOM_TEMPERATURE, step=0.05,
-                                label="Temperature (latent scale; 1 = N(0, I))")
+        c["r_seed"] = inputs.Number(1, minimum=0, maximum=MAX_SEED, step=1, label="Seed", elem_id="random-seed")
+        c["r_temp"] = inputs.Slider(0.1, 2.0, value=RANDOM_TEMPERATURE, step=0.05,
+                                    label="Temperature (latent scale; 1 = N(0, I))")
         c["r_go"] = gr.Button("Generate", variant="primary")
         c["r_next"] = gr.Button("Another", elem_id="another")
 
@@ -172,10 +174,10 @@ def _current_font(c: dict):
                                               variant="primary", elem_id="download")
             c["files"] = gr.File(label="Files", file_count="multiple", interactive=False, elem_id="files")
     with gr.Row(equal_height=True):
-        c["char"] = gr.Dropdown(list(CHARS), value=None, label="Switch a glyph: letter", scale=1, min_width=120,
-                                elem_id="pick-char")
-        c["cand"] = gr.Dropdown([], value=None, label="its candidates (source, L1 to the synthesized image, "
-                                "commands)", scale=4, elem_id="pick-cand")
+        c["char"] = inputs.Dropdown(list(CHARS), value=None, label="Switch a glyph: letter", scale=1,
+                                    min_width=120, elem_id="pick-char")
+        c["cand"] = inputs.Dropdown([], value=None, label="its candidates (source, L1 to the synthesized image, "
+                                    "commands)", scale=4, elem_id="pick-cand")
         c["use"] = gr.Button("Use this candidate", scale=1, min_width=140, elem_id="pick-use")
     c["grid"] = gr.HTML(html.NO_FONT, elem_id="glyph-grid")
 

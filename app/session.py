@@ -88,8 +88,10 @@ def highlight(state, hits: list, best: int | None = None) -> dict:
 
 
 def colour(state, field: str) -> dict:
+    """Colour the map by ``field``, one of ``app.map.COLOUR_FIELDS`` (anything else: as it was)."""
     state = dict(state)
-    state["colour"] = field
+    if isinstance(field, str) and field in stylemap.COLOUR_FIELDS:
+        state["colour"] = field
     return state
 
 

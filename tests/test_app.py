@@ -5,6 +5,7 @@ from __future__ import annotations
 import base64
 import io
 import json
+import os
 import re
 import socket
 import urllib.request
@@ -354,3 +355,49 @@ def test_bound_to_this_machine_by_default(app):
     a = parser().parse_args([])
     assert a.host == "127.0.0.1" and a.share is False
     assert app[2].server_name == "127.0.0.1" and app[2].share_url is None
+
+
+def test_idle_sessions_end_and_free_their_state_and_files(tiny_checkpoint, tiny_nearest, tmp_path):
+    """A studio with a 3 s session TTL: three sessions that each made a font are, once idle,
+    gone from Gradio's store, their fonts are garbage (the weak references die) and their
+    download folders are deleted; the next request of one of them starts afresh."""
+    import gc
+    import time
+    import weakref
+
+    from app.__main__ import launch
+
+    ckpt, smap = tiny_checkpoint
+    demo, url = launch(ckpt, smap, port=_free_port(), block=False, nearest=tiny_nearest, session_ttl=3,
+                       work_dir=str(tmp_path / "work"))
+    try:
+        holder, downloads = demo.state_holder, demo.dvf["downloads"]
+        clients = [Client(url, verbose=False) for _ in range(3)]
+        for i, c in enumerate(clients):
+            assert _named(c.predict(30 + i, 1.0, False, 2, "Ab", api_name="/random_font"))["status"].startswith(
+                "Generated")
+        fonts = [v["current"]["result"] for ss in list(holder.session_data.values())
+                 for v in ss.state_data.values() if isinstance(v, dict) and v.get("current")]
+        assert len(fonts) == 3 and len(holder.session_data) == 3
+        assert len(downloads.sessions()) == 3 and all(os.listdir(os.path.join(downloads.work, s))
+                                                      for s in downloads.sessions())
+        alive = [weakref.ref(r.images256) for r in fonts]  # the bulk of a session's memory
+        del fonts
+        end = time.time() + 60
+        while time.time() < end and (holder.session_data or downloads.sessions()):
+            time.sleep(0.5)
+        gc.collect()
+        assert len(holder.session_data) == 0 and downloads.sessions() == []
+        assert [r() for r in alive] == [None, None, None]
+        assert demo.dvf["expiry"].ended_count == 3
+        assert "Generate a font" in clients[0].predict("Ab", api_name="/typeset")
+    finally:
+        demo.close()
+
+
+def test_session_ttl_is_an_option(tiny_checkpoint):
+    from app.__main__ import main, parser
+
+    assert parser().parse_args([]).session_ttl == 3600
+    assert parser().parse_args(["--session-ttl", "90"]).session_ttl == 90
+    assert main(["--checkpoint", tiny_checkpoint[0], "--session-ttl", "0"]) == 2
