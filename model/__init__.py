@@ -12,6 +12,7 @@ ASSETS = os.path.join(ROOT, "assets")
 DEFAULT_CHECKPOINT = os.path.join(ASSETS, "deepvecfont.pt")
 DEFAULT_STYLE_MAP = os.path.join(ASSETS, "style_map.npz")
 DEFAULT_NEAREST = os.path.join(ASSETS, "nearest_outlines.npz")
+DEFAULT_LETTER_BANK = os.path.join(ASSETS, "letter_bank.npz")
 EXAMPLES_DIR = os.path.join(ASSETS, "examples")
 
 

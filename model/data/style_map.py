@@ -9,8 +9,9 @@ The file is a plain ``.npz`` (no pickles): arrays ``latents`` (N, latent) float1
 (N, 2) float32 T-SNE coordinates, ``advance`` (N, 52) float16 in em, and ``meta``, one JSON
 string with a record per font (full name, family, style, weight class, italic angle, width
 class, serif hint, licence, dataset row), and ``thumbs`` (N, 3, 32, 32) uint8 renderings of
-A, a and g for hover previews. The app draws it; generation uses it to name the
-nearest fonts of a new design and to borrow their metrics.
+A, a and g for hover previews, and the ``density_*`` arrays of a ``LatentDensity`` fitted to
+the codes (``model.data.density``: random fonts are drawn from it). The app draws it;
+generation uses it to name the nearest fonts of a new design and to borrow their metrics.
 """
 from __future__ import annotations
 
@@ -18,6 +19,8 @@ import json
 from dataclasses import dataclass
 
 import numpy as np
+
+from model.data.density import LatentDensity
 
 THUMB_CHARS = "Aag"
 
@@ -29,6 +32,7 @@ class StyleMap:
     advance: np.ndarray  # (N, 52)
     meta: list  # dicts
     thumbs: np.ndarray | None = None  # (N, len(THUMB_CHARS), 32, 32) uint8 coverage, for hover previews
+    density: LatentDensity | None = None  # where the codes lie (random fonts are drawn from it)
 
     def __len__(self):
         return len(self.meta)
@@ -63,12 +67,15 @@ class StyleMap:
 
     def save(self, path: str):
         extra = {} if self.thumbs is None else {"thumbs": self.thumbs.astype(np.uint8)}
+        if self.density is not None:
+            extra.update(self.density.arrays())
         np.savez_compressed(path, latents=self.latents.astype(np.float16), xy=self.xy.astype(np.float32),
                             advance=self.advance.astype(np.float16), meta=np.array(json.dumps(self.meta)), **extra)
 
     @classmethod
     def load(cls, path: str) -> "StyleMap":
         with np.load(path, allow_pickle=False) as f:
-            return cls(f["latents"].astype(np.float32), f["xy"].astype(np.float32),
-                       f["advance"].astype(np.float32), json.loads(str(f["meta"])),
-                       f["thumbs"] if "thumbs" in f.files else None)
+            arrays = {k: f[k] for k in f.files}
+        return cls(arrays["latents"].astype(np.float32), arrays["xy"].astype(np.float32),
+                   arrays["advance"].astype(np.float32), json.loads(str(arrays["meta"])),
+                   arrays.get("thumbs"), LatentDensity.from_arrays(arrays))

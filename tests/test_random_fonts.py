@@ -1,0 +1,110 @@
+"""Random fonts: the letter bank that checks a draw, the check itself (noise, empty ink and
+shapeless letters refused; real fonts pass), the bounded redraw, the latent density, and
+tesseract as the outside reader of a font set in text."""
+import numpy as np
+import pytest
+import torch
+from fontTools.fontBuilder import FontBuilder
+from fontTools.pens.t2CharStringPen import T2CharStringPen
+
+from model.data.dataset import load_split
+from model.data.density import LatentDensity
+from model.data.letter_bank import LetterBank, build
+from model.outline.charset import LETTERS
+from model.report import ocr
+from model.synthesis.draws import MAX_TRIES, check_images, checked_random_latent
+from model.synthesis.latent import random_latent
+from model.synthesis.studio import Studio
+
+
+@pytest.fixture(scope="module")
+def bank(dejavu_dataset):
+    return build(load_split(dejavu_dataset, "train"), fonts=50, k=2)
+
+
+def _font_images(dejavu_dataset, row=0):
+    return torch.from_numpy(np.asarray(load_split(dejavu_dataset, "train").get("images", row)).astype(np.float32) / 255)
+
+
+def test_the_bank_reads_fonts_and_not_blanks(bank, dejavu_dataset, tmp_path):
+    images = _font_images(dejavu_dataset)
+    assert bank.rate(images) >= 0.9
+    assert bank.rate(torch.zeros(52, 64, 64)) <= 1 / 26 + 1e-6  # every blank reads as one letter at most
+    bank.save(str(tmp_path / "bank.npz"))
+    again = LetterBank.load(str(tmp_path / "bank.npz"))
+    assert again.rate(images) == pytest.approx(bank.rate(images), abs=0.02)  # uint8 rounding
+
+
+def test_the_check_refuses_noise_empty_ink_and_copies(bank, dejavu_dataset):
+    images = _font_images(dejavu_dataset)
+    assert check_images(images, bank).passed
+    empty = images.clone()
+    empty[:10] = 0
+    c = check_images(empty, bank)
+    assert not c.passed and any("empty" in w for w in c.why)
+    rng = np.random.default_rng(0)
+    speckled = images.clone()
+    for g in range(52):  # four 3×3 blots of ink around each glyph: what a noisy draw looks like
+        for y, x in rng.integers(2, 60, (4, 2)):
+            speckled[g, y:y + 3, x:x + 3] = 1.0
+    c = check_images(speckled, bank)
+    assert not c.passed and any("noise" in w for w in c.why)
+    c = check_images(images, bank, nearest_distance=0.1, radius=0.5)
+    assert not c.passed and any("copy" in w for w in c.why)
+
+
+def test_the_redraw_is_bounded_and_reproducible(tiny_checkpoint, bank):
+    ckpt, smap = tiny_checkpoint
+    studio = Studio(ckpt, smap, nearest=None)
+    z1, r1 = checked_random_latent(studio, 3, 0.8, bank)
+    z2, r2 = checked_random_latent(studio, 3, 0.8, bank)
+    assert np.array_equal(z1, z2) and r1 == r2
+    assert 1 <= r1["draws"] <= MAX_TRIES and len(r1["attempts"]) == r1["draws"]
+    if r1["chosen_attempt"] == 0:
+        assert np.array_equal(z1, random_latent(studio.cfg.latent, 3, 0.8))
+    # a bank that reads nothing: every draw fails, the bound holds, the best one is returned
+    blind = LetterBank(bank.centroids[:1] * 0 + 1, bank.labels[:1] * 0 + 25)
+    z, r = checked_random_latent(studio, 3, 0.8, blind, max_tries=3)
+    assert r["draws"] == 3 and not r["passed"] and z.shape == (studio.cfg.latent,)
+
+
+def test_density_samples_around_the_codes():
+    rng = np.random.default_rng(0)
+    centres = rng.standard_normal((3, 8)) * 5
+    codes = np.concatenate([c + 0.1 * rng.standard_normal((80, 8)) for c in centres])
+    d = LatentDensity.fit(codes, components=3)
+    a, b = d.sample(7, 1.0, n=50), d.sample(7, 1.0, n=50)
+    assert np.array_equal(a, b) and a.shape == (50, 8)
+    near = np.linalg.norm(a[:, None] - centres[None], axis=-1).min(1)
+    assert near.mean() < 1.0  # draws land at the codes, not in the space between them
+    assert np.abs(np.linalg.norm(d.sample(7, 0.0, n=20)[:, None] - centres[None], axis=-1).min(1)).max() < 0.1
+    assert d.log_density(centres).min() > d.log_density(np.zeros((1, 8)))[0]
+
+
+def _box_font(path):
+    """Every letter drawn as the same filled box: legible to nobody."""
+    names = [".notdef", "space"] + [f"g{i}" for i in range(52)]
+    fb = FontBuilder(1000, isTTF=False)
+    fb.setupGlyphOrder(names)
+    fb.setupCharacterMap({32: "space", **{ord(c): f"g{i}" for i, c in enumerate(LETTERS)}})
+    strings = {}
+    for n in names:
+        pen = T2CharStringPen(600, None)
+        if n.startswith("g"):
+            pen.moveTo((50, 0)), pen.lineTo((550, 0)), pen.lineTo((550, 700)), pen.lineTo((50, 700)), pen.closePath()
+        strings[n] = pen.getCharString()
+    fb.setupCFF("Boxes-Regular", {"FullName": "Boxes"}, strings, {})
+    fb.setupHorizontalMetrics({n: (600, 50) for n in names})
+    fb.setupHorizontalHeader(ascent=900, descent=-250)
+    fb.setupNameTable({"familyName": "Boxes", "styleName": "Regular"})
+    fb.setupOS2(sTypoAscender=900, usWinAscent=900, usWinDescent=250)
+    fb.setupPost()
+    fb.save(path)
+    return path
+
+
+def test_tesseract_reads_a_real_font_and_not_boxes(dejavu_sans, tmp_path):
+    assert ocr.available(), "tesseract-ocr is installed by scripts/install-system.sh"
+    assert ocr.font_cer(dejavu_sans) <= 0.02
+    assert ocr.font_cer(_box_font(str(tmp_path / "boxes.otf"))) >= 0.5
+    assert ocr.cer("abc def", "abc  dxf") == pytest.approx(1 / 7)
