@@ -2,10 +2,12 @@
 
     python -m model.evaluate --data DIR [--split test] [--n 100] [--out docs/eval.md]
         [--checkpoint assets/deepvecfont.pt] [--style-map assets/style_map.npz] [--samples 20]
-        [--k-nearest 1] [--prior-only]
+        [--k-nearest 1] [--prior-only [--ocr-seeds 64] [--temperature 0.8] [--pairs A|B ...]]
 
 Writes ``--out`` (Markdown) and the numbers beside it (``.json``) and prints the Markdown;
-``--prior-only`` prints only how letter-like random codes are, as JSON and Markdown.
+``--prior-only`` prints only how letter-like random codes are, as JSON and Markdown, and, with
+``--ocr-seeds N`` (default 64; 0: off), the random fonts of seeds 0…N−1 made whole and read by
+tesseract (``model.report.random_fonts``), and the interpolations between ``--pairs``.
 """
 from __future__ import annotations
 
@@ -15,13 +17,17 @@ import sys
 
 import torch
 
-from model import DEFAULT_CHECKPOINT, DEFAULT_STYLE_MAP, cpu_threads
+from model import DEFAULT_CHECKPOINT, DEFAULT_LETTER_BANK, DEFAULT_STYLE_MAP, cpu_threads
+from model.data.letter_bank import LetterBank
 from model.report.evaluate import evaluate, prior_markdown, prior_report, write_report
+from model.report.random_fonts import interpolation_report, markdown, random_font_report
+from model.synthesis.latent import RANDOM_TEMPERATURE
+from model.synthesis.studio import Studio
 
 
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m model.evaluate")
-    p.add_argument("--data", required=True)
+    p.add_argument("--data", required=True, help="the dataset; with --prior-only, \"none\" skips its part (the letter reader, the test fonts)")
     p.add_argument("--split", default="test")
     p.add_argument("--n", type=int, default=100)
     p.add_argument("--out", default="docs/eval.md")
@@ -31,6 +37,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--k-nearest", type=int, default=1)
     p.add_argument("--prior-only", action="store_true",
                    help="only how letter-like random codes are (printed; --out is left alone)")
+    p.add_argument("--ocr-seeds", type=int, default=64, help="random fonts read by tesseract (--prior-only)")
+    p.add_argument("--temperature", type=float, default=RANDOM_TEMPERATURE)
+    p.add_argument("--pairs", nargs="*", default=[], help="style-map font pairs 'A|B' to interpolate")
+    p.add_argument("--letter-bank", default=DEFAULT_LETTER_BANK)
     return p
 
 
@@ -38,9 +48,17 @@ def main(argv=None):
     a = parser().parse_args(argv)
     torch.set_num_threads(cpu_threads())
     if a.prior_only:
-        rep = prior_report(a.data, a.checkpoint)
-        print(json.dumps(rep))
-        print("\n".join(prior_markdown(rep["prior"], rep["spread"])))
+        rep = prior_report(a.data, a.checkpoint) if a.data != "none" else None
+        if rep:
+            print(json.dumps(rep))
+            print("\n".join(prior_markdown(rep["prior"], rep["spread"])))
+        if a.ocr_seeds or a.pairs:
+            studio = Studio(a.checkpoint, a.style_map)
+            fonts = random_font_report(studio, range(a.ocr_seeds), a.temperature, LetterBank.load(a.letter_bank),
+                                       a.samples) if a.ocr_seeds else None
+            interp = interpolation_report(studio, [p.split("|") for p in a.pairs], samples=a.samples) if a.pairs else None
+            print(json.dumps({"random_fonts": fonts, "interpolation": interp}))
+            print("\n".join(markdown(fonts, interp) if fonts else []))
         return 0
     r = evaluate(a.data, a.split, a.n, a.checkpoint, a.style_map, a.samples, a.k_nearest)
     print(write_report(r, a.out, a.checkpoint, a.data, a.split))
