@@ -4,8 +4,13 @@ import time
 
 import numpy as np
 import pytest
+from fontTools.fontBuilder import FontBuilder
 from fontTools.pens.areaPen import AreaPen
+from fontTools.pens.boundsPen import BoundsPen
+from fontTools.pens.svgPathPen import SVGPathPen
 from fontTools.pens.transformPen import TransformPen
+from fontTools.pens.ttGlyphPen import TTGlyphPen
+from fontTools.ttLib import TTFont
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -14,6 +19,7 @@ from model.outline.glyph import (CANVAS_EM, TOP_EM, GlyphError, OutlinePen, comm
                          path_data, render, signed_area, svg_document)
 from model.outline.svg import (CAP_EM, XHEIGHT_EM, char_from_filename, load_svg, outline_bounds, read_svg_glyphs,
                              read_svg_outline)
+from model.synthesis.references import from_svg
 
 NS = 'xmlns="http://www.w3.org/2000/svg"'
 BASELINE = TOP_EM / CANVAS_EM  # canvas y of the baseline
@@ -409,3 +415,191 @@ def test_mangled_documents_only_ever_raise_glyph_errors(data):
 ])
 def test_char_from_filename(name, char):
     assert char_from_filename(name) == char
+
+
+# ------------------------------------------------------- em boxes and sets in shared units
+
+
+def units_font(path, source, upm=1000, ascent=750, descent=250, chars="ABHabgo") -> str:
+    """A TrueType font of DejaVu's letters redrawn on another em with other vertical metrics."""
+    src = TTFont(source)
+    gs, cmap, k = src.getGlyphSet(), src.getBestCmap(), upm / src["head"].unitsPerEm
+    order, glyphs, metrics, out_cmap = [".notdef"], {".notdef": TTGlyphPen(None).glyph()}, {".notdef": (upm // 2, 0)}, {}
+    for c in chars:
+        name = "u_" + c if c.isupper() else c
+        pen = TTGlyphPen(None)
+        gs[cmap[ord(c)]].draw(TransformPen(pen, (k, 0, 0, k, 0, 0)))
+        order.append(name)
+        glyphs[name] = pen.glyph()
+        metrics[name] = (round(src["hmtx"][cmap[ord(c)]][0] * k), 0)
+        out_cmap[ord(c)] = name
+    fb = FontBuilder(upm, isTTF=True)
+    fb.setupGlyphOrder(order)
+    fb.setupCharacterMap(out_cmap)
+    fb.setupGlyf(glyphs)
+    fb.setupHorizontalMetrics(metrics)
+    fb.setupHorizontalHeader(ascent=ascent, descent=-descent)
+    fb.setupNameTable({"familyName": "Units Test", "styleName": "Regular"})
+    fb.setupOS2(sTypoAscender=ascent, sTypoDescender=-descent, usWinAscent=ascent, usWinDescent=descent)
+    fb.setupPost()
+    fb.save(str(path))
+    return str(path)
+
+
+class Exporter:
+    """A font's glyphs in font units, written the ways editors and drawing tools write them."""
+
+    def __init__(self, path):
+        self.font = TTFont(path)
+        self.gs, self.cmap = self.font.getGlyphSet(), self.font.getBestCmap()
+        self.upm = self.font["head"].unitsPerEm
+        self.ascent, self.descent = self.font["hhea"].ascent, -self.font["hhea"].descent
+
+    def path(self, char, matrix=(1, 0, 0, -1, 0, 0)):
+        pen, bounds = SVGPathPen(self.gs), BoundsPen(self.gs)
+        self.gs[self.cmap[ord(char)]].draw(TransformPen(pen, matrix))
+        self.gs[self.cmap[ord(char)]].draw(TransformPen(bounds, matrix))
+        return pen.getCommands(), bounds.bounds
+
+    def advance(self, char):
+        return self.font["hmtx"][self.cmap[ord(char)]][0]
+
+    def em_box(self, char):  # y down, baseline at y = 0
+        d, _ = self.path(char)
+        return svg(f'<path d="{d}"/>', f'viewBox="0 {-self.ascent} {self.advance(char)} {self.upm}"')
+
+    def fontforge(self, char):  # y up under a flip at the ascender, as FontForge's _ExportSVG writes
+        d, b = self.path(char, (1, 0, 0, 1, 0, 0))
+        vb = f"{math.floor(min(0, b[0]))} {math.floor(min(b[1], -self.descent))} {self.advance(char)} {self.upm}"
+        return svg(f'<g transform="matrix(1 0 0 -1 0 {self.ascent})"><path fill="currentColor" d="{d}"/></g>',
+                   f'version="1.1" viewBox="{vb}"')
+
+    def em_page(self, char):  # the em as a page, y = 0 on the ascender line (FontForge's import convention)
+        d, _ = self.path(char, (1, 0, 0, -1, 0, self.ascent))
+        return svg(f'<path d="{d}"/>', f'width="{self.advance(char)}" height="{self.upm}" '
+                                       f'viewBox="0 0 {self.advance(char)} {self.upm}"')
+
+    def drawing(self, char, rebased=False, margin=0.05):  # the glyph's box plus a margin, in font units
+        d, b = self.path(char)
+        m = margin * self.upm
+        x, y, w, h = b[0] - m, b[1] - m, b[2] - b[0] + 2 * m, b[3] - b[1] + 2 * m
+        if rebased:
+            return svg(f'<g transform="translate({-x} {-y})"><path d="{d}"/></g>',
+                       f'width="{w}" height="{h}" viewBox="0 0 {w} {h}"')
+        return svg(f'<path d="{d}"/>', f'width="{w}" height="{h}" viewBox="{x} {y} {w} {h}"')
+
+
+def fname(c):
+    return f"{c}_.svg" if c.isupper() else f"{c}.svg"
+
+
+def l1_against_font(face, got, chars, size=256):
+    im = render([path_data(face.outline(c)) for c in chars] + [path_data(got.outlines[c]) for c in chars], size)
+    return [float(np.abs(im[i] - im[len(chars) + i]).mean()) for i in range(len(chars))]
+
+
+@pytest.fixture(scope="module")
+def upm1000(tmp_path_factory, dejavu_sans):
+    return units_font(tmp_path_factory.mktemp("units") / "Units-Regular.ttf", dejavu_sans)
+
+
+@pytest.mark.parametrize("which", ["dejavu", "upm1000"])
+@pytest.mark.parametrize("style", ["em_box", "fontforge"])
+def test_em_box_exports_are_placed_exactly(which, style, dejavu_sans, upm1000):
+    path = dejavu_sans if which == "dejavu" else upm1000
+    face, ex = open_font(path)[0], Exporter(path)
+    chars = "Agab"
+    assert len({ex.advance(c) for c in chars}) >= 3  # several widths, one coordinate system
+    got = read_svg_glyphs([(fname(c), getattr(ex, style)(c)) for c in chars])
+    assert max(l1_against_font(face, got, chars)) < 1e-3
+    for c in chars:
+        assert got.advances[c] == pytest.approx(face.advance(c), abs=1e-3)
+    text = " ".join(got.notes)
+    assert "em-box exports" in text and f"1 em = {ex.upm} units" in text
+    assert ("y up under a flip" in text) == (style == "fontforge")
+    assert ("baseline at y = 0" in text) == (style == "em_box")
+
+
+def test_one_em_box_export_alone_is_placed_exactly(upm1000):
+    face, ex = open_font(upm1000)[0], Exporter(upm1000)
+    got = read_svg_glyphs([("g.svg", ex.fontforge("g"))])
+    assert l1_against_font(face, got, "g")[0] < 1e-3
+    assert got.advances["g"] == pytest.approx(face.advance("g"), abs=1e-3)
+
+
+def test_em_box_advances_reach_the_references(dejavu_sans):
+    face, ex = open_font(dejavu_sans)[0], Exporter(dejavu_sans)
+    refs = from_svg([(fname(c), ex.fontforge(c)) for c in "ABab"], None, 50)
+    for c in "ABab":
+        assert refs.advances[c] == pytest.approx(face.advance(c), abs=1e-3)
+
+
+def test_em_page_reads_the_em_and_fits_one_baseline(upm1000):
+    face, ex = open_font(upm1000)[0], Exporter(upm1000)
+    chars = "ABab"
+    got = read_svg_glyphs([(fname(c), ex.em_page(c)) for c in chars])
+    assert "one baseline fitted for the set" in " ".join(got.notes)
+    for c in chars:  # the em is read: every letter exactly the font's size, with its advance
+        o0, o1 = outline_bounds(face.outline(c)), outline_bounds(got.outlines[c])
+        assert (o1[3] - o1[1]) == pytest.approx(o0[3] - o0[1], rel=1e-6)
+        assert got.advances[c] == pytest.approx(face.advance(c), abs=1e-3)
+    assert max(l1_against_font(face, got, chars)) < 0.01  # the baseline alone is fitted
+
+
+@pytest.mark.parametrize("which", ["dejavu", "upm1000"])
+def test_drawing_tool_set_keeps_relative_sizes_and_a_shared_baseline(which, dejavu_sans, upm1000):
+    path = dejavu_sans if which == "dejavu" else upm1000
+    face, ex = open_font(path)[0], Exporter(path)
+    chars = "ABabg"
+    got = read_svg_glyphs([(fname(c), ex.drawing(c)) for c in chars])
+    assert any("same coordinate system" in n and "one common placement" in n for n in got.notes)
+    font = {c: outline_bounds(face.outline(c)) for c in chars}
+    placed = {c: outline_bounds(got.outlines[c]) for c in chars}
+    height = {c: (b[3] - b[1]) for c, b in placed.items()}
+    ratio_font = (font["A"][3] - font["A"][1]) / (font["a"][3] - font["a"][1])
+    assert height["A"] / height["a"] == pytest.approx(ratio_font, rel=0.02)
+    k = height["A"] / (font["A"][3] - font["A"][1])  # one scale for all
+    for c in chars:
+        assert height[c] / (font[c][3] - font[c][1]) == pytest.approx(k, rel=1e-6)
+        # one baseline: every bottom where the font has it relative to A's, under that scale
+        assert placed[c][3] - placed["A"][3] == pytest.approx(k * (font[c][3] - font["A"][3]), abs=1e-6)
+    # drawn in font units (the fitted em lands near the font's unitsPerEm): the scale is the font's
+    assert k == pytest.approx(1.0, abs=1e-6)
+    assert any("a usual unitsPerEm" in n for n in got.notes)
+    assert placed["A"][3] == pytest.approx(BASELINE, abs=0.01 / CANVAS_EM)  # A stands on the fitted baseline
+
+
+def test_artboard_set_keeps_relative_sizes_but_not_a_baseline(dejavu_sans):
+    face, ex = open_font(dejavu_sans)[0], Exporter(dejavu_sans)
+    chars = "ABab"
+    got = read_svg_glyphs([(fname(c), ex.drawing(c, rebased=True)) for c in chars])
+    assert any("do not agree on a baseline" in n for n in got.notes)
+    font = {c: outline_bounds(face.outline(c)) for c in chars}
+    placed = {c: outline_bounds(got.outlines[c]) for c in chars}
+    ks = [(placed[c][3] - placed[c][1]) / (font[c][3] - font[c][1]) for c in chars]
+    assert max(ks) / min(ks) == pytest.approx(1.0, abs=1e-6)
+    for c in chars:  # each on its own baseline: where its letter usually stands
+        assert abs(placed[c][3] - font[c][3]) * CANVAS_EM < 0.02
+
+
+def test_unrelated_units_fall_back_to_one_by_one_with_a_note(dejavu_sans):
+    ex = Exporter(dejavu_sans)
+    d_a, b_a = ex.path("A")
+    d_o, b_o = ex.path("o")
+    # A in millimetres (0.1 mm per unit), o in pixels (one per unit): the scales are unrelated
+    a = svg(f'<path d="{d_a}"/>', f'width="{(b_a[2] - b_a[0]) / 10}mm" height="{(b_a[3] - b_a[1]) / 10}mm" '
+                                  f'viewBox="{b_a[0]} {b_a[1]} {b_a[2] - b_a[0]} {b_a[3] - b_a[1]}"')
+    o = svg(f'<path d="{d_o}"/>', f'width="{b_o[2] - b_o[0]}" height="{b_o[3] - b_o[1]}" '
+                                  f'viewBox="{b_o[0]} {b_o[1]} {b_o[2] - b_o[0]} {b_o[3] - b_o[1]}"')
+    got = read_svg_glyphs([("A_.svg", a), ("o.svg", o)])
+    assert any("unrelated units" in n for n in got.notes)
+    ha = outline_bounds(got.outlines["A"])
+    ho = outline_bounds(got.outlines["o"])
+    assert (ha[3] - ha[1]) * CANVAS_EM == pytest.approx(CAP_EM, abs=1e-6)
+    assert (ho[3] - ho[1]) * CANVAS_EM == pytest.approx(XHEIGHT_EM + 0.02, abs=1e-6)
+    # the same two files in the same units are one set
+    o_mm = o.replace(f'width="{b_o[2] - b_o[0]}" height="{b_o[3] - b_o[1]}"'.encode(),
+                     f'width="{(b_o[2] - b_o[0]) / 10}mm" height="{(b_o[3] - b_o[1]) / 10}mm"'.encode())
+    together = read_svg_glyphs([("A_.svg", a), ("o.svg", o_mm)])
+    assert not any("unrelated units" in n for n in together.notes)
+    assert any("same coordinate system" in n for n in together.notes)

@@ -4,8 +4,11 @@ This package owns the way into the project for glyphs drawn outside a font: one 
 glyph, as Inkscape, Illustrator, Figma, a font editor or the project itself writes them.
 
 Public API (re-exported here; import from ``model.outline.svg``)
-- ``read_svg_glyphs(items, chars=None, max_bytes=DEFAULT_MAX_BYTES) -> SvgGlyphs``: the
-  whole job (``placement``): files → canonical canvas outlines, notes and advances.
+- ``read_svg_glyphs(items, chars=None, max_bytes=DEFAULT_MAX_BYTES, *, legacy=False) ->
+  SvgGlyphs``: the whole job (``placement``): files → canonical canvas outlines, notes and
+  advances. Em-box exports (a font editor's: viewBox height = the em, width = the advance,
+  the baseline at y = 0 or where a y-flip puts it) are placed exactly with their advances;
+  files sharing units get one fitted scale and baseline (``frames``); the rest one by one.
 - ``read_svg_outline(data, name="glyph.svg", max_bytes=DEFAULT_MAX_BYTES) -> SvgOutline``
   and ``load_svg(source, name=None, max_bytes=DEFAULT_MAX_BYTES) -> SvgOutline``
   (``document``): one document → its filled outline in its own user units.
@@ -21,7 +24,9 @@ The modules, one concept each: ``safexml`` (defused XML parsing), ``units`` (num
 lengths), ``geometry`` (transforms, viewBox, shapes, bounds), ``styles`` (CSS cascade and
 paint), ``elements`` (the element walker), ``fills`` (the painter's model, skia-pathops),
 ``document`` (one file → one outline), ``extents`` (typical letter extents), ``names``
-(letters from file names), ``placement`` (a set of files on the canvas).
+(letters from file names), ``frames`` (which files share a coordinate system and how each
+maps onto the em: em boxes, shared units, one by one), ``placement`` (a set of files on the
+canvas).
 
 Every refusal or failure is a ``model.outline.glyph.GlyphError`` whose ``reason`` is one of
 ``too-large``, ``unreadable``, ``hostile-svg`` (entity declarations, external references,

@@ -33,13 +33,17 @@ class SvgOutline:
     ``outline`` is in the root's user units (viewBox coordinates, y down), filled nonzero,
     not yet canonical. ``frame`` identifies the coordinate system (viewBox, width, height,
     preserveAspectRatio as written): documents with equal frames were drawn on the same
-    page. ``on_canvas`` is true for the project's own canvas (viewBox 0 0 1 1)."""
+    page. ``on_canvas`` is true for the project's own canvas (viewBox 0 0 1 1). ``flip`` is
+    ``(x, y)``, where the drawing's origin lands in user units, when all the ink is drawn y up
+    under one y-flip transform (a font editor's ``matrix(1 0 0 -1 0 ascent)``: the glyph's
+    origin on the baseline), else ``None``."""
 
     name: str
     outline: list
     frame: tuple
     on_canvas: bool
     notes: list[str] = field(default_factory=list)
+    flip: tuple | None = None
 
     @property
     def bounds(self):
@@ -108,7 +112,19 @@ def read_svg_outline(data: bytes | str, name: str = "glyph.svg", max_bytes: int 
     frame = (vb, (root.get("width") or "").strip(), (root.get("height") or "").strip(),
              (root.get("preserveAspectRatio") or "").strip())
     on_canvas = vb == (0.0, 0.0, 1.0, 1.0) and not frame[3].startswith("none")
-    return SvgOutline(name, outline, frame, on_canvas, notes)
+    return SvgOutline(name, outline, frame, on_canvas, notes, _flip(reader))
+
+
+def _flip(reader: ElementReader) -> tuple | None:
+    """Where the drawing's origin lands, when every ink layer is drawn y up under the same
+    axis-aligned flip (nested translates below the flip, as components are, do not matter)."""
+    ink = [f for layer, f in zip(reader.layers, reader.flipped) if not layer.paper and not layer.background]
+    if not ink or not all(ink) or len(reader.flips) != 1:
+        return None
+    xx, xy, yx, yy, dx, dy = next(iter(reader.flips))
+    if xy != 0 or yx != 0 or xx <= 0 or yy >= 0:
+        return None
+    return dx, dy
 
 
 def load_svg(source, name: str | None = None, max_bytes: int = DEFAULT_MAX_BYTES) -> SvgOutline:

@@ -1,7 +1,10 @@
 """The element reader: walks one parsed SVG document and collects its painted fills.
 
 ``ElementReader(root, name).read()`` fills ``layers`` (``model.outline.svg.fills.Layer``, in
-document order) and ``counts`` (what was left out, by kind, for the notes). Geometry enters
+document order), ``counts`` (what was left out, by kind, for the notes), ``flipped`` (per
+layer: drawn with the y axis pointing up) and ``flips`` (the transforms at which the y axis
+turned up, e.g. a font editor's ``matrix(1 0 0 -1 0 ascent)``: where the drawing's own
+origin, the glyph's origin on the baseline, lands in the document). Geometry enters
 through fontTools pens: ``<path d>`` through ``fontTools.svgLib.path.parse_path`` (every
 command, arcs included), basic shapes drawn as lines and cubics, each behind a
 ``TransformPen`` that carries the element's full transform (viewBox, nested ``<svg>``,
@@ -49,6 +52,8 @@ class ElementReader:
         self.root = root
         self.name = name
         self.layers: list[Layer] = []
+        self.flipped: list[bool] = []  # per layer: drawn under a y-flip (y up, as fonts draw)
+        self.flips: set[tuple] = set()  # the transforms at which the y axis turned up
         self.counts: dict[str, int] = {}
         self.ids = {}
         self.rules: list[CssRule] = []
@@ -152,7 +157,10 @@ class ElementReader:
         if el.get("clip-path") or el.get("mask") or "clip-path" in (el.get("style") or ""):
             self._count("clip")
         if el.get("transform"):
+            before = ctm
             ctm = ctm.transform(parse_transform(el.get("transform"), name))
+            if before.yy > 0 > ctm.yy:
+                self.flips.add(tuple(ctm))
         if local in ("g", "a"):
             self._children(el, ctm, style, depth, uses)
         elif local == "switch":
@@ -297,6 +305,7 @@ class ElementReader:
         if not self.layers and local == "rect" and self.viewport is not None and not layer.paper:
             layer.background = self._covers_viewport(contours)
         self.layers.append(layer)
+        self.flipped.append(ctm.yy < 0)
 
     def _covers_viewport(self, contours) -> bool:
         b = outline_bounds(contours)

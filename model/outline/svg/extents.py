@@ -1,8 +1,9 @@
 """Where the ink of a letter usually lies: the basis of placing an SVG glyph on the canvas.
 
 ``typical_extent(char) -> (top_em, bottom_em, description)`` gives the typical vertical
-extent of a letter's ink in em above the baseline; ``side_bearing(char)`` the side bearing
-(em, per side) assumed when the advance is unknown. The numbers: cap height 0.70 em,
+extent of a letter's ink in em above the baseline (``has_typical_extent(char)``: whether the
+table knows it); ``side_bearing(char)`` the side bearing (em, per side) assumed when the
+advance is unknown. The numbers: cap height 0.70 em,
 x-height 0.50 em, ascenders 0.72 em and descenders 0.22 em below the baseline are the usual
 typographic round figures; overshoots, descender depths and the odd letters (Q's tail, t,
 i, j) follow the medians measured over 41 regular text faces, where cap height was 0.69 em,
@@ -59,3 +60,8 @@ def typical_extent(char: str | None) -> tuple[float, float, str]:
 
 def side_bearing(char: str | None) -> float:
     return TIGHT_SIDE_BEARING_EM if char in _TIGHT else SIDE_BEARING_EM
+
+
+def has_typical_extent(char: str | None) -> bool:
+    """Whether ``typical_extent`` knows the letter (or figure) rather than assuming cap height."""
+    return char in _EXTENTS

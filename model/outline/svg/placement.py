@@ -7,33 +7,36 @@ entries allowed) says which letter each file is; otherwise the file name tells
 (``model.outline.svg.names.char_from_filename``). Returns ``SvgGlyphs(outlines, notes,
 advances)``: ``outlines`` maps char → canonical ``Outline`` on the canvas (ready for
 ``model.outline.glyph.encode``), ``notes`` is a list of one-line remarks saying what was
-done and what was ignored, ``advances`` maps char → the advance width assumed, in em.
+done and what was ignored, ``advances`` maps char → the advance width in em (read from an
+em-box export, otherwise assumed).
 GlyphError reasons of its own: ``unknown-char``, ``duplicate-char``, ``bad-argument``.
 
-The SVG's coordinates are arbitrary, so the glyph is placed from its bounding box and from
-what letter it is: ``model.outline.svg.extents.typical_extent`` gives where that letter's
-ink usually lies (cap height 0.70 em, x-height 0.50 em, ascenders 0.72 em, descenders
-0.22 em below the baseline, with overshoot for round letters); the box's height fixes the
-scale and its bottom the baseline. The glyph is centred horizontally (the advance is
-unknown: the box width plus typical side bearings is assumed and reported). Glyphs given
-together that share one coordinate system (same viewBox and size) get one common
-transform, the median of the per-glyph estimates, so their relative sizes and baselines
-survive; when their per-glyph scales disagree by more than a factor two they were not drawn
-at one size and are placed one by one. A document whose viewBox is the project's own canvas
-(``0 0 1 1``) is kept exactly where it is drawn.
+Where a glyph goes is read from the files where they state it and guessed only where they
+do not (``model.outline.svg.frames``): em-box exports (a font editor's: the viewBox height is
+the em, the width the advance, the baseline at a common y, or a y-flip that says where it
+is) are placed exactly, with their own advances; files that share units (the same length
+per user unit, or the same frame) get one scale and, where they agree on it, one baseline,
+fitted for the set from where the letters' ink usually lies
+(``model.outline.svg.extents.typical_extent``: cap height 0.70 em, x-height 0.50 em,
+ascenders 0.72 em, descenders 0.22 em below the baseline, with overshoot for round
+letters); anything else is placed one by one, the box's height fixing the scale and its
+bottom the baseline. Without an advance in the file the glyph is centred horizontally and
+the box width plus typical side bearings is assumed and reported. The notes say which
+reading was taken. A document whose viewBox is the project's own canvas (``0 0 1 1``) is
+kept exactly where it is drawn. ``legacy=True`` is the placement from before em boxes and
+shared units were read, kept for ``model.report.svg_placement``.
 """
 from __future__ import annotations
 
 import os
-import statistics
-from dataclasses import dataclass
 from typing import NamedTuple, Sequence
 
 from fontTools.misc.transform import Transform
 
 from model.outline.glyph import CANVAS_EM, TOP_EM, GlyphError, canonicalize
 from model.outline.svg.document import DEFAULT_MAX_BYTES, SvgOutline, load_svg
-from model.outline.svg.extents import side_bearing, typical_extent
+from model.outline.svg.extents import side_bearing
+from model.outline.svg.frames import Placement, plan
 from model.outline.svg.geometry import outline_bounds, transform_outline
 from model.outline.svg.names import char_from_filename
 
@@ -44,45 +47,20 @@ class SvgGlyphs(NamedTuple):
     advances: dict  # char -> assumed advance width, em
 
 
-@dataclass
-class _Estimate:
-    scale: float  # SVG units per em
-    baseline: float  # SVG y of the baseline (y down)
-    what: str
-
-
-def _estimate(bounds, char) -> _Estimate:
-    top, bottom, what = typical_extent(char)
-    scale = (bounds[3] - bounds[1]) / (top - bottom)
-    baseline = bounds[3] + bottom * scale
-    if bottom == 0:
-        where = "baseline at the bottom"
-    elif bottom > -0.05:
-        where = f"baseline {-bottom:.2f} em above the bottom (overshoot)"
-    else:
-        where = f"baseline {-bottom:.2f} em above the bottom (descender)"
-    return _Estimate(scale, baseline, f"{where}; scale from {what}")
-
-
-def _place(svg: SvgOutline, char, scale: float, baseline: float):
-    """Canvas outline and advance (em): the glyph's box is centred, which is where a font's
-    glyph sits when its side bearings are equal."""
+def _place(svg: SvgOutline, char, p: Placement):
+    """Canvas outline and advance (em). Where the file states the glyph's origin and advance
+    (an em box) the advance is centred on the canvas as a font's is; otherwise the glyph's box
+    is centred, which is where a font's glyph sits when its side bearings are equal."""
     b = svg.bounds
-    k = 1.0 / (scale * CANVAS_EM)
-    cx = (b[0] + b[2]) / 2
-    t = Transform(k, 0, 0, k, 0.5 - cx * k, TOP_EM / CANVAS_EM - baseline * k)
-    advance = (b[2] - b[0]) / scale + 2 * side_bearing(char)
+    k = 1.0 / (p.scale * CANVAS_EM)
+    if p.origin is None or p.advance is None:
+        cx = (b[0] + b[2]) / 2
+        advance = (b[2] - b[0]) / p.scale + 2 * side_bearing(char)
+    else:
+        advance = p.advance
+        cx = p.origin + advance * p.scale / 2
+    t = Transform(k, 0, 0, k, 0.5 - cx * k, TOP_EM / CANVAS_EM - p.baseline * k)
     return canonicalize(transform_outline(svg.outline, t)), advance
-
-
-def _describe_frame(frame) -> str:
-    vb, w, h, _ = frame
-    parts = []
-    if vb is not None:
-        parts.append("viewBox " + " ".join(f"{v:g}" for v in vb))
-    if w or h:
-        parts.append(f"size {w or '?'} x {h or '?'}")
-    return ", ".join(parts) or "no viewBox or size"
 
 
 def _canvas_overflow(outline) -> str | None:
@@ -128,51 +106,20 @@ def _load_all(items: list, chars, max_bytes: int) -> tuple[list[SvgOutline], lis
     return svgs, letters
 
 
-def _placements(svgs: list[SvgOutline], letters: list[str], notes: list[str]) -> dict[int, tuple[float, float, str]]:
-    """(scale, baseline, how) for every glyph not on the canvas: one common transform per
-    shared coordinate system, unless the letters' sizes disagree; notes said on the way."""
-    placement: dict[int, tuple[float, float, str]] = {}
-    groups: dict[tuple, list[int]] = {}
-    for i, svg in enumerate(svgs):
-        if not svg.on_canvas:
-            groups.setdefault(svg.frame, []).append(i)
-    estimates = {i: _estimate(svgs[i].bounds, letters[i]) for i in range(len(svgs)) if not svgs[i].on_canvas}
-    for frame, members in groups.items():
-        if len(members) > 1:
-            scales = [estimates[i].scale for i in members]
-            names = ", ".join(svgs[i].name for i in members)
-            if max(scales) / min(scales) > 2.0:
-                # a factor two between letters means they were not drawn at one size
-                notes.append(f"{names}: same coordinate system ({_describe_frame(frame)}) but sizes disagree by "
-                             f"{max(scales) / min(scales):.1f}x; placed one by one")
-            else:
-                scale = statistics.median(scales)
-                baseline = statistics.median(estimates[i].baseline for i in members)
-                notes.append(f"{names}: same coordinate system ({_describe_frame(frame)}); one common "
-                             f"placement, the median of the per-letter estimates: 1 em = {scale:.4g} units, "
-                             f"baseline at y = {baseline:.4g}")
-                for i in members:
-                    placement[i] = (scale, baseline, "placed with the common transform (relative sizes and "
-                                    "baselines kept)")
-                continue
-        for i in members:
-            e = estimates[i]
-            placement[i] = (e.scale, e.baseline, f"placed by bounding box; {e.what}")
-    return placement
-
-
 def read_svg_glyphs(items: Sequence, chars: Sequence[str | None] | None = None,
-                    max_bytes: int = DEFAULT_MAX_BYTES) -> SvgGlyphs:
+                    max_bytes: int = DEFAULT_MAX_BYTES, *, legacy: bool = False) -> SvgGlyphs:
     """Reference glyphs from SVG files → canonical canvas outlines, notes and advances.
 
     ``items``: ``(name, source)`` pairs or bare paths; ``source`` is bytes (the file) or a
-    path. ``chars``: the letter of each item (``None`` entries: from the file name)."""
+    path. ``chars``: the letter of each item (``None`` entries: from the file name).
+    ``legacy``: the placement from before em boxes and shared units were read."""
     items = list(items)
     if chars is not None and len(chars) != len(items):
         raise GlyphError("bad-argument", f"{len(items)} SVG files but {len(chars)} characters given")
     svgs, letters = _load_all(items, chars, max_bytes)
     notes: list[str] = [n for svg in svgs for n in svg.notes]
-    placement = _placements(svgs, letters, notes)
+    placement, found = plan(svgs, letters, legacy)
+    notes.extend(found)
     outlines, advances = {}, {}
     for i, svg in enumerate(svgs):
         char = letters[i]
@@ -181,10 +128,14 @@ def read_svg_glyphs(items: Sequence, chars: Sequence[str | None] | None = None,
             b = svg.bounds
             advance = (b[2] - b[0]) * CANVAS_EM + 2 * side_bearing(char)
             how = "already on the project's canvas (viewBox 0 0 1 1); kept as drawn"
+            stated = False
         else:
-            scale, baseline, how = placement[i]
-            outline, advance = _place(svg, char, scale, baseline)
-        note = f"{svg.name}: '{char}' {how}; advance assumed {advance:.2f} em"
+            how, stated = placement[i].how, placement[i].advance is not None
+            outline, advance = _place(svg, char, placement[i])
+        if stated:
+            note = f"{svg.name}: '{char}' {how}; advance {advance:.4g} em (the viewBox width)"
+        else:
+            note = f"{svg.name}: '{char}' {how}; advance assumed {advance:.2f} em"
         overflow = _canvas_overflow(outline)
         if overflow:
             note += f"; {overflow}"

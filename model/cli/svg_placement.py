@@ -1,0 +1,57 @@
+"""`python -m model.cli.svg_placement`: how well SVG references land on the canvas
+(``model.report.svg_placement``).
+
+    python -m model.cli.svg_placement [--fonts FILE ...] [--no-dejavu] [--sets ABab all]
+        [--conventions em-box fontforge drawing artboard] [--size 256] [--json OUT]
+
+Exports each font's letters as SVG files in each convention (a font editor's em box y
+down; FontForge's glyph export, y up under a flip; a drawing tool's box plus margin in the
+drawing's coordinates; the same re-based onto artboards), places every set with
+``read_svg_glyphs`` before (the legacy per-file placement) and after, and prints the mean
+L1 at 256² of each placed reference against the same glyph read from the font file onto
+the canvas. The fonts: the DejaVu fonts on the machine, plus any given.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from model.outline.glyph import CHARS
+from model.report.svg_placement import CONVENTIONS, dejavu_fonts, format_report, measure
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m model.cli.svg_placement",
+                                description="SVG references against the font file's canvas rendering")
+    p.add_argument("--fonts", nargs="*", default=[], help="font files measured besides the DejaVu fonts")
+    p.add_argument("--no-dejavu", action="store_true", help="only the fonts given with --fonts")
+    p.add_argument("--sets", nargs="*", default=["ABab", "all"],
+                   help="letter sets placed together ('all': the 52 letters); default ABab all")
+    p.add_argument("--conventions", nargs="*", default=list(CONVENTIONS), choices=CONVENTIONS)
+    p.add_argument("--size", type=int, default=256, help="image side for the L1 (default 256)")
+    p.add_argument("--json", help="also write the numbers here")
+    return p
+
+
+def main(argv=None) -> int:
+    args = parser().parse_args(argv)
+    fonts = ([] if args.no_dejavu else dejavu_fonts()) + list(args.fonts)
+    if not fonts:
+        print("no fonts: install fonts-dejavu-core or give --fonts", file=sys.stderr)
+        return 2
+    sets = [CHARS if s == "all" else s for s in args.sets]
+    bad = [c for s in sets for c in s if c not in CHARS]
+    if bad:
+        print(f"--sets takes letters A-Z a-z (or 'all'), not {' '.join(sorted(set(bad)))}", file=sys.stderr)
+        return 2
+    result = measure(fonts, sets, args.conventions, args.size)
+    print(format_report(result))
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(result, f, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
