@@ -9,8 +9,10 @@ import pytest
 import torch
 from fontTools.ttLib import TTFont
 
+from model.nets.deepvecfont import DeepVecFont, SuperResolution, load_checkpoint, make_config, save_checkpoint
+from model.outline.charset import FULL, LETTERS, glyph_name, svg_filename
 from model.outline.fonts import open_font
-from model.outline.glyph import CHARS, CURVE, LINE, path_data, render, svg_filename
+from model.outline.glyph import CURVE, LINE, path_data, render
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -20,10 +22,13 @@ def run_cli(*args):
                           text=True, timeout=600)
 
 
-def check_contract(out, refs):
+def check_contract(out, refs, chars=FULL):
+    """The output contract of a checkpoint drawing ``chars`` (the tiny one draws all 75)."""
     s = json.loads((out / "summary.json").read_text())
-    assert set(s["glyphs"]) == set(CHARS) and set(s["raw"]) == set(CHARS)
-    for c in CHARS:
+    assert list(s["glyphs"]) == list(chars) and list(s["raw"]) == list(chars)
+    assert sorted(os.listdir(out / "svg")) == sorted(svg_filename(c) for c in chars)
+    assert sorted(os.listdir(out / "raw")) == sorted(svg_filename(c) for c in chars)
+    for c in chars:
         assert s["glyphs"][c] == f"svg/{svg_filename(c)}" and s["raw"][c] == f"raw/{svg_filename(c)}"
         for rel in (s["glyphs"][c], s["raw"][c]):
             text = (out / rel).read_text()
@@ -33,10 +38,10 @@ def check_contract(out, refs):
     assert s["checkpoint"]
     font = TTFont(str(out / "font.otf"))
     cmap = font.getBestCmap()
-    assert all(ord(c) in cmap for c in CHARS)
+    assert {cp: cmap[cp] for cp in cmap if cp != 32} == {ord(c): glyph_name(c) for c in chars}
     face = open_font(str(out / "font.otf"))[0]
-    ink = render([face.direct_svg_path(c) for c in CHARS], 64).sum((1, 2))
-    assert (ink > 0).all(), [c for c, v in zip(CHARS, ink) if v == 0]
+    ink = render([face.direct_svg_path(c) for c in chars], 64).sum((1, 2))
+    assert (ink > 0).all(), [c for c, v in zip(chars, ink) if v == 0]
     return s
 
 
@@ -66,7 +71,7 @@ def test_few_shot_from_svg_no_refine(tiny_checkpoint, dejavu_sans, tmp_path):
                 "--samples", "3", "--no-refine")
     assert r.returncode == 0, r.stderr
     s = check_contract(out, ["H", "a", "o"])
-    for c in CHARS:  # without refinement the final glyphs are the raw ones
+    for c in FULL:  # without refinement the final glyphs are the raw ones
         assert (out / s["glyphs"][c]).read_text() == (out / s["raw"][c]).read_text()
 
 
@@ -140,3 +145,112 @@ def test_refinement_lowers_l1_and_keeps_command_types(dejavu_serif):
     assert (after < 0.6 * before).all(), (before, after)
     for p, r in zip(perturbed, refined):
         assert [[k for k, *_ in s] for _, s in p] == [[k for k, *_ in s] for _, s in r]
+
+
+# ------------------------------------------------------------------ character sets
+
+
+@pytest.fixture(scope="module")
+def letters_checkpoint(tmp_path_factory):
+    """A checkpoint made before the wider set: the tiny networks for the 52 letters, with
+    random weights (nothing trained: only which characters it draws matters here)."""
+    torch.manual_seed(0)
+    cfg = make_config("tiny", chars=LETTERS)
+    path = str(tmp_path_factory.mktemp("letters") / "letters.pt")
+    save_checkpoint(path, {"main": DeepVecFont(cfg).eval(), "sr": SuperResolution(cfg).eval()}, cfg)
+    return path
+
+
+def test_full_set_checkpoint_writes_all_75_glyphs(tiny_checkpoint, dejavu_dataset, dejavu_serif, tmp_path):
+    """The tiny checkpoint draws the 75 characters: every one is written, named as the UFO
+    does, keyed by itself in the summary and mapped from its code point in the font; the
+    nearest-font source of a letters-only asset offers letters only, and says so."""
+    from model.data.nearest import NearestOutlines, pack
+
+    ckpt, smap = tiny_checkpoint
+    assert load_checkpoint(ckpt)[0].chars == FULL
+    letters_asset = str(tmp_path / "letters_nearest.npz")
+    pack(dejavu_dataset, letters_asset, progress=False, chars=LETTERS)
+    assert NearestOutlines.load(letters_asset).chars == LETTERS
+    out = tmp_path / "full"
+    r = run_cli("few-shot", "--font", dejavu_serif, "--out", str(out), "--checkpoint", ckpt, "--style-map", smap,
+                "--nearest", letters_asset, "--samples", "2", "--no-refine")
+    assert r.returncode == 0, r.stderr
+    assert "wrote" in r.stdout and "75 glyphs" in r.stdout
+    s = check_contract(out, ["A", "B", "a", "b"], FULL)
+    assert s["glyphs"]["0"] == "svg/zero.svg" and s["glyphs"]['"'] == "svg/quotedbl.svg"
+    assert s["glyphs"]["."] == "svg/period.svg" and s["raw"]["&"] == "raw/ampersand.svg"
+    zero = (out / "svg" / "zero.svg").read_text()
+    d = zero.split(' d="', 1)[1].split('"', 1)[0]
+    assert d.startswith("M") and render([d], 64).sum() > 10  # a real outline, with ink
+    assert s["commands"]["0"] > 0 and "0" in s["advances_em"] and '"' in s["pool"]
+    cmap = TTFont(str(out / "font.otf")).getBestCmap()
+    assert [cmap[cp] for cp in range(0x30, 0x3A)] == [glyph_name(c) for c in "0123456789"]
+    assert {cmap[ord(c)] for c in ".,:;!?'\"-()&/"} == {"period", "comma", "colon", "semicolon", "exclam",
+                                                          "question", "quotesingle", "quotedbl", "hyphen",
+                                                          "parenleft", "parenright", "ampersand", "slash"}
+    ink = render([open_font(str(out / "font.otf"))[0].direct_svg_path("0")], 128).sum()
+    assert ink > 10, "the font's 0 draws nothing"
+    # the letters-only asset: nearest candidates for letters, none for the digits and marks
+    assert s["sources"] == ["model", "nearest", "trace"]
+    assert any(x["source"] == "nearest" for x in s["pool"]["A"])
+    assert all(x["source"] != "nearest" for c in FULL[len(LETTERS):] for x in s["pool"][c])
+    assert any("have no 0 1 2" in n for n in s["notes"]), s["notes"]
+    assert 5 <= s["scores"]["."]["budget"] < s["scores"]["&"]["budget"]
+
+
+def test_full_set_checkpoint_takes_digits_and_marks_as_references(tiny_checkpoint, dejavu_serif, tmp_path):
+    from model.outline.glyph import svg_document
+    from model.synthesis.studio import Studio
+
+    ckpt, smap = tiny_checkpoint
+    studio = Studio(ckpt, smap)
+    refs = studio.references_from_font(dejavu_serif, "A0&")
+    assert refs.chars == ["A", "0", "&"]
+    mu, logvar = studio.posterior(refs)
+    assert mu.shape == (studio.cfg.latent,) and np.isfinite(mu).all() and np.isfinite(logvar).all()
+    face = open_font(dejavu_serif)[0]
+    p = tmp_path / "zero.svg"  # the UFO name of 0 says which character the file is
+    p.write_text(svg_document(path_data(face.outline("0"))))
+    q = tmp_path / "a.svg"
+    q.write_text(svg_document(path_data(face.outline("a"))))
+    svg_refs = studio.references_from_svg([str(p), str(q)])
+    assert svg_refs.chars == ["a", "0"]
+    assert not np.allclose(studio.encode(svg_refs), studio.encode(studio.references_from_svg([str(q)])))
+
+
+def test_letters_only_checkpoint_writes_52_glyphs(letters_checkpoint, tiny_checkpoint, tiny_nearest, dejavu_serif,
+                                                  tmp_path):
+    """An old checkpoint draws the letters only, as before the wider set, even with an
+    outline asset that holds all 75 characters."""
+    _, smap = tiny_checkpoint
+    out = tmp_path / "letters"
+    r = run_cli("few-shot", "--font", dejavu_serif, "--out", str(out), "--checkpoint", letters_checkpoint,
+                "--style-map", smap, "--nearest", tiny_nearest, "--samples", "2", "--no-refine")
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert list(s["glyphs"]) == list(LETTERS) and list(s["raw"]) == list(LETTERS)
+    assert list(s["commands"]) == list(LETTERS) and list(s["pool"]) == list(LETTERS)
+    assert set(s["advances_em"]) == set(LETTERS)
+    assert sorted(os.listdir(out / "svg")) == sorted(svg_filename(c) for c in LETTERS)
+    assert len(os.listdir(out / "raw")) == 52
+    cmap = TTFont(str(out / "font.otf")).getBestCmap()
+    assert set(cmap) <= {32} | {ord(c) for c in LETTERS}
+    assert not any("have no" in n for n in s["notes"])
+
+
+@pytest.mark.parametrize("chars", ["A0", "B&"])
+def test_letters_only_checkpoint_refuses_a_digit_reference(chars, letters_checkpoint, dejavu_serif, tmp_path,
+                                                           capsys):
+    from model.cli.generate import main
+
+    threads = torch.get_num_threads()
+    try:
+        code = main(["few-shot", "--font", dejavu_serif, "--chars", chars, "--out", str(tmp_path / "o"),
+                     "--checkpoint", letters_checkpoint, "--style-map", ""])
+    finally:
+        torch.set_num_threads(threads)
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert "letters only" in err and f"not {chars[1]}" in err
+    assert not (tmp_path / "o").exists()

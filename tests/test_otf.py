@@ -3,9 +3,10 @@ import numpy as np
 from fontTools.pens.transformPen import TransformPen
 from fontTools.ttLib import TTFont
 
+from model.outline.charset import FULL, glyph_name
 from model.outline.fonts import open_font
 from model.outline.glyph import CHARS, render
-from model.outline.otf import build_otf
+from model.outline.otf import build_otf, glyph_name as otf_glyph_name
 
 
 def test_exported_font_reopens_and_draws_every_letter(tmp_path, dejavu_sans):
@@ -34,3 +35,37 @@ def test_unicode_family_name(tmp_path, dejavu_sans):
     font = TTFont(path)
     assert font["name"].getDebugName(1) == "Mix λ 0.5 Ça"
     assert font["CFF "].cff.topDictIndex[0].FullName.startswith("Mix")
+
+
+def test_full_character_set_maps_code_points_to_agl_names(tmp_path, dejavu_sans):
+    """Digits and marks go in after the letters, named by the AGL and mapped from their code
+    points; "0" read back from the font draws what it was given."""
+    face = open_font(dejavu_sans)[0]
+    outlines = {c: face.outline(c) for c in FULL}
+    advances = {c: face.advance(c) for c in FULL}
+    path = build_otf(str(tmp_path / "full.otf"), outlines, advances, family="Full Set")
+    font = TTFont(path)
+    cmap = font.getBestCmap()
+    for c in FULL:
+        assert cmap[ord(c)] == glyph_name(c), c
+    assert [cmap[cp] for cp in range(0x30, 0x3A)] == ["zero", "one", "two", "three", "four", "five", "six",
+                                                        "seven", "eight", "nine"]
+    assert cmap[ord('"')] == "quotedbl" and cmap[ord(".")] == "period" and cmap[ord("&")] == "ampersand"
+    assert font.getGlyphOrder() == [".notdef", "space"] + [glyph_name(c) for c in FULL]
+    again = open_font(path)[0]
+    a = render([again.direct_svg_path(c) for c in "0.&\""], 128)
+    b = render([face.direct_svg_path(c) for c in "0.&\""], 128)
+    assert (a.sum((1, 2)) > 5).all(), "a digit or mark renders empty"
+    assert np.abs(a - b).mean((1, 2)).max() < 0.01
+    for c in "0/":
+        assert abs(again.advance(c) - advances[c]) < 1.5e-3
+
+
+def test_glyphs_outside_the_set_are_named_and_ordered_after_it(tmp_path, dejavu_sans):
+    face = open_font(dejavu_sans)[0]
+    outlines = {"é": face.outline("e"), "A": face.outline("A"), "0": face.outline("0")}  # é: any outline
+    path = build_otf(str(tmp_path / "x.otf"), outlines, {c: 0.6 for c in outlines})
+    font = TTFont(path)
+    assert font.getGlyphOrder() == [".notdef", "space", "A", "zero", "eacute"]
+    assert font.getBestCmap()[ord("é")] == "eacute"
+    assert otf_glyph_name("\u4e00") == "uni4E00"

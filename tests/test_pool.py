@@ -8,7 +8,8 @@ import sys
 import numpy as np
 import pytest
 
-from model.outline.glyph import CHARS, CURVE, LINE, command_count, path_data, render
+from model.outline.charset import FULL, LETTERS
+from model.outline.glyph import CHARS, CURVE, LINE, GlyphTensor, command_count, decode, path_data, render
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -70,7 +71,7 @@ def test_outline_asset_decodes_the_dataset(dejavu_dataset, tiny_nearest):
         a = render([path_data(truth[c]) for c in CHARS], 128)
         b = render([path_data(asset.outline(row, c)) for c in CHARS], 128)
         assert np.abs(a - b).mean() < 1e-3
-        assert list(asset.counts(row)) == [command_count(truth[c]) for c in CHARS]
+        assert list(asset.counts(row, CHARS)) == [command_count(truth[c]) for c in CHARS]
 
 
 def test_pool_is_never_worse_than_the_best_single_source(studio, dejavu_serif):
@@ -217,3 +218,71 @@ def test_nearest_asset_accepts_repaired_names_only_for_unusable_ones(dejavu_data
     assert not asset.matches([{**meta[0], "row": max(asset.row_index) + 1}])
     asset.names[asset.row_index[row]] = ".\x7f"  # as an asset packed before the names were repaired
     assert asset.matches([{**meta[0], "full_name": "Roboto Condensed Light"}])
+
+
+def test_outline_asset_packs_the_datasets_whole_set_with_its_mask(dejavu_dataset, tiny_nearest, tmp_path):
+    """The asset holds every character of the dataset; a font lacking a glyph (the CFF
+    fonts built from letters only) has it stored empty and flagged; a letters-only packing
+    and the shipped asset (packed before the wider set, no ``chars``) hold the letters."""
+    from model.data.dataset import load_split
+    from model.data.nearest import NearestOutlines, pack
+
+    asset = NearestOutlines.load(tiny_nearest)
+    train = load_split(dejavu_dataset, "train", None)
+    assert asset.chars == train.chars == FULL
+    lacking = 0
+    for row in range(len(train)):
+        shard, j = train.locate(row)
+        present = np.asarray(shard["present"][j])
+        for i, c in enumerate(FULL):
+            assert asset.has(row, c) == bool(present[i]), (row, c)
+            if not present[i]:
+                lacking += 1
+                assert asset.outline(row, c) == [] and asset.counts(row, c)[0] == 0
+                continue
+            truth = decode(GlyphTensor(np.asarray(shard["types"][j][i]), np.asarray(shard["args"][j][i]),
+                                       np.asarray(shard["pos"][j][i])))
+            got = asset.outline(row, c)
+            assert command_count(got) == command_count(truth) == asset.counts(row, c)[0], (row, c)
+            if c in "0&\"":
+                assert np.abs(render([path_data(got)], 64) - render([path_data(truth)], 64)).mean() < 1e-3
+    assert lacking > 0  # the dataset's letters-only fonts
+    assert all(asset.holds(c) for c in FULL)
+    # the typical count is over the fonts that have the glyph, not dragged down by the rest
+    zero = [asset.counts(r, "0")[0] for r in range(len(train)) if asset.has(r, "0")]
+    assert asset.typical("0") == pytest.approx(np.mean(zero), rel=1e-5)
+    letters = str(tmp_path / "letters.npz")
+    info = pack(dejavu_dataset, letters, progress=False, chars=LETTERS)
+    small = NearestOutlines.load(letters)
+    assert small.chars == LETTERS and info["chars"] == 52 and not small.holds("0") and not small.has(0, "0")
+    assert np.array_equal(small.counts(0), asset.counts(0, LETTERS))
+    shipped = NearestOutlines.load(os.path.join(ROOT, "assets", "nearest_outlines.npz"))
+    assert shipped.chars == LETTERS and shipped.present.all() and not shipped.holds("0")
+
+
+def test_budgets_of_characters_the_asset_lacks(dejavu_dataset, tmp_path, dejavu_serif):
+    """With a letters-only asset, a digit or mark gets the corpus' typical count for it,
+    scaled as the design's letters compare with the corpus; the letters keep theirs."""
+    from model.data.nearest import NearestOutlines, pack
+    from model.outline.fonts import open_font
+    from model.synthesis.pool import TYPICAL_COMMANDS, TYPICAL_LETTER, budgets
+    from model.synthesis.references import References
+
+    path = str(tmp_path / "letters.npz")
+    pack(dejavu_dataset, path, progress=False, chars=LETTERS)
+    asset = NearestOutlines.load(path)
+    face = open_font(dejavu_serif)[0]
+    refs = References(list("ABab"), {c: face.outline(c) for c in "ABab"})
+    letters_only = budgets(asset, None, np.zeros(4), refs, LETTERS)
+    full = budgets(asset, None, np.zeros(4), refs, FULL)
+    assert list(full) == list(FULL) and all(v >= 5 for v in full.values())
+    assert {c: full[c] for c in LETTERS} == letters_only  # the letters as before
+    ratio = np.median([command_count(refs.outlines[c]) / asset.typical(c) for c in "ABab"])
+    for c in "0&?":
+        assert full[c] == round(TYPICAL_COMMANDS[c] * ratio), c
+    assert full["."] < full["0"] < full["&"]
+    # without the asset: the references' mean for the letters, the table scaled to it for the rest
+    bare = budgets(None, None, np.zeros(4), refs, FULL)
+    mean = np.mean([command_count(o) for o in refs.outlines.values()])
+    assert bare["A"] == round(mean) and bare["&"] == round(TYPICAL_COMMANDS["&"] * mean / TYPICAL_LETTER)
+    assert budgets(None, None, np.zeros(4), None, FULL)["-"] == 7  # 5.8 × 25 / 20.7

@@ -15,7 +15,8 @@ from PIL import Image
 
 from model.report import preview as P
 from model.outline.fonts import open_font
-from model.outline.glyph import CHARS, LINE, path_data, render, svg_filename
+from model.outline.charset import FULL, svg_filename
+from model.outline.glyph import CHARS, LINE, path_data, render
 
 
 def _rgb(png: bytes) -> np.ndarray:
@@ -147,13 +148,14 @@ def test_contact_sheet_frames_the_references(result):
 
     cell, cols = 60, 6
     svg = P.contact_sheet_svg(result, "Test", columns=cols, cell=cell)
-    assert svg.count('href="data:image/png') == 52
+    assert result.chars == FULL and len(result.images64) == 75  # the tiny checkpoint draws all 75
+    assert svg.count('href="data:image/png') == 75
     img = np.asarray(I.open(io.BytesIO(P.svg_png(svg))).convert("RGB")).astype(int)
     orange = (np.abs(img - _hex(P.REFERENCE)).max(2) < 30)
     # every glyph's block, located from the layout: references framed, others not
     pad, gap, label, head = 10, 4, 16, 40
     cw = 3 * cell + 2 * gap
-    for i, c in enumerate(CHARS):
+    for i, c in enumerate(result.chars):
         r, k = divmod(i, cols)
         x, y = pad + k * (cw + 3 * gap), head + pad + r * (cell + label + 3 * gap)
         block = orange[y + label - 1:y + label + cell + 2, x - 1:x + cw + 2]
@@ -165,7 +167,9 @@ def test_bundle_holds_the_contract_svgs_the_font_and_the_sheet(studio, result, t
     summary = P.bundle(studio, result, str(path), "Bundle Test")
     with zipfile.ZipFile(path) as z:
         names = set(z.namelist())
-        for c in CHARS:
+        assert len([n for n in names if n.startswith("svg/")]) == len(result.chars) == 75
+        assert {"svg/zero.svg", "raw/quotedbl.svg", "svg/ampersand.svg"} <= names
+        for c in result.chars:
             assert f"svg/{svg_filename(c)}" in names and f"raw/{svg_filename(c)}" in names
             assert z.read(f"svg/{svg_filename(c)}").startswith(b"<svg")
         assert {"font.otf", "summary.json", "contact_sheet.png"} <= names
@@ -174,6 +178,7 @@ def test_bundle_holds_the_contract_svgs_the_font_and_the_sheet(studio, result, t
         assert sheet.width > 1000 and sheet.height > 500
         assert json.loads(z.read("summary.json"))["references"] == ["A", "B", "a", "b"]
     font = TTFont(str(tmp_path / "font.otf"))
+    assert {ord(c) for c in result.chars if result.final.get(c)} <= set(font.getBestCmap())
     assert {ord(c) for c in CHARS} <= set(font.getBestCmap())
     assert font["name"].getDebugName(1) == "Bundle Test"
     assert summary["family"] == "Bundle Test"
@@ -203,3 +208,12 @@ def test_bench_interpolate_reports_milliseconds(tiny_checkpoint):
     out = bench_interpolate(ckpt, smap, updates=3, chars="Ab")
     assert out["chars"] == 2 and out["updates"] == 3
     assert 0 < out["ms_per_update"]["median"] <= out["ms_per_update"]["max"]
+
+
+def test_typeset_sets_the_digits_and_marks_a_font_has(dejavu_serif):
+    f = open_font(dejavu_serif)[0]
+    outlines, advances = {c: f.outline(c) for c in FULL}, {c: f.advance(c) for c in FULL}
+    ts = P.typeset(outlines, advances, 'A0 "9&?"')
+    assert ts.missing == [] and ts.svg.count("<path") == 7
+    sheet = P.preview_sheet(np.zeros((3, 64, 64), np.float32), {c: outlines[c] for c in "0.&"})
+    assert re.findall(r'data-char="([^"]*)"', sheet) == ["0", ".", "&amp;"]

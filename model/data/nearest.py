@@ -1,17 +1,23 @@
 """The training fonts' own outlines, shipped compactly, for the "nearest fonts" candidates.
 
 Refining the most similar existing font (paper §4.9) needs the outlines of every training
-font for the 52 letters. The dataset shards hold them as float tensors (~90 MB); the asset
+font. The dataset shards hold them as float tensors (~90 MB for the letters); the asset
 keeps only what decoding needs:
 
 - ``types``: uint8, one per drawing command (MOVE, LINE, CURVE), glyph after glyph;
 - ``coords``: int16, the absolute points of those commands (1 for a move or line, 3 for a
   curve) quantised to 1/4096 of the canvas and delta-coded along the stream, which zlib
   then squeezes well;
-- ``cmd_start`` / ``pt_start``: int32 offsets of each glyph (font-major, 52 per font);
+- ``cmd_start`` / ``pt_start``: int32 offsets of each glyph (font-major, ``len(chars)`` per
+  font);
 - ``rows``: the training-split row of each font (the style map's ``meta[i]["row"]``), and
   ``names``, its full name (a style map from another dataset is refused by name);
-- ``char_commands``: the corpus' mean command count per letter (for command budgets).
+- ``chars``: the characters packed, in slot order (any set the dataset holds, by default
+  all of it), and ``present`` (fonts, chars): whether the font has that glyph; a glyph the
+  font lacks is stored empty (no commands) and flagged here. Assets packed before the
+  wider character set have neither: their characters are the 52 letters, all present;
+- ``char_commands``: the mean command count per character over the fonts that have it
+  (0 where none does), for command budgets.
 
     python -m model.cli.nearest pack --data DIR [--split train] [--out assets/nearest_outlines.npz]
 """
@@ -25,38 +31,51 @@ from tqdm import tqdm
 
 from model import DEFAULT_NEAREST
 from model.data.dataset import load_split
+from model.outline.charset import LETTERS
 from model.outline.fonts import display_names, usable_name
-from model.outline.glyph import CHARS, CURVE, END, LINE, MOVE, N_CHARS, OutlinePen
+from model.outline.glyph import CURVE, END, LINE, MOVE, OutlinePen
 
 DEFAULT_PATH = DEFAULT_NEAREST
 SCALE = 4096.0  # quantisation steps per canvas side (1/16 px at 256²)
 
 
-def pack(data: str, out: str, split_name: str = "train", progress: bool = True) -> dict:
-    split = load_split(data, split_name)
+def _glyph_points(t, a, p, n: int) -> list:
+    """The absolute points of a glyph's first ``n`` commands (handles before end points)."""
+    pts, prev = [], np.zeros(2)
+    for i in range(n):
+        if t[i] == CURVE:
+            pts += [prev + a[i, 0:2], prev + a[i, 2:4]]
+        pts.append(p[i])
+        prev = p[i]
+    return pts
+
+
+def pack(data: str, out: str, split_name: str = "train", progress: bool = True, chars: str | None = None) -> dict:
+    """Pack a dataset split's outlines at ``out``. ``chars``: a prefix of the dataset's
+    character set (``model.data.dataset.load_split``); None packs all of it."""
+    split = load_split(data, split_name, chars)
+    chars = split.chars
     types_out, pts_out, cmd_start, pt_start = [], [], [0], [0]
-    counts = np.zeros((len(split), N_CHARS), np.int32)
+    counts = np.zeros((len(split), len(chars)), np.int32)
+    present = np.zeros((len(split), len(chars)), bool)
     for row in tqdm(range(len(split)), desc="packing", disable=not progress, file=sys.stderr):
         shard, j = split.locate(row)
         T, A, P = np.asarray(shard["types"][j]), np.asarray(shard["args"][j], np.float64), \
             np.asarray(shard["pos"][j], np.float64)
-        for c in range(N_CHARS):
-            t, a, p = T[c], A[c], P[c]
-            n = int(np.argmax(t == END)) if (t == END).any() else len(t)
+        present[row] = np.asarray(shard["present"][j], bool)
+        for c in range(len(chars)):
+            t = T[c]
+            n = 0 if not present[row, c] else int(np.argmax(t == END)) if (t == END).any() else len(t)
             counts[row, c] = n
-            prev = np.zeros(2)
-            for i in range(n):
-                if t[i] == CURVE:
-                    pts_out += [prev + a[i, 0:2], prev + a[i, 2:4]]
-                pts_out.append(p[i])
-                prev = p[i]
+            pts_out += _glyph_points(t, A[c], P[c], n)
             types_out.append(t[:n].astype(np.uint8))
             cmd_start.append(cmd_start[-1] + n)
             pt_start.append(len(pts_out))
     q = np.round(np.asarray(pts_out).reshape(-1, 2) * SCALE).astype(np.int64)
     delta = np.diff(q, axis=0, prepend=np.zeros((1, 2), np.int64))
-    if np.abs(delta).max() >= 2 ** 15:
+    if len(delta) and np.abs(delta).max() >= 2 ** 15:
         raise ValueError(f"coordinates out of the int16 delta range ({np.abs(delta).max() / SCALE:.2f} canvas)")
+    have = present.sum(0)
     arrays = {
         "types": np.concatenate(types_out) if types_out else np.zeros(0, np.uint8),
         "coords": delta.astype(np.int16),
@@ -64,15 +83,21 @@ def pack(data: str, out: str, split_name: str = "train", progress: bool = True) 
         "pt_start": np.asarray(pt_start, np.int32),
         "rows": np.asarray([f["row"] for f in split.fonts], np.int32),
         "names": np.asarray([display_names(f)["full_name"] for f in split.fonts], dtype=str),
-        "char_commands": counts.mean(0).astype(np.float32),
+        "chars": np.asarray(chars),
+        "present": present,
+        "char_commands": (counts.sum(0) / np.maximum(have, 1)).astype(np.float32),
     }
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
     np.savez_compressed(out, **arrays)
-    return {"fonts": len(split), "glyphs": len(split) * N_CHARS, "bytes": os.path.getsize(out)}
+    return {"fonts": len(split), "chars": len(chars), "glyphs": int(present.sum()), "bytes": os.path.getsize(out)}
 
 
 class NearestOutlines:
-    """Read side of the asset: ``outline(row, char)`` → the training font's outline."""
+    """Read side of the asset: ``outline(row, char)`` → the training font's outline.
+
+    ``chars`` are the characters packed; ``holds(char)``: whether any font of the asset
+    has that glyph (the nearest-font source offers no candidate for the others);
+    ``has(row, char)``: whether one font has it."""
 
     def __init__(self, arrays: dict):
         self.types = arrays["types"]
@@ -81,7 +106,14 @@ class NearestOutlines:
         self.pt_start = arrays["pt_start"]
         self.row_index = {int(r): i for i, r in enumerate(arrays["rows"])}
         self.names = [str(n) for n in arrays["names"]]
+        self.chars = str(arrays["chars"]) if "chars" in arrays else LETTERS
+        self.slot = {c: i for i, c in enumerate(self.chars)}
+        self.present = np.asarray(arrays["present"], bool) if "present" in arrays else \
+            np.ones((len(self.names), len(self.chars)), bool)
         self.char_commands = arrays["char_commands"]
+        if len(self.cmd_start) != len(self.names) * len(self.chars) + 1 or self.present.shape != \
+                (len(self.names), len(self.chars)) or len(self.char_commands) != len(self.chars):
+            raise ValueError("the asset's glyph offsets, fonts and characters do not agree")
 
     @classmethod
     def load(cls, path: str = DEFAULT_PATH) -> "NearestOutlines":
@@ -102,13 +134,29 @@ class NearestOutlines:
             return mine == (m.get("full_name") or "") or not usable_name(mine)
         return all(same(m) for m in meta)
 
-    def counts(self, row: int) -> np.ndarray:
-        """Command counts of one training font's 52 letters."""
-        g = self.row_index[int(row)] * N_CHARS
-        return np.diff(self.cmd_start[g:g + N_CHARS + 1])
+    def holds(self, char: str) -> bool:
+        """Whether any font of the asset has a glyph for ``char``."""
+        return char in self.slot and bool(self.present[:, self.slot[char]].any())
+
+    def has(self, row: int, char: str) -> bool:
+        """Whether the training font of dataset row ``row`` has a glyph for ``char``."""
+        return char in self.slot and bool(self.present[self.row_index[int(row)], self.slot[char]])
+
+    def typical(self, char: str) -> float:
+        """The mean command count of ``char`` over the fonts that have it (0 if none does)."""
+        return float(self.char_commands[self.slot[char]])
+
+    def counts(self, row: int, chars: str | None = None) -> np.ndarray:
+        """Command counts of one training font's glyphs of ``chars`` (default: all packed;
+        0 for a glyph it lacks)."""
+        n = len(self.chars)
+        g = self.row_index[int(row)] * n
+        mine = np.diff(self.cmd_start[g:g + n + 1])
+        return mine if chars is None else mine[[self.slot[c] for c in chars]]
 
     def outline(self, row: int, char: str):
-        g = self.row_index[int(row)] * N_CHARS + CHARS.index(char)
+        """The outline of ``char`` in the font of dataset row ``row`` ([] where it lacks it)."""
+        g = self.row_index[int(row)] * len(self.chars) + self.slot[char]
         types = self.types[self.cmd_start[g]:self.cmd_start[g + 1]]
         pts = self.points[self.pt_start[g]:self.pt_start[g + 1]]
         pen = OutlinePen()

@@ -37,7 +37,9 @@ from fontTools.pens.transformPen import TransformPen
 from fontTools.svgLib.path import parse_path
 from PIL import Image
 
-CHARS = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+from model.outline.charset import LETTERS, svg_filename  # noqa: F401  (svg_filename: the UFO names, re-exported)
+
+CHARS = LETTERS  # the 52 letters; a checkpoint's or dataset's own set is its ``chars``
 N_CHARS = len(CHARS)
 MOVE, LINE, CURVE, END = 0, 1, 2, 3
 N_TYPES = 4
@@ -59,11 +61,6 @@ class GlyphError(ValueError):
     def __init__(self, reason: str, message: str):
         super().__init__(message)
         self.reason = reason
-
-
-def svg_filename(char: str) -> str:
-    """UFO-style file name that cannot collide on a case-insensitive file system."""
-    return f"{char}_.svg" if char.isupper() else f"{char}.svg"
 
 
 # --------------------------------------------------------------------------- reading

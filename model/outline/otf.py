@@ -4,19 +4,25 @@ T2CharStringPen.
 Glyphs arrive as canvas outlines (``model.glyph``): the canvas is centred on each glyph's
 advance, so an outline plus its advance width fixes both side bearings. Units per em are
 1000; the ascender/descender follow the canvas (0.9 em above, 0.3 em below the baseline)
-widened to the actual ink so that nothing is clipped on screen.
+widened to the actual ink so that nothing is clipped on screen. Any character may be
+given: glyphs go in the order of the character set (``model.outline.charset.FULL``: the
+letters, the digits, the marks), then any other in the order given; each is named by the
+Adobe Glyph List (``A``, ``zero``, ``quotedbl``; ``uniXXXX`` where the list has no name)
+and mapped from its Unicode code point.
 """
 from __future__ import annotations
 
 import re
 import unicodedata
 
+from fontTools.agl import UV2AGL
 from fontTools.fontBuilder import FontBuilder
 from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.t2CharStringPen import T2CharStringPen
 from fontTools.pens.transformPen import TransformPen
 
-from model.outline.glyph import CANVAS_EM, CHARS, TOP_EM, draw_outline
+from model.outline import charset
+from model.outline.glyph import CANVAS_EM, TOP_EM, draw_outline
 
 UPM = 1000
 
@@ -39,15 +45,25 @@ def _latin(text: str) -> str:
 
 
 def glyph_name(char: str) -> str:
-    return char  # A–Z and a–z are their own AGL names
+    """The glyph's name: the character set's (``charset.glyph_name``: letters are their own
+    names, ``zero``, ``period`` …), the AGL's for any other character, else ``uniXXXX``."""
+    if char in charset.FULL:
+        return charset.glyph_name(char)
+    return UV2AGL.get(ord(char), f"uni{ord(char):04X}")
+
+
+def glyph_order(chars) -> list:
+    """Characters in the font's order: those of the character set in its order, then the rest."""
+    chars = list(dict.fromkeys(chars))
+    return [c for c in charset.FULL if c in chars] + [c for c in chars if c not in charset.FULL]
 
 
 def build_otf(path: str, outlines: dict, advances: dict, family: str = "DeepVecFont Generated",
               style: str = "Regular", version: str = "1.000") -> str:
-    """Write an installable OpenType/CFF font with the given letters plus space.
+    """Write an installable OpenType/CFF font with the given glyphs plus space.
 
     outlines: char → canvas outline; advances: char → advance width in em."""
-    chars = [c for c in CHARS if c in outlines]
+    chars = [c for c in glyph_order(outlines) if c != " "]
     order = [".notdef", "space"] + [glyph_name(c) for c in chars]
     charstrings, metrics = {}, {}
     notdef = T2CharStringPen(int(0.5 * UPM), None)

@@ -9,7 +9,7 @@ generation itself (``model.synthesis``) nor the page around it (``app/``):
 - ``preview_sheet``: the live view of a latent code (synthesized image next to the raw,
   coloured vector glyph, for every character asked for), cheap enough for a slider.
 - ``contact_sheet``: a PNG of a whole result, synthesized | raw coloured | refined per
-  glyph, references marked.
+  glyph of the result's ``chars`` (the checkpoint's set), references marked.
 - ``typeset`` / ``typeset_png``: a text set in the generated glyphs with their advances.
 - ``interpolation_steps``, ``strip_svg``: the paper's interpolation figure, along
   ``interpolate`` (owned, with ``random_latent``, by ``model.synthesis.latent`` and
@@ -37,7 +37,8 @@ import cairosvg
 import numpy as np
 from PIL import Image
 
-from model.outline.glyph import CANVAS_EM, CHARS, CURVE, TOP_EM, path_data, svg_filename
+from model.outline.charset import svg_filename
+from model.outline.glyph import CANVAS_EM, CURVE, TOP_EM, path_data
 from model.synthesis.latent import interpolate, random_latent  # noqa: F401  (random_latent: for app/)
 
 # A periodic palette of ten colours that stay apart from each other on white and from the
@@ -197,11 +198,13 @@ def svg_png(svg: str, scale: float = 1.0) -> bytes:
 # ------------------------------------------------------------------------ live preview
 
 
-def preview_sheet(images: np.ndarray, outlines: dict, chars: str = CHARS, columns: int = 13,
+def preview_sheet(images: np.ndarray, outlines: dict, chars: str | None = None, columns: int = 13,
                   cell: int = 56, coloured: bool = True) -> str:
     """The slider's view of one code: per character the synthesized image and, beside it,
-    the raw vector glyph with its commands coloured. ``images`` (n, h, w) follow ``chars``.
-    One SVG document, ``data-char`` on every cell."""
+    the raw vector glyph with its commands coloured. ``images`` (n, h, w) follow ``chars``
+    (default: the characters of ``outlines``, in its order, as ``Studio.preview`` returns
+    them). One SVG document, ``data-char`` on every cell."""
+    chars = "".join(outlines) if chars is None else chars
     n = len(chars)
     cols = max(1, min(columns, n))
     rows = math.ceil(n / cols)
@@ -229,8 +232,9 @@ def preview_sheet(images: np.ndarray, outlines: dict, chars: str = CHARS, column
 
 
 def contact_sheet(result, title: str = "", columns: int = 6, cell: int = 96) -> bytes:
-    """A PNG of a whole result: for each of the 52 glyphs the synthesized image, the raw
-    vector glyph (commands coloured) and the refined glyph; references framed and tagged."""
+    """A PNG of a whole result: for each of its glyphs (``result.chars``) the synthesized
+    image, the raw vector glyph (commands coloured) and the refined glyph; references framed
+    and tagged."""
     return svg_png(contact_sheet_svg(result, title, columns, cell))
 
 
@@ -240,14 +244,14 @@ def contact_sheet_svg(result, title: str = "", columns: int = 6, cell: int = 96)
     pad, gap, label, head = 10, 4, 16, 40 if title else 8
     cw = 3 * cell + 2 * gap
     ch = cell + label
-    rows = math.ceil(len(CHARS) / columns)
+    rows = math.ceil(len(result.chars) / columns)
     W = 2 * pad + columns * cw + (columns - 1) * 3 * gap
     H = head + pad + rows * ch + (rows - 1) * 3 * gap + pad + 18
     out = [f'<svg {SVG_NS} width="{W}" height="{H}" viewBox="0 0 {W} {H}" font-family="DejaVu Sans, sans-serif">',
            f'<rect width="{W}" height="{H}" fill="white"/>']
     if title:
         out.append(f'<text x="{pad}" y="26" font-size="18" font-weight="bold" fill="{INK}">{_esc(title)}</text>')
-    for i, c in enumerate(CHARS):
+    for i, c in enumerate(result.chars):
         r, k = divmod(i, columns)
         x, y = pad + k * (cw + 3 * gap), head + pad + r * (ch + 3 * gap)
         is_ref = c in refs
@@ -324,7 +328,7 @@ def typeset(outlines: dict, advances: dict, text: str, em: float = 48.0, max_wid
             if c == " ":
                 pen += space
                 continue
-            if c not in CHARS or c not in outlines:
+            if c not in outlines:
                 if c not in missing:
                     missing.append(c)
                 body.append(f'<rect x="{_n(pen + 0.05)}" y="{_n(base - 0.7)}" width="0.4" height="0.7" fill="none" '
@@ -393,7 +397,7 @@ def strip_svg(steps, text: str, em: float = 34.0, labels: tuple = ("A", "B")) ->
 
 def bundle(studio, result, zip_path: str, name: str = "DeepVecFont Generated", extra: dict | None = None) -> dict:
     """The download: the output-contract folder that ``Studio.write`` makes (svg/ with the
-    52 glyphs under their contract names, raw/, font.otf, summary.json) plus
+    result's glyphs under their contract names, raw/, font.otf, summary.json) plus
     ``contact_sheet.png``, zipped at ``zip_path``. Returns the summary."""
     with tempfile.TemporaryDirectory(prefix="dvf-bundle-") as tmp:
         summary = studio.write(result, tmp, name, extra)
@@ -401,7 +405,7 @@ def bundle(studio, result, zip_path: str, name: str = "DeepVecFont Generated", e
             f.write(contact_sheet(result, title=name))
         with zipfile.ZipFile(zip_path, "w", zipfile.ZIP_DEFLATED) as z:
             for sub in ("svg", "raw"):
-                for c in CHARS:
+                for c in result.chars:
                     z.write(os.path.join(tmp, sub, svg_filename(c)), f"{sub}/{svg_filename(c)}")
             for fn in ("font.otf", "summary.json", "contact_sheet.png"):
                 z.write(os.path.join(tmp, fn), fn)

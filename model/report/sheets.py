@@ -7,7 +7,7 @@
 - ``random_fonts.png``: 8 fonts drawn from N(0, I), synthesized image over vector glyph, each
   labelled with how many of its 52 images a nearest-neighbour reader reads as the right letter;
   ``random_fonts_t<T>.png``: the same seeds at the app's default scale T, N(0, T² I)
-  (``model.synthesis.latent``: ``random_latent``, ``RANDOM_TEMPERATURE``).
+  (the checked draw of ``model.synthesis.draws``, ``RANDOM_TEMPERATURE``).
 
 ``write_sheets`` makes all three; the reader is ``model.report.evaluate.LetterReader``.
 """
@@ -22,7 +22,8 @@ from model.data.dataset import load_split
 from model.outline.fonts import display_names
 from model.outline.glyph import CHARS, path_data, render
 from model.report.evaluate import REF_CHARS, LetterReader, font_outlines
-from model.synthesis.latent import RANDOM_TEMPERATURE, random_latent
+from model.synthesis.draws import checked_random_latent
+from model.synthesis.latent import RANDOM_TEMPERATURE
 from model.synthesis.references import References
 
 SHOW = "ABabcdefghRSgjkpqyWxz"
@@ -64,16 +65,17 @@ def test_sheet(studio, split, rows, refine=True, chars=SHOW):
 
 
 def random_sheet(studio, n=8, refine=False, chars=SHOW, reader=None, temperature=1.0):
-    """Seeds 0 … n−1 drawn from N(0, T² I). ``reader`` (a ``model.report.evaluate.LetterReader``): label
+    """Seeds 0 … n−1 drawn from N(0, T² I), each draw checked as the CLI and the app check it
+    (``model.synthesis.draws``). ``reader`` (a ``model.report.evaluate.LetterReader``): label
     each draw with how many of its 52 synthesized images read as the right letter."""
     blocks = []
     for seed in range(n):
-        z = random_latent(studio.cfg.latent, seed, temperature)
+        z, _ = checked_random_latent(studio, seed, temperature, studio.letter_bank)
         res = studio.generate(z, None, samples=6, refine=refine, seed=seed)
         idx = [CHARS.index(c) for c in chars]
         vec = render([path_data(res.final.get(c) or []) for c in chars], 64)
         near = res.nearest[0][0] if res.nearest else ""
-        read = f", {round(reader.rate(res.images64) * 52)}/52 read" if reader is not None else ""
+        read = f", {round(reader.rate(res.images64[:52]) * 52)}/52 read" if reader is not None else ""
         blocks += [_label(_tile(res.images64[idx]), f"seed {seed} T={temperature:g} (near {near})"),
                    _label(_tile(vec), f"  vector{read}"), np.full((10, 190 + 48 * len(chars)), 255, np.uint8)]
     return np.concatenate(blocks, 0)

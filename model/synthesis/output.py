@@ -1,10 +1,13 @@
 """The output folder: the one writer of what ``python -m model.generate`` leaves in ``--out``.
 
 The contract is ``docs/glyph-canvas.md``'s: ``svg/`` (the final, refined glyphs, one SVG
-per character under ``svg_filename``), ``raw/`` (the best-scoring unrefined candidates,
-same names), ``font.otf`` (``model.outline.otf``) and ``summary.json``, which holds
+per character of the result's ``chars`` — the checkpoint's set — under
+``model.outline.charset.svg_filename``: ``A_.svg``, ``a.svg``, ``zero.svg``,
+``quotedbl.svg`` …), ``raw/`` (the best-scoring unrefined candidates, same names),
+``font.otf`` (``model.outline.otf``) and ``summary.json``, which holds
 
-- ``glyphs``, ``raw``: char → file; ``references``; ``seconds`` per stage; ``checkpoint``
+- ``glyphs``, ``raw``: char → file, keyed by the character itself ("A", "0", ".", "\"");
+  ``references``; ``seconds`` per stage; ``checkpoint``
   (relative to the repository where it lies inside it); ``font``, ``family``;
 - ``commands`` per glyph, ``empty`` (glyphs drawn as nothing), ``advances_em``,
   ``latent`` (the code, 5 decimals), ``nearest_fonts`` (the style map's 3 nearest);
@@ -21,7 +24,8 @@ import shutil
 import tempfile
 
 from model import ROOT
-from model.outline.glyph import CHARS, GlyphError, command_count, path_data, svg_document, svg_filename
+from model.outline.charset import svg_filename
+from model.outline.glyph import GlyphError, command_count, path_data, svg_document
 from model.outline.otf import build_otf
 from model.synthesis.pool import candidate_row
 
@@ -98,7 +102,8 @@ def _write_into(res, out: str, checkpoint: str, name: str, extra: dict | None) -
     os.makedirs(os.path.join(out, "svg"), exist_ok=True)
     os.makedirs(os.path.join(out, "raw"), exist_ok=True)
     glyphs, raw = {}, {}
-    for c in CHARS:
+    chars = res.chars
+    for c in chars:
         fn = svg_filename(c)
         with open(os.path.join(out, "svg", fn), "w") as f:
             f.write(svg_document(path_data(res.final.get(c) or [])))
@@ -109,14 +114,14 @@ def _write_into(res, out: str, checkpoint: str, name: str, extra: dict | None) -
     summary = {
         "glyphs": glyphs, "raw": raw, "references": list(res.references), "seconds": res.seconds,
         "checkpoint": _checkpoint_name(checkpoint), "font": "font.otf", "family": name,
-        "commands": {c: command_count(res.final.get(c) or []) for c in CHARS},
+        "commands": {c: command_count(res.final.get(c) or []) for c in chars},
         "scores": res.scores, "nearest_fonts": [{"name": n, "distance": round(d, 4)} for n, d in res.nearest],
         "advances_em": {c: round(v, 4) for c, v in res.advances.items()},
-        "empty": [c for c in CHARS if not res.final.get(c)],
+        "empty": [c for c in chars if not res.final.get(c)],
         "notes": res.notes, "latent": [round(float(v), 5) for v in res.z],
         "sources": list(res.sources),
         "pool": {c: [{**candidate_row(x, stage=True), "chosen": i == res.choice.get(c)}
-                     for i, x in enumerate(res.pool.get(c, []))] for c in CHARS},
+                     for i, x in enumerate(res.pool.get(c, []))] for c in chars},
     }
     summary.update(extra or {})
     with open(os.path.join(out, "summary.json"), "w") as f:

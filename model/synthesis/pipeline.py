@@ -28,10 +28,12 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
-from model.outline.glyph import CHARS, GlyphError, command_count, path_data, render
+from model.outline.charset import LETTERS
+from model.outline.glyph import GlyphError, command_count, path_data, render
 from model.synthesis import pool as P
 from model.synthesis.limits import check_generation, check_range, check_temperature
-from model.synthesis.latent import RANDOM_TEMPERATURE, interpolate, random_latent
+from model.synthesis.draws import checked_random_latent
+from model.synthesis.latent import RANDOM_TEMPERATURE, interpolate
 from model.synthesis.references import References
 from model.synthesis.refine import refine_batch, remove_overlaps
 
@@ -43,11 +45,12 @@ FINE = dict(steps=(20, 10), sizes=(128, 256))
 
 @dataclass
 class Result:
-    """One generated alphabet: everything the CLI writes and the app shows."""
+    """One generated alphabet: everything the CLI writes and the app shows. Its glyphs are
+    those of ``chars`` (the checkpoint's set), in the order of the images."""
 
     z: np.ndarray
-    images64: np.ndarray  # (52, 64, 64) synthesized
-    images256: np.ndarray  # (52, 256, 256) super-resolved
+    images64: np.ndarray  # (len(chars), 64, 64) synthesized
+    images256: np.ndarray  # (len(chars), 256, 256) super-resolved
     raw: dict  # char → outline (best-scoring candidate, unrefined)
     final: dict  # char → outline (refined, or raw with --no-refine)
     advances: dict  # char → em
@@ -62,6 +65,11 @@ class Result:
     sources: list = field(default_factory=list)
     compactness: float = P.COMPACTNESS
     refined: bool = False
+    chars: str = LETTERS  # the characters of the glyphs and images, in slot order
+
+    def slot(self, char: str) -> int:
+        """The index of a character's images."""
+        return self.chars.index(char)
 
 
 # ------------------------------------------------------------------------ designs
@@ -100,9 +108,10 @@ def design(studio, cmd: str, font: str | None = None, svg: list | None = None, c
         extra = {"interpolation": {"a": a, "b": b, "t": t}}
     else:
         check_temperature(temperature)
-        z = random_latent(studio.cfg.latent, seed, temperature)
+        z, draws = checked_random_latent(studio, seed, temperature, studio.letter_bank)
         name = f"DVF Random {seed}"
-        extra = {"random": {"seed": seed, "temperature": temperature}}
+        extra = {"random": {"seed": seed, "temperature": temperature, "draws": draws["draws"],
+                            "passed_check": draws["passed"], "checks": draws["attempts"]}}
     return Design(z, refs, name, extra, time.perf_counter() - t0)
 
 
@@ -132,14 +141,19 @@ def generate(studio, z: np.ndarray, refs: References | None = None, samples: int
     sources, notes = P.check_sources(sources, studio.nearest, studio.style_map, studio.nearest_problem)
     seconds = {"encode": 0.0}
     img64, img256 = studio.images(z)
-    budgets = P.budgets(studio.nearest, studio.style_map, z, refs)
-    pool = {c: [] for c in CHARS}
+    chars = studio.chars
+    budgets = P.budgets(studio.nearest, studio.style_map, z, refs, chars)
+    pool = {c: [] for c in chars}
     if "model" in sources:
         P.add_model(pool, studio.candidates(z, samples, temperature, seed))
     t1 = time.perf_counter()
     seconds["decode"] = t1 - t0
     if "nearest" in sources:
-        P.add_nearest(pool, studio.nearest, studio.style_map, z, k_nearest, img256)
+        lacking = P.add_nearest(pool, studio.nearest, studio.style_map, z, k_nearest, img256)
+        if lacking:
+            others = ", ".join(s for s in sources if s != "nearest") or "nothing"
+            notes.append(f"nearest-font candidates: the nearest training fonts have no {' '.join(lacking)}; "
+                         f"those glyphs pool {others} only")
     if "trace" in sources:
         P.add_trace(pool, img256, budgets)
     t2 = time.perf_counter()
@@ -151,13 +165,13 @@ def generate(studio, z: np.ndarray, refs: References | None = None, samples: int
     seconds["total"] = time.perf_counter() - t0
     res = Result(np.asarray(z), img64, img256, raw, dict(raw), {}, refs.chars if refs else [],
                  {k: round(v, 3) for k, v in seconds.items()}, pool=pool, choice=choice, budgets=budgets,
-                 sources=list(sources), compactness=compactness)
+                 sources=list(sources), compactness=compactness, chars=chars)
     res.advances = studio.advances(z, res.final, refs)
     if studio.style_map is not None:
         idx, d = studio.style_map.nearest(z, 3)
         res.nearest = [(studio.style_map.meta[i]["full_name"], float(dd)) for i, dd in zip(idx, d)]
     res.notes = (list(refs.notes) if refs else []) + notes
-    for c in CHARS:
+    for c in chars:
         res.scores[c] = P.score_entry(res, c)
     if refine:
         refine_result(res, progress)
@@ -173,7 +187,7 @@ def _in_margin(cand, lead: float) -> bool:
 
 def coarse_stage(res: Result, items: list) -> None:
     """The 64² stage for (char, candidate) pairs, in place."""
-    t64 = torch.from_numpy(res.images256[[CHARS.index(c) for c, _ in items]])
+    t64 = torch.from_numpy(res.images256[[res.slot(c) for c, _ in items]])
     coarse, after64, _ = refine_batch([cand.raw for _, cand in items], t64, **COARSE)
     for (c, cand), o, v in zip(items, coarse, after64):
         cand.outline, cand.stage, cand.l1 = o, "coarse", float(v)
@@ -184,7 +198,7 @@ def fine_stage(res: Result, items: list) -> None:
     """The fine stage (128², 256²) and overlap removal for (char, candidate) pairs, in place."""
     if not items:
         return
-    t256 = torch.from_numpy(res.images256[[CHARS.index(c) for c, _ in items]])
+    t256 = torch.from_numpy(res.images256[[res.slot(c) for c, _ in items]])
     raw_l1 = (torch.from_numpy(render([path_data(x.raw) for _, x in items], 256)) - t256).abs().mean((1, 2))
     start = [x.outline if x.stage == "coarse" else x.raw for _, x in items]
     fine, after, _ = refine_batch(start, t256, **FINE)
@@ -199,7 +213,7 @@ def fine_stage(res: Result, items: list) -> None:
 def _survivors(res: Result, fine_all: bool) -> list:
     """Per glyph each source's best after 64², unless far behind the glyph's best."""
     survivors = []
-    for c in CHARS:
+    for c in res.chars:
         best = [min(mine, key=lambda x: x.score) for s in res.sources
                 if (mine := [x for x in res.pool.get(c, []) if x.source == s])]
         # a source whose best is far behind at 64² does not catch up at 256²: skip it
@@ -213,7 +227,7 @@ def _pick(res: Result, c: str) -> None:
     if res.pool.get(c):
         lead = min(x.coarse_score for x in res.pool[c])
         fine = [i for i, x in enumerate(res.pool[c]) if x.stage == "fine" and _in_margin(x, lead)]
-        want = MIN_INK * float(res.images64[CHARS.index(c)].sum())
+        want = MIN_INK * float(res.images64[res.slot(c)].sum())
         # a candidate refined to (nearly) nothing matches a faint image well: it must not win
         inked = [i for i in fine if res.pool[c][i].ink >= max(want, 1.0)] or \
             [i for i in fine if res.pool[c][i].ink >= 1.0]
@@ -228,13 +242,13 @@ def refine_result(res: Result, progress=None, fine_all: bool = False) -> Result:
     ``fine_all`` takes every source's best to the fine stage (the evaluation measures
     each source alone that way); the choice still follows the margin rule."""
     t2 = time.perf_counter()
-    flat = [(c, cand) for c in CHARS for cand in res.pool.get(c, [])]
+    flat = [(c, cand) for c in res.chars for cand in res.pool.get(c, [])]
     if flat:
         coarse_stage(res, flat)
         if progress:
             progress(0.5)
         fine_stage(res, _survivors(res, fine_all))
-        for c in CHARS:
+        for c in res.chars:
             _pick(res, c)
         if progress:
             progress(1.0)
@@ -253,7 +267,7 @@ def choose(res: Result, char: str, index: int) -> Result:
         raise GlyphError("candidate", f"'{char}' has {len(cands)} candidates; there is no number {index + 1}")
     if cands[index].stage != "fine":
         if cands[index].stage == "raw":
-            t64 = torch.from_numpy(res.images256[[CHARS.index(char)]])
+            t64 = torch.from_numpy(res.images256[[res.slot(char)]])
             (o,), _, _ = refine_batch([cands[index].raw], t64, **COARSE)
             cands[index].outline, cands[index].stage = o, "coarse"
         fine_stage(res, [(char, cands[index])])

@@ -7,14 +7,17 @@ The one owner of
   traced by vtracer and simplified to the letter's budget, ``model.synthesis.trace``);
   ``check_sources`` turns ``nearest`` off, with a note, where its asset or the style map
   is missing;
-- the command budget per letter (``budgets``);
+- the command budget per glyph (``budgets``);
 - the selection score: L1 to the synthesized image plus ``COMPACTNESS`` × (commands /
   budget − 1)⁺ (``compactness``); ``score`` gives every candidate its cheap score (cairo at
   64²), ``keep_best`` keeps the ``keep`` best model samples and picks the raw winner;
 - how a candidate is written down (``candidate_row``, ``score_entry``), for the summary.
 
 ``Candidate`` is one outline of a glyph with its history through refinement; a pool is
-{char: [Candidate]} over the 52 ``CHARS``.
+{char: [Candidate]} over the characters the checkpoint draws, in the order of its
+synthesized images (``Studio.chars``): the functions here take the pool's own key order as
+the images' order. The nearest-font source offers nothing for a character its asset does
+not hold (the shipped asset holds the letters only) or a nearest font lacks.
 """
 from __future__ import annotations
 
@@ -24,14 +27,21 @@ import numpy as np
 from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.transformPen import TransformPen
 
-from model.outline.glyph import CHARS, N_CHARS, GlyphError, OutlinePen, canonicalize, command_count, draw_outline, \
-    path_data, render
+from model.outline.charset import LETTERS
+from model.outline.glyph import GlyphError, OutlinePen, canonicalize, command_count, draw_outline, path_data, render
 from model.synthesis.trace import simplify, trace
 
 SOURCES = ("model", "nearest", "trace")
 DEFAULT_SOURCES = SOURCES
 COMPACTNESS = 0.005  # selection score: L1 + this × (commands / budget − 1)⁺
 DEFAULT_BUDGET = 25.0  # commands per letter when neither references nor the outline asset say
+# The corpus' mean command count of each digit and mark (data/corpus75, training split, 4403
+# fonts, over the fonts that have the glyph) and of the 52 letters together: the budgets of
+# the characters an outline asset does not hold (``budgets``)
+TYPICAL_COMMANDS = {"0": 19.7, "1": 12.7, "2": 22.1, "3": 28.5, "4": 19.9, "5": 24.2, "6": 26.2, "7": 11.8,
+                    "8": 31.1, "9": 26.1, ".": 7.0, ",": 9.5, ":": 14.0, ";": 16.4, "!": 14.1, "?": 26.7,
+                    "'": 6.6, '"': 13.3, "-": 5.8, "(": 11.8, ")": 11.8, "&": 37.0, "/": 6.4}
+TYPICAL_LETTER = 20.7
 
 
 @dataclass
@@ -99,24 +109,57 @@ def check_sources(sources, nearest, style_map, nearest_problem: str | None) -> t
     return sources, notes
 
 
-def budgets(nearest, style_map, z: np.ndarray, refs) -> dict:
-    """Typical command count per letter for this design: the corpus' mean per letter
-    scaled by how the references compare with the corpus' mean for their letters; with
-    no references, the median of the 5 nearest training fonts; without the outline
-    asset, the references' mean (or the corpus mean of 25)."""
-    typical = None if nearest is None else nearest.char_commands
-    if refs and refs.outlines and typical is not None:
-        ratio = float(np.median([command_count(refs.outlines[c]) / max(typical[CHARS.index(c)], 1.0)
+def _typical(nearest, c: str) -> float:
+    """The corpus' typical command count of a character: the outline asset's mean where it
+    holds the character, else ``TYPICAL_COMMANDS`` (``TYPICAL_LETTER`` for a letter)."""
+    if nearest is not None and nearest.holds(c):
+        return nearest.char_commands[nearest.slot[c]]
+    return TYPICAL_COMMANDS.get(c, TYPICAL_LETTER)
+
+
+def _measured(nearest, style_map, z: np.ndarray, refs, chars: str) -> dict:
+    """The budgets ``budgets`` measures (see there) → {char: count} for those it can."""
+    held = [c for c in chars if nearest is not None and nearest.holds(c)]
+    if refs and refs.outlines and nearest is not None:
+        ratio = float(np.median([command_count(refs.outlines[c]) / max(_typical(nearest, c), 1.0)
                                  for c in refs.chars]))
-        counts = typical * ratio
-    elif typical is not None and style_map is not None:
+        counts = nearest.char_commands * ratio
+        return {c: counts[nearest.slot[c]] for c in held}
+    if nearest is not None and style_map is not None:
         idx, _ = style_map.nearest(z, 5)
-        counts = np.median(np.stack([nearest.counts(style_map.meta[i]["row"]) for i in idx]), 0)
-    elif refs and refs.outlines:
-        counts = np.full(N_CHARS, np.mean([command_count(o) for o in refs.outlines.values()]))
-    else:
-        counts = np.full(N_CHARS, DEFAULT_BUDGET)
-    return {c: int(max(5, round(float(counts[i])))) for i, c in enumerate(CHARS)}
+        rows = [style_map.meta[i]["row"] for i in idx]
+        out = {}
+        for c in held:
+            have = [nearest.counts(r)[nearest.slot[c]] for r in rows if nearest.has(r, c)]
+            if have:
+                out[c] = np.median(have)
+        return out
+    if refs and refs.outlines:
+        mean = np.mean([command_count(o) for o in refs.outlines.values()])
+        return {c: mean for c in chars if c in LETTERS}
+    return {c: DEFAULT_BUDGET for c in chars if c in LETTERS}
+
+
+def budgets(nearest, style_map, z: np.ndarray, refs, chars: str = LETTERS) -> dict:
+    """Typical command count per glyph of ``chars`` for this design (at least 5).
+
+    Where the outline asset holds a character: the corpus' mean for it scaled by how the
+    references compare with the corpus' mean for their characters; with no references, the
+    median of the 5 nearest training fonts that have the glyph. Without the outline asset,
+    every letter gets the references' mean (or ``DEFAULT_BUDGET``).
+
+    A character the asset does not hold (the digits and marks of a wider checkpoint with the
+    letters-only asset) or no nearest font has gets the corpus' typical count for that
+    character (``TYPICAL_COMMANDS``, measured on data/corpus75) scaled the way this design's
+    letters compare with the corpus: × (the letters' budgets summed / their typical counts
+    summed). So an ornate design gets an ornate '&', and a period stays small."""
+    counts = _measured(nearest, style_map, z, refs, chars)
+    letters = [c for c in counts if c in LETTERS]
+    scale = float(sum(counts[c] for c in letters) / sum(_typical(nearest, c) for c in letters)) if letters else 1.0
+    for c in chars:
+        if c not in counts:
+            counts[c] = _typical(nearest, c) * scale
+    return {c: int(max(5, round(float(counts[c])))) for c in chars}
 
 
 def align(outline, image: np.ndarray):
@@ -142,23 +185,28 @@ def align(outline, image: np.ndarray):
 
 
 def add_model(pool: dict, samples: list) -> None:
-    """Model samples (a list over CHARS of lists of outlines) into the pool."""
-    for c, cs in zip(CHARS, samples):
+    """Model samples (a list over the pool's characters of lists of outlines) into the pool."""
+    for c, cs in zip(list(pool), samples):
         pool[c] += [Candidate("model", f"sample {k + 1}", o) for k, o in enumerate(cs)]
 
 
-def add_nearest(pool: dict, nearest, style_map, z: np.ndarray, k: int, img256: np.ndarray) -> None:
-    """The ``k`` nearest training fonts' glyphs, each aligned to its synthesized image."""
+def add_nearest(pool: dict, nearest, style_map, z: np.ndarray, k: int, img256: np.ndarray) -> list:
+    """The ``k`` nearest training fonts' glyphs, each aligned to its synthesized image →
+    the characters none of them has a glyph for (those get no nearest-font candidate)."""
     idx, _ = style_map.nearest(z, k)
+    offered = set()
     for i in idx:
         row, name = style_map.meta[i]["row"], style_map.meta[i]["full_name"]
-        for j, c in enumerate(CHARS):
-            pool[c].append(Candidate("nearest", name, align(nearest.outline(row, c), img256[j])))
+        for j, c in enumerate(pool):
+            if nearest.has(row, c):
+                pool[c].append(Candidate("nearest", name, align(nearest.outline(row, c), img256[j])))
+                offered.add(c)
+    return [c for c in pool if c not in offered]
 
 
 def add_trace(pool: dict, img256: np.ndarray, budget: dict) -> None:
-    """Each synthesized image traced and simplified to its letter's budget."""
-    for j, c in enumerate(CHARS):
+    """Each synthesized image traced and simplified to its glyph's budget."""
+    for j, c in enumerate(pool):
         # a faint synthesized image (a weak model) is traced at half its own peak
         traced = trace(img256[j], threshold=min(0.5, max(0.05, 0.5 * float(img256[j].max()))))
         if traced:
@@ -171,10 +219,11 @@ def add_trace(pool: dict, img256: np.ndarray, budget: dict) -> None:
 def score(pool: dict, img64: np.ndarray, budget: dict, weight: float) -> None:
     """Every candidate's cheap score, in place: cairo L1 at 64² to the synthesized image
     plus the compactness penalty."""
-    flat = [(c, cand) for c in CHARS for cand in pool[c]]
+    slot = {c: j for j, c in enumerate(pool)}
+    flat = [(c, cand) for c in pool for cand in pool[c]]
     if flat:
         rendered = render([path_data(cand.raw) for _, cand in flat], 64)
-        l1 = np.abs(rendered - img64[[CHARS.index(c) for c, _ in flat]]).mean((1, 2))
+        l1 = np.abs(rendered - img64[[slot[c] for c, _ in flat]]).mean((1, 2))
         for (c, cand), v in zip(flat, l1):
             cand.raw_score = float(v) + compactness(cand.commands, budget[c], weight)
 
@@ -183,7 +232,7 @@ def keep_best(pool: dict, keep: int) -> tuple[dict, dict]:
     """Keep the ``keep`` best-scoring model samples per glyph (in place) → (raw, choice):
     the raw winner's outline per glyph ([] where the pool is empty) and its index."""
     raw, choice = {}, {}
-    for c in CHARS:
+    for c in pool:
         model = sorted((x for x in pool[c] if x.source == "model"), key=lambda x: x.raw_score)[:keep]
         pool[c] = model + [x for x in pool[c] if x.source != "model"]
         if not pool[c]:

@@ -2,10 +2,13 @@
 
 The one owner of what counts as a valid set of references:
 - 1 to ``MAX_REFERENCES`` (8, the most the encoder was trained on: ``model.nets``) of the
-  52 letters A–Z, a–z, each at most once (``check_chars``, ``check_count``);
+  characters the checkpoint draws (its ``cfg.chars``: the 52 letters A–Z, a–z, and for a
+  checkpoint of the wider set the digits and punctuation too), each at most once
+  (``check_chars``, ``check_count``); without a checkpoint to ask, any character of the
+  widest set (``model.outline.charset.FULL``) passes;
 - no reference over the checkpoint's command limit (``check_commands``);
-- from a font, every asked-for letter present (``from_font``); from SVG, the letters the
-  files name (``from_svg``, via ``model.outline.svg``).
+- from a font, every asked-for character present (``from_font``); from SVG, the characters
+  the files name (``from_svg``, via ``model.outline.svg``), held to the same set.
 A broken rule raises ``GlyphError`` with its reason: ``references``, ``unreadable``,
 ``missing-letters``, ``too-many-commands`` (the SVG reader adds its own).
 
@@ -18,7 +21,8 @@ import os
 from dataclasses import dataclass, field
 
 from model.outline.fonts import open_font
-from model.outline.glyph import CHARS, GlyphError, command_count, encode
+from model.outline.charset import DIGITS, FULL, LETTERS, PUNCTUATION
+from model.outline.glyph import GlyphError, command_count, encode
 from model.outline.files import read_bytes
 from model.outline.svg import DEFAULT_MAX_BYTES, read_svg_glyphs
 
@@ -42,12 +46,26 @@ def check_count(n: int, what: str = "glyphs") -> None:
         raise GlyphError("references", f"give 1 to {MAX_REFERENCES} reference {what}, not {n}")
 
 
-def check_chars(chars: str) -> list:
-    """The reference characters of a string (white space ignored), checked."""
+def _what_is_allowed(allowed: str) -> str:
+    """The set of characters ``allowed``, said for a person."""
+    if allowed == LETTERS:
+        return "letters A–Z or a–z (this checkpoint draws letters only)"
+    parts = ["letters A–Z, a–z"]
+    if all(c in allowed for c in DIGITS):
+        parts.append("digits 0–9")
+    marks = [c for c in PUNCTUATION if c in allowed]
+    if marks:
+        parts.append(" ".join(marks))
+    return "characters the checkpoint draws: " + ", ".join(parts)
+
+
+def check_chars(chars: str, allowed: str = FULL) -> list:
+    """The reference characters of a string (white space ignored), checked against the
+    characters the checkpoint draws (``allowed``: its ``cfg.chars``)."""
     chars = [c for c in chars if not c.isspace()]
-    bad = [c for c in chars if c not in CHARS]
+    bad = [c for c in chars if c not in allowed]
     if bad:
-        raise GlyphError("references", f"references must be letters A–Z or a–z, not {' '.join(bad)}")
+        raise GlyphError("references", f"references must be {_what_is_allowed(allowed)}, not {' '.join(bad)}")
     if len(set(chars)) != len(chars):
         raise GlyphError("references", "a reference character is given twice")
     check_count(len(chars), "characters")
@@ -62,12 +80,13 @@ def check_commands(outlines: dict, max_commands: int) -> None:
                              f"at most {max_commands} (simplify the outline)")
 
 
-def from_font(path: str, chars: str, face: int, max_commands: int) -> References:
+def from_font(path: str, chars: str, face: int, max_commands: int, allowed: str = FULL) -> References:
+    """The glyphs ``chars`` of face ``face`` of a font file; ``allowed``: the checkpoint's set."""
     faces = open_font(path)
     if not 0 <= face < len(faces):
         raise GlyphError("unreadable", f"{path}: no face {face}")
     f = faces[face]
-    chars = check_chars(chars)
+    chars = check_chars(chars, allowed)
     missing = [c for c in chars if not f.has(c)]
     if missing:
         raise GlyphError("missing-letters", f"{os.path.basename(path)} has no glyph for {' '.join(missing)}")
@@ -81,12 +100,14 @@ def from_font(path: str, chars: str, face: int, max_commands: int) -> References
                       source=f.metadata.get("full_name") or os.path.basename(path))
 
 
-def from_svg(files: list, chars: str | None, max_commands: int) -> References:
-    """``files``: paths, or (file name, bytes) pairs."""
+def from_svg(files: list, chars: str | None, max_commands: int, allowed: str = FULL) -> References:
+    """``files``: paths, or (file name, bytes) pairs; ``chars``: the character of each file
+    (None: from the file names); ``allowed``: the checkpoint's set."""
     items = [(os.path.basename(p), read_bytes(p, "SVG file", DEFAULT_MAX_BYTES)) if isinstance(p, str) else p
              for p in files]
     check_count(len(items), "SVG files")
     outlines, notes, advances = read_svg_glyphs(items, list(chars) if chars else None)
+    check_chars("".join(outlines), allowed)
     check_commands(outlines, max_commands)
-    order = [c for c in CHARS if c in outlines]
+    order = [c for c in allowed if c in outlines]
     return References(order, outlines, advances, notes, source="SVG references")

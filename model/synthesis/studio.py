@@ -10,9 +10,11 @@ turns references into codes and codes into images and outlines.
 - encoding: ``references_from_font`` / ``references_from_svg`` (``model.synthesis.references``),
   ``posterior`` (the encoder's μ, log σ² for 1 to ``MAX_REFERENCES`` references),
   ``encode`` (z = μ), ``latent_of`` (a style-map name or a font file);
-- decoding: ``images`` (52 synthesized 64² images and their 256² super-resolution, bilinear
-  ×4 without an SR network), ``candidates`` (sampled sequences), ``preview`` (greedy
-  sequences, temperature 0, for live sliders).
+- decoding: ``images`` (one synthesized 64² image per character of the checkpoint's set,
+  ``chars`` = ``cfg.chars``, and their 256² super-resolution, bilinear ×4 without an SR
+  network), ``candidates`` (sampled sequences), ``preview`` (greedy sequences, temperature
+  0, for live sliders). A checkpoint made before the wider set draws the 52 letters, one of
+  the wider set all 75 characters; references may be any of them.
 
 The rest are thin entries to the modules that own them, kept for the app and the tests:
 ``generate`` / ``refine`` / ``choose`` (``model.synthesis.pipeline``), ``advances``
@@ -25,13 +27,13 @@ import os
 import numpy as np
 import torch
 
-from model import DEFAULT_CHECKPOINT, DEFAULT_NEAREST, DEFAULT_STYLE_MAP
+from model import DEFAULT_CHECKPOINT, DEFAULT_LETTER_BANK, DEFAULT_NEAREST, DEFAULT_STYLE_MAP
+from model.data.letter_bank import LetterBank
 from model.data.nearest import NearestOutlines
 from model.data.style_map import StyleMap
 from model.nets.deepvecfont import load_checkpoint
 from model.outline.files import regular_file
-from model.outline.glyph import CHARS, N_CHARS, GlyphError, GlyphTensor, OutlinePen, canonicalize, draw, path_data, \
-    render
+from model.outline.glyph import GlyphError, GlyphTensor, OutlinePen, canonicalize, draw, path_data, render
 from model.synthesis import output, pipeline, references, spacing
 from model.synthesis.latent import RANDOM_TEMPERATURE  # noqa: F401  (app/ imports it from here)
 from model.synthesis.pool import COMPACTNESS, DEFAULT_SOURCES
@@ -76,7 +78,8 @@ class Studio:
     """Loads a checkpoint (and the style map) once and generates alphabets."""
 
     def __init__(self, checkpoint: str = DEFAULT_CHECKPOINT, style_map: str | None = DEFAULT_STYLE_MAP,
-                 device: str = "cpu", nearest: str | None = DEFAULT_NEAREST):
+                 device: str = "cpu", nearest: str | None = DEFAULT_NEAREST,
+                 letter_bank: str | None = DEFAULT_LETTER_BANK):
         if not os.path.exists(checkpoint):
             raise FileNotFoundError(f"no checkpoint at {checkpoint}")
         self.checkpoint = checkpoint
@@ -91,6 +94,14 @@ class Studio:
                                  f"latent, this checkpoint has {self.cfg.latent}: map ignored")
             self.style_map = None
         self.nearest, self.nearest_problem = self._load_nearest(nearest)
+        # the reader that checks random draws (model.synthesis.draws); without it the check
+        # still refuses empty and noisy draws
+        self.letter_bank = LetterBank.load(letter_bank) if letter_bank and os.path.isfile(letter_bank) else None
+
+    @property
+    def chars(self) -> str:
+        """The characters this checkpoint's networks draw, in slot order (``cfg.chars``)."""
+        return self.cfg.chars
 
     def _load_nearest(self, path: str | None) -> tuple:
         """The nearest-font outline asset → (asset or None, why it is None or None)."""
@@ -110,10 +121,10 @@ class Studio:
     # ------------------------------------------------------------------ references
 
     def references_from_font(self, path: str, chars: str = "ABab", face: int = 0) -> References:
-        return references.from_font(path, chars, face, self.cfg.max_commands)
+        return references.from_font(path, chars, face, self.cfg.max_commands, self.cfg.chars)
 
     def references_from_svg(self, files: list, chars: str | None = None) -> References:
-        return references.from_svg(files, chars, self.cfg.max_commands)
+        return references.from_svg(files, chars, self.cfg.max_commands, self.cfg.chars)
 
     # ---------------------------------------------------------------------- latent
 
@@ -133,7 +144,7 @@ class Studio:
             torch.from_numpy(images)[None],
             torch.from_numpy(np.stack([tensors[c].types for c in refs.chars]).astype(np.int64))[None],
             torch.from_numpy(np.stack([tensors[c].args for c in refs.chars]))[None],
-            torch.tensor([[CHARS.index(c) for c in refs.chars]]),
+            torch.tensor([[cfg.chars.index(c) for c in refs.chars]]),
             torch.tensor([[tensors[c].length for c in refs.chars]]),
             torch.ones(1, R, dtype=torch.bool))
         return mu[0].numpy(), logvar[0].numpy()
@@ -153,18 +164,24 @@ class Studio:
 
     @torch.no_grad()
     def images(self, z: np.ndarray):
-        """The 52 synthesized images of a code: (64² (52, 64, 64), 256² (52, 256, 256))."""
-        img64 = self.model.decode_image(_codes(z, N_CHARS), torch.arange(N_CHARS))
+        """The synthesized images of a code, one per character of ``chars``:
+        (64² (n, 64, 64), 256² (n, 256, 256))."""
+        n = len(self.chars)
+        img64 = self.model.decode_image(_codes(z, n), torch.arange(n))
         img256 = self.sr(img64) if self.sr is not None else torch.nn.functional.interpolate(
             img64[:, None], scale_factor=4, mode="bilinear")[:, 0]
         return img64.numpy(), img256.numpy()
 
     @torch.no_grad()
-    def preview(self, z: np.ndarray, chars: str = CHARS):
+    def preview(self, z: np.ndarray, chars: str | None = None):
         """The cheap view of a code, for live sliders: synthesized 64² images and one greedy
-        (temperature ≈ 0) vector glyph per character, unrefined. → (images (n, 64, 64),
-        {char: outline})."""
-        idx = torch.tensor([CHARS.index(c) for c in chars])
+        (temperature ≈ 0) vector glyph per character of ``chars`` (default: all the
+        checkpoint draws), unrefined. → (images (n, 64, 64), {char: outline})."""
+        chars = self.chars if chars is None else chars
+        missing = [c for c in chars if c not in self.chars]
+        if missing:
+            raise GlyphError("unknown-char", f"this checkpoint does not draw {' '.join(missing)}")
+        idx = torch.tensor([self.chars.index(c) for c in chars], dtype=torch.long)
         zt = _codes(z, len(chars)).contiguous()
         img = self.model.decode_image(zt, idx).numpy()
         types, args = self.model.sample_sequences(zt, idx, n=1, temperature=0.0)
@@ -172,12 +189,14 @@ class Studio:
 
     @torch.no_grad()
     def candidates(self, z: np.ndarray, n: int = 20, temperature: float = 0.6, seed: int = 0):
-        """n sampled outlines per character: list (52) of lists of outlines (empty ones left out)."""
+        """n sampled outlines per character: a list over ``chars`` of lists of outlines (empty
+        ones left out)."""
         gen = torch.Generator().manual_seed(seed)
-        types, args = self.model.sample_sequences(_codes(z, N_CHARS).contiguous(), torch.arange(N_CHARS), n=n,
+        m = len(self.chars)
+        types, args = self.model.sample_sequences(_codes(z, m).contiguous(), torch.arange(m), n=n,
                                                   temperature=temperature, generator=gen)
         out = []
-        for c in range(N_CHARS):
+        for c in range(m):
             outlines = (_sequence_outline(types[c, k], args[c, k]) for k in range(n))
             out.append([canonicalize(o) for o in outlines if o])
         return out
@@ -201,8 +220,8 @@ class Studio:
         return pipeline.choose(res, char, index)
 
     def advances(self, z, outlines: dict, refs: References | None) -> dict:
-        """Advance widths in em (``model.synthesis.spacing``)."""
-        return spacing.advances(self.style_map, z, outlines, refs)
+        """Advance widths in em of every character of ``chars`` (``model.synthesis.spacing``)."""
+        return spacing.advances(self.style_map, z, outlines, refs, self.chars)
 
     def write(self, res: pipeline.Result, out: str, name: str = "DeepVecFont Generated",
               extra: dict | None = None) -> dict:
