@@ -16,6 +16,7 @@ import gradio as gr
 
 from model.outline.glyph import CHARS
 from model.report import preview as P
+from model.synthesis.draws import checked_random_latent
 
 from . import checks, html, session
 from .downloads import Downloads
@@ -114,9 +115,10 @@ class Generate:
         def run():
             settings, temp = checks.settings(refine, seed, samples, text), checks.temperature(temperature)
             s = settings[1]
-            z = P.random_latent(self.studio.cfg.latent, s, temp)
+            z, draws = checked_random_latent(self.studio, s, temp, self.studio.letter_bank)
             yield from self._generate(state, z, None, f"Random seed {s} T={temp:g}", "the latent prior",
-                                      {"random": {"seed": s, "temperature": temp}}, settings, progress)
+                                      {"random": {"seed": s, "temperature": temp, "draws": draws["draws"],
+                                                  "passed_check": draws["passed"]}}, settings, progress)
 
         yield from _guarded(run())
 

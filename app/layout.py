@@ -55,6 +55,8 @@ def build(studio, work_dir: str | None = None, session_ttl: float = DEFAULT_TTL_
     c = {}
     ttl = max(1, int(session_ttl))
     with gr.Blocks(title="DeepVecFont studio", delete_cache=(max(1, min(1800, ttl // 2)), ttl)) as demo:
+        # one dict per session, made by session.initial; ended by app.expiry once idle for the TTL
+        # (not time_to_live, which counts from the last write and leaves Gradio's copy of the page)
         c["state"] = gr.State(session.initial, delete_callback=expiry.ended)
         gr.HTML(html.TITLE)
         _map_panel(c, fonts, list(getattr(studio, "warnings", [])))
@@ -71,7 +73,7 @@ def build(studio, work_dir: str | None = None, session_ttl: float = DEFAULT_TTL_
         demo.load(gen.interp_preview, preview_in, c["live"], api_name=False)
         demo.load(gen.interp_strip, [c["a"], c["b"], c["word"], c["state"]], c["strip"], api_name=False)
     demo.queue(default_concurrency_limit=1, max_size=64)
-    demo.dvf = {"downloads": downloads, "expiry": expiry}  # for the tests and app.soak to look into
+    demo.dvf = {"downloads": downloads, "expiry": expiry}  # for the tests to look into
     return demo, {"css": CSS, "allowed_paths": [stylemap.PLOTLY_JS, downloads.work], "theme": THEME,
                   "app_kwargs": {"lifespan": expiry.lifespan}}
 

@@ -216,8 +216,8 @@ def test_interpolation_ends_are_the_fonts_themselves(app, client):
     names = studio.style_map.names()
     a, b = names[0], names[-1]
     za, zb = studio.style_map.latents[0], studio.style_map.latents[-1]
-    own_a, _ = studio.preview(za)
-    own_b, _ = studio.preview(zb)
+    own_a, _ = studio.preview(za, CHARS)  # the letters the page previews
+    own_b, _ = studio.preview(zb, CHARS)
     views = {t: _cell_images(client.predict(a, b, t, "", api_name="/interp_preview")) for t in (0.0, 0.5, 1.0)}
     for t, cells in views.items():
         assert sorted(cells) == sorted(CHARS), t
@@ -225,7 +225,7 @@ def test_interpolation_ends_are_the_fonts_themselves(app, client):
     tol = 1 / 255 + 1e-6  # the images travel as 8-bit PNG
     assert np.abs(stack[0.0] - own_a).max() <= tol
     assert np.abs(stack[1.0] - own_b).max() <= tol
-    own_mid, _ = studio.preview(interpolate(za, zb, 0.5))
+    own_mid, _ = studio.preview(interpolate(za, zb, 0.5), CHARS)
     assert np.abs(stack[0.5] - own_mid).max() <= tol
     if np.abs(own_a - own_b).mean() > 1e-3:  # a model whose images tell the two fonts apart
         assert np.abs(stack[0.5] - own_a).mean() > 1e-4 and np.abs(stack[0.5] - own_b).mean() > 1e-4
@@ -358,7 +358,7 @@ def test_bound_to_this_machine_by_default(app):
 
 
 def test_idle_sessions_end_and_free_their_state_and_files(tiny_checkpoint, tiny_nearest, tmp_path):
-    """A studio with a 3 s session TTL: three sessions that each made a font are, once idle,
+    """A studio with a 4 s session TTL: three sessions that each made a font are, once idle,
     gone from Gradio's store, their fonts are garbage (the weak references die) and their
     download folders are deleted; the next request of one of them starts afresh."""
     import gc
@@ -368,26 +368,27 @@ def test_idle_sessions_end_and_free_their_state_and_files(tiny_checkpoint, tiny_
     from app.__main__ import launch
 
     ckpt, smap = tiny_checkpoint
-    demo, url = launch(ckpt, smap, port=_free_port(), block=False, nearest=tiny_nearest, session_ttl=3,
+    demo, url = launch(ckpt, smap, port=_free_port(), block=False, nearest=tiny_nearest, session_ttl=4,
                        work_dir=str(tmp_path / "work"))
     try:
         holder, downloads = demo.state_holder, demo.dvf["downloads"]
-        clients = [Client(url, verbose=False) for _ in range(3)]
+        clients, alive, folders = [Client(url, verbose=False) for _ in range(3)], [], []
         for i, c in enumerate(clients):
-            assert _named(c.predict(30 + i, 1.0, False, 2, "Ab", api_name="/random_font"))["status"].startswith(
-                "Generated")
-        fonts = [v["current"]["result"] for ss in list(holder.session_data.values())
-                 for v in ss.state_data.values() if isinstance(v, dict) and v.get("current")]
-        assert len(fonts) == 3 and len(holder.session_data) == 3
-        assert len(downloads.sessions()) == 3 and all(os.listdir(os.path.join(downloads.work, s))
-                                                      for s in downloads.sessions())
-        alive = [weakref.ref(r.images256) for r in fonts]  # the bulk of a session's memory
-        del fonts
+            out = _named(c.predict(30 + i, 1.0, False, 2, "Ab", api_name="/random_font"))
+            assert out["status"].startswith("Generated"), out["status"]
+            # just made: the session's state holds its font, and its folder its files
+            state = next(v for v in holder.session_data[c.session_hash].state_data.values() if isinstance(v, dict))
+            alive.append(weakref.ref(state["current"]["result"].images256))  # the bulk of a session's memory
+            folders.append(downloads.folder(state["id"]))
+            assert os.listdir(folders[-1])
+            del state
+        assert len(set(folders)) == 3
         end = time.time() + 60
         while time.time() < end and (holder.session_data or downloads.sessions()):
             time.sleep(0.5)
         gc.collect()
         assert len(holder.session_data) == 0 and downloads.sessions() == []
+        assert not any(os.path.exists(f) for f in folders)
         assert [r() for r in alive] == [None, None, None]
         assert demo.dvf["expiry"].ended_count == 3
         assert "Generate a font" in clients[0].predict("Ab", api_name="/typeset")
