@@ -87,10 +87,17 @@ def from_font(path: str, chars: str, face: int, max_commands: int, allowed: str 
         raise GlyphError("unreadable", f"{path}: no face {face}")
     f = faces[face]
     chars = check_chars(chars, allowed)
+    name = os.path.basename(path)
     missing = [c for c in chars if not f.has(c)]
+    if missing and len(f.missing(LETTERS)) == len(LETTERS):
+        raise GlyphError("symbol-cmap", f"{name} is a symbol or dingbat font: it has none of the letters A–Z a–z")
     if missing:
-        raise GlyphError("missing-letters", f"{os.path.basename(path)} has no glyph for {' '.join(missing)}")
+        raise GlyphError("missing-letters", f"{name} has no glyph for {' '.join(missing)}")
     outlines = {c: f.outline(c) for c in chars}
+    heavy = [c for c, o in outlines.items() if command_count(o) > max_commands]
+    if len(heavy) > 1 and len(heavy) * 4 >= 3 * len(outlines):
+        raise GlyphError("symbol-cmap", f"{name} looks like a symbol or dingbat font: its {' '.join(heavy)} are "
+                                        f"pictures of more than {max_commands} drawing commands, not letters")
     check_commands(outlines, max_commands)
     notes = []
     if f.metadata.get("variable_axes"):
