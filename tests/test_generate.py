@@ -254,3 +254,39 @@ def test_letters_only_checkpoint_refuses_a_digit_reference(chars, letters_checkp
     assert code == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert "letters only" in err and f"not {chars[1]}" in err
     assert not (tmp_path / "o").exists()
+
+
+def test_references_come_back_as_given(tiny_checkpoint, dejavu_serif, tmp_path):
+    """The glyphs the user gave are in svg/ and font.otf as given (pixels compared with the
+    font's own rendering), with their own advances; --regenerate-references draws them anew."""
+    import cairosvg
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    from model.outline.glyph import render
+
+    ckpt, smap = tiny_checkpoint
+    face = open_font(dejavu_serif)[0]
+    out = tmp_path / "kept"
+    r = run_cli("few-shot", "--font", dejavu_serif, "--chars", "ABab", "--out", str(out), "--checkpoint", ckpt,
+                "--style-map", smap, "--samples", "2")
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    truth = render([face.direct_svg_path(c) for c in "ABab"], 256)
+    for c, want in zip("ABab", truth):
+        png = cairosvg.svg2png(bytestring=(out / s["glyphs"][c]).read_bytes(), output_width=256, output_height=256,
+                               background_color="white")
+        got = 1 - np.asarray(Image.open(io.BytesIO(png)).convert("L"), np.float32) / 255
+        assert np.abs(got - want).mean() <= 0.003, c
+        assert s["scores"][c]["source"] == "reference"
+        assert abs(s["advances_em"][c] - face.advance(c)) < 1e-3
+    font = TTFont(str(out / "font.otf"))
+    assert abs(font["hmtx"][font.getBestCmap()[ord("A")]][0] / font["head"].unitsPerEm - face.advance("A")) < 2e-3
+    again = tmp_path / "regen"
+    r = run_cli("few-shot", "--font", dejavu_serif, "--chars", "ABab", "--out", str(again), "--checkpoint", ckpt,
+                "--style-map", smap, "--samples", "2", "--no-refine", "--regenerate-references")
+    assert r.returncode == 0, r.stderr
+    s2 = json.loads((again / "summary.json").read_text())
+    assert all(s2["scores"][c]["source"] != "reference" for c in "ABab")

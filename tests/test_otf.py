@@ -69,3 +69,28 @@ def test_glyphs_outside_the_set_are_named_and_ordered_after_it(tmp_path, dejavu_
     assert font.getGlyphOrder() == [".notdef", "space", "A", "zero", "eacute"]
     assert font.getBestCmap()[ord("é")] == "eacute"
     assert otf_glyph_name("\u4e00") == "uni4E00"
+
+
+def test_outer_contours_run_counter_clockwise_as_cff_wants(tmp_path, dejavu_sans):
+    """PostScript outlines: the outer contour of every glyph counter-clockwise (positive area
+    in font units, y up), counters the other way — the canvas's TrueType-like order reversed."""
+    from fontTools.pens.areaPen import AreaPen
+    from fontTools.pens.recordingPen import DecomposingRecordingPen
+
+    face = open_font(dejavu_sans)[0]
+    path = build_otf(str(tmp_path / "font.otf"), {c: face.outline(c) for c in CHARS},
+                     {c: face.advance(c) for c in CHARS})
+    glyphs = TTFont(path).getGlyphSet()
+    for c in CHARS:
+        pen = AreaPen(glyphs)
+        glyphs[glyph_name(c)].draw(pen)
+        assert pen.value > 0, f"{c}: the outline runs clockwise"
+        rec = DecomposingRecordingPen(glyphs)
+        glyphs[glyph_name(c)].draw(rec)
+        areas, cur = [], AreaPen()
+        for op, args in rec.value:
+            getattr(cur, op)(*args)
+            if op == "closePath":
+                areas.append(cur.value)
+                cur = AreaPen()
+        assert max(areas, key=abs) > 0, f"{c}: its largest contour runs clockwise"

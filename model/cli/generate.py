@@ -45,6 +45,8 @@ def _common(sp):
     sp.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
     sp.add_argument("--samples", type=int, default=20, help="candidates per glyph (N_s)")
     sp.add_argument("--no-refine", action="store_true")
+    sp.add_argument("--regenerate-references", action="store_true",
+                    help="draw the reference glyphs with the model too, instead of keeping them as given")
     sp.add_argument("--name", default=None, help="family name of the OpenType font")
     sp.add_argument("--seed", type=int, default=0)
     sp.add_argument("--seq-temperature", type=float, default=0.6)
@@ -113,7 +115,8 @@ def main(argv=None):
                    temperature=a.temperature)
         res = make_font(studio, d, samples=a.samples, refine=not a.no_refine, seed=a.seed,
                         temperature=a.seq_temperature, sources=[s.strip() for s in a.sources.split(",") if s.strip()],
-                        k_nearest=a.k_nearest, compactness=a.compactness)
+                        k_nearest=a.k_nearest, compactness=a.compactness,
+                        keep_references=not a.regenerate_references)
         studio.write(res, a.out, a.name or d.name, d.extra)
     except (GlyphError, FileNotFoundError) as e:
         print(f"error: {' '.join(str(e).split())}", file=sys.stderr)

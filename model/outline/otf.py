@@ -18,6 +18,7 @@ import unicodedata
 from fontTools.agl import UV2AGL
 from fontTools.fontBuilder import FontBuilder
 from fontTools.pens.boundsPen import BoundsPen
+from fontTools.pens.reverseContourPen import ReverseContourPen
 from fontTools.pens.t2CharStringPen import T2CharStringPen
 from fontTools.pens.transformPen import TransformPen
 
@@ -88,7 +89,8 @@ def build_otf(path: str, outlines: dict, advances: dict, family: str = "DeepVecF
         pen = T2CharStringPen(adv, None)
         bounds = BoundsPen(None)
         tf = canvas_to_font(adv / UPM)
-        draw_outline(outlines[c], TransformPen(pen, tf))
+        # the canvas's outer contours run clockwise (TrueType's way); CFF wants them counter-clockwise
+        draw_outline(outlines[c], TransformPen(ReverseContourPen(pen), tf))
         draw_outline(outlines[c], TransformPen(bounds, tf))
         charstrings[glyph_name(c)] = pen.getCharString()
         lsb = int(round(bounds.bounds[0])) if bounds.bounds else 0

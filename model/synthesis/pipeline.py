@@ -66,6 +66,7 @@ class Result:
     compactness: float = P.COMPACTNESS
     refined: bool = False
     chars: str = LETTERS  # the characters of the glyphs and images, in slot order
+    kept: list = field(default_factory=list)  # reference characters kept as the user gave them
 
     def slot(self, char: str) -> int:
         """The index of a character's images."""
@@ -128,7 +129,7 @@ def make_font(studio, d: Design, **options) -> Result:
 
 def generate(studio, z: np.ndarray, refs: References | None = None, samples: int = 20, refine: bool = True,
              seed: int = 0, temperature: float = 0.6, keep: int = 3, sources=P.DEFAULT_SOURCES, k_nearest: int = 1,
-             compactness: float = P.COMPACTNESS, progress=None) -> Result:
+             compactness: float = P.COMPACTNESS, progress=None, keep_references: bool = True) -> Result:
     """The whole pipeline for one latent code: gather the candidate pool (``sources``:
     model samples, the ``k_nearest`` training fonts' glyphs aligned to the synthesized
     image, the synthesized image traced and simplified), score every candidate with
@@ -166,6 +167,8 @@ def generate(studio, z: np.ndarray, refs: References | None = None, samples: int
     res = Result(np.asarray(z), img64, img256, raw, dict(raw), {}, refs.chars if refs else [],
                  {k: round(v, 3) for k, v in seconds.items()}, pool=pool, choice=choice, budgets=budgets,
                  sources=list(sources), compactness=compactness, chars=chars)
+    if refs and keep_references:
+        keep_given(res, refs)
     res.advances = studio.advances(z, res.final, refs)
     if studio.style_map is not None:
         idx, d = studio.style_map.nearest(z, 3)
@@ -176,6 +179,22 @@ def generate(studio, z: np.ndarray, refs: References | None = None, samples: int
     if refine:
         refine_result(res, progress)
     return res
+
+
+def keep_given(res: Result, refs: References) -> None:
+    """The user's reference glyphs become the chosen candidates of their characters, as given
+    (already on the canvas; source "reference"): refinement leaves them alone, and the other
+    candidates stay in the pool to switch to."""
+    chars = [c for c in refs.chars if c in res.pool]
+    rendered = render([path_data(refs.outlines[c]) for c in chars], 256)
+    for c, img in zip(chars, rendered):
+        l1 = float(np.abs(img - res.images256[res.slot(c)]).mean())
+        cand = P.Candidate("reference", refs.source or "as given", refs.outlines[c], stage="fine",
+                           raw_l1=l1, l1=l1, score=0.0, coarse_score=0.0, ink=float(img.sum()))
+        res.pool[c].append(cand)
+        res.choice[c] = len(res.pool[c]) - 1
+        res.raw[c] = res.final[c] = refs.outlines[c]
+        res.kept.append(c)
 
 
 # --------------------------------------------------------------------- refinement
@@ -242,14 +261,15 @@ def refine_result(res: Result, progress=None, fine_all: bool = False) -> Result:
     ``fine_all`` takes every source's best to the fine stage (the evaluation measures
     each source alone that way); the choice still follows the margin rule."""
     t2 = time.perf_counter()
-    flat = [(c, cand) for c in res.chars for cand in res.pool.get(c, [])]
+    flat = [(c, cand) for c in res.chars if c not in res.kept for cand in res.pool.get(c, [])]
     if flat:
         coarse_stage(res, flat)
         if progress:
             progress(0.5)
-        fine_stage(res, _survivors(res, fine_all))
+        fine_stage(res, [(c, x) for c, x in _survivors(res, fine_all) if c not in res.kept])
         for c in res.chars:
-            _pick(res, c)
+            if c not in res.kept:
+                _pick(res, c)
         if progress:
             progress(1.0)
     dt = time.perf_counter() - t2

@@ -48,7 +48,7 @@ TYPICAL_LETTER = 20.7
 class Candidate:
     """One candidate outline of a glyph in the pool."""
 
-    source: str  # model | nearest | trace
+    source: str  # model | nearest | trace | reference (the user's own glyph, kept as given)
     detail: str  # "sample 3", the nearest font's name, "vtracer"
     raw: list  # the outline as it entered the pool
     outline: list = None  # refined as far as ``stage``
@@ -70,7 +70,8 @@ class Candidate:
 
     def label(self) -> str:
         return {"model": f"model {self.detail}", "nearest": f"nearest font {self.detail}",
-                "trace": f"traced image ({self.detail})"}.get(self.source, self.source)
+                "trace": f"traced image ({self.detail})",
+                "reference": f"your reference ({self.detail})"}.get(self.source, self.source)
 
 
 def compactness(commands: int, budget: int, weight: float) -> float:
