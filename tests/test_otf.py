@@ -94,3 +94,35 @@ def test_outer_contours_run_counter_clockwise_as_cff_wants(tmp_path, dejavu_sans
                 areas.append(cur.value)
                 cur = AreaPen()
         assert max(areas, key=abs) > 0, f"{c}: its largest contour runs clockwise"
+
+
+FONTFORGE_CHECK = """
+import fontforge, json, sys
+f = fontforge.open(sys.argv[1])
+flags = {0x4: "self-intersecting", 0x8: "wrong-direction", 0x20: "missing-extrema", 0x2: "open"}
+out = {name: 0 for name in flags.values()}
+for g in f.glyphs():
+    if g.isWorthOutputting() and g.glyphname not in (".notdef", "space"):
+        v = g.validate(1)
+        for bit, name in flags.items():
+            out[name] += bool(v & bit)
+print(json.dumps(out))
+"""
+
+
+def test_fontforge_validate_finds_no_wrong_direction(tmp_path, dejavu_sans):
+    """FontForge (Debian's, scripted) judges a font written by build_otf: no glyph runs the
+    wrong way and none is open."""
+    import json
+    import subprocess
+
+    face = open_font(dejavu_sans)[0]
+    path = build_otf(str(tmp_path / "font.otf"), {c: face.outline(c) for c in CHARS},
+                     {c: face.advance(c) for c in CHARS})
+    script = tmp_path / "check.py"
+    script.write_text(FONTFORGE_CHECK)
+    r = subprocess.run(["fontforge", "-quiet", "-lang=py", "-script", str(script), path], capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 0, r.stderr[-500:]
+    counts = json.loads(r.stdout.strip().splitlines()[-1])
+    assert counts["wrong-direction"] == 0 and counts["open"] == 0, counts
