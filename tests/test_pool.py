@@ -77,7 +77,7 @@ def test_outline_asset_decodes_the_dataset(dejavu_dataset, tiny_nearest):
 def test_pool_is_never_worse_than_the_best_single_source(studio, dejavu_serif):
     refs = studio.references_from_font(dejavu_serif, "ABab")
     z = studio.encode(refs)
-    kw = dict(samples=4, seed=0, compactness=0.0)
+    kw = dict(samples=4, seed=0, compactness=0.0, keep_references=False)  # every glyph competes here
     single = {}
     for s in ("model", "nearest", "trace"):
         res = studio.generate(z, refs, sources=[s], **kw)
@@ -126,7 +126,8 @@ def test_summary_records_source_scores_and_commands(tiny_checkpoint, tiny_neares
     assert s["sources"] == ["model", "nearest", "trace"]
     for c in CHARS:
         e = s["scores"][c]
-        assert e["source"] in ("model", "nearest", "trace")
+        # the references (A B a b by default) come back as given; every other glyph is generated
+        assert e["source"] == "reference" if c in "ABab" else e["source"] in ("model", "nearest", "trace")
         assert e["refined_l1"] <= e["raw_l1"] + 1e-3
         assert e["commands"] == s["commands"][c] > 0
         assert sum(x["chosen"] for x in s["pool"][c]) == 1
