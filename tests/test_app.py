@@ -144,7 +144,9 @@ def test_each_glyph_shows_its_source_and_can_switch_candidate(app, client, serif
                                 api_name="/fewshot_svg"))
     assert out["status"].startswith("Generated"), out["status"]
     sources = re.findall(r'data-char="(.)" data-source="(\w+)"', out["grid"])
-    assert len(sources) == 52 and {s for _, s in sources} <= {"model", "nearest", "trace"}
+    # the uploaded references come back as given ("reference"); the rest are generated
+    assert len(sources) == 52 and {s for _, s in sources} <= {"model", "nearest", "trace", "reference"}
+    assert dict(sources)["g"] != "reference"
     assert len(re.findall(r'class="dvf-src dvf-src-(\w+)"', out["grid"])) == 52
     with _zip(url, out) as z:
         summary = json.loads(z.read("summary.json"))
