@@ -168,3 +168,29 @@ def tiny_nearest(tmp_path_factory, dejavu_dataset):
     path = str(tmp_path_factory.mktemp("nearest") / "nearest_outlines.npz")
     pack(dejavu_dataset, path, progress=False)
     return path
+
+
+def build_picture_font(path: str, family: str, points: list, advance: int = 800) -> str:
+    """An OpenType/CFF font whose 52 letters are all the same closed polygon ``points``
+    (font units): a font no reader can read, or a dingbat font's pictures."""
+    names = [".notdef", "space"] + [f"pic{i}" for i in range(52)]
+    fb = FontBuilder(1000, isTTF=False)
+    fb.setupGlyphOrder(names)
+    fb.setupCharacterMap({32: "space", **{ord(c): f"pic{i}" for i, c in enumerate(CHARS)}})
+    strings = {}
+    for n in names:
+        pen = T2CharStringPen(advance, None)
+        if n.startswith("pic"):
+            pen.moveTo(points[0])
+            for p in points[1:]:
+                pen.lineTo(p)
+            pen.closePath()
+        strings[n] = pen.getCharString()
+    fb.setupCFF(f"{family}-Regular", {"FullName": family}, strings, {})
+    fb.setupHorizontalMetrics({n: (advance, 50) for n in names})
+    fb.setupHorizontalHeader(ascent=900, descent=-250)
+    fb.setupNameTable({"familyName": family, "styleName": "Regular"})
+    fb.setupOS2(sTypoAscender=900, usWinAscent=900, usWinDescent=250)
+    fb.setupPost()
+    fb.save(path)
+    return path

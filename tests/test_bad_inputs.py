@@ -90,34 +90,13 @@ def test_a_variable_font_is_read_at_its_default_instance_and_says_so(tmp_path, d
 def test_a_dingbat_font_is_named_a_symbol_font(tmp_path, dejavu_sans):
     """A font without letters, and one whose 'letters' are pictures, are called symbol fonts,
     not 'missing glyphs' or 'too many commands'."""
-    from fontTools.fontBuilder import FontBuilder
-    from fontTools.pens.t2CharStringPen import T2CharStringPen
-
+    from conftest import build_picture_font
     from model.outline.glyph import GlyphError
     from model.synthesis.references import from_font
 
-    names = [".notdef"] + [f"pic{i}" for i in range(52)]
-    fb = FontBuilder(1000, isTTF=False)
-    fb.setupGlyphOrder(names)
-    fb.setupCharacterMap({ord(c): f"pic{i}" for i, c in enumerate("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz")})
-    strings = {}
-    for n in names:
-        pen = T2CharStringPen(800, None)
-        if n != ".notdef":  # a star of 80 points: a picture, not a letter
-            for k in range(80):
-                r = 350 if k % 2 else 150
-                angle = 2 * 3.14159265 * k / 80
-                xy = (400 + r * math.cos(angle), 350 + r * math.sin(angle))
-                (pen.moveTo if k == 0 else pen.lineTo)(xy)
-            pen.closePath()
-        strings[n] = pen.getCharString()
-    fb.setupCFF("Pictures-Regular", {"FullName": "Pictures"}, strings, {})
-    fb.setupHorizontalMetrics({n: (800, 50) for n in names})
-    fb.setupHorizontalHeader(ascent=900, descent=-250)
-    fb.setupNameTable({"familyName": "Pictures", "styleName": "Regular"})
-    fb.setupOS2(sTypoAscender=900, usWinAscent=900, usWinDescent=250)
-    fb.setupPost()
-    fb.save(str(tmp_path / "Pictures.otf"))
+    star = [(400 + (350 if k % 2 else 150) * math.cos(2 * math.pi * k / 80),
+             350 + (350 if k % 2 else 150) * math.sin(2 * math.pi * k / 80)) for k in range(80)]
+    build_picture_font(str(tmp_path / "Pictures.otf"), "Pictures", star)  # 80-point stars: pictures
     with pytest.raises(GlyphError, match="symbol or dingbat font"):
         from_font(str(tmp_path / "Pictures.otf"), "ABab", 0, 50)
     dingbats = "/usr/share/fonts/type1/urw-base35/D050000L.t1"  # fonts-urw-base35 (scripts/install-system.sh)

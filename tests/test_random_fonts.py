@@ -4,13 +4,11 @@ tesseract as the outside reader of a font set in text."""
 import numpy as np
 import pytest
 import torch
-from fontTools.fontBuilder import FontBuilder
-from fontTools.pens.t2CharStringPen import T2CharStringPen
 
+from conftest import build_picture_font
 from model.data.dataset import load_split
 from model.data.density import LatentDensity
 from model.data.letter_bank import LetterBank, build
-from model.outline.charset import LETTERS
 from model.report import ocr
 from model.synthesis.draws import MAX_TRIES, check_images, checked_random_latent
 from model.synthesis.latent import random_latent
@@ -81,30 +79,8 @@ def test_density_samples_around_the_codes():
     assert d.log_density(centres).min() > d.log_density(np.zeros((1, 8)))[0]
 
 
-def _box_font(path):
-    """Every letter drawn as the same filled box: legible to nobody."""
-    names = [".notdef", "space"] + [f"g{i}" for i in range(52)]
-    fb = FontBuilder(1000, isTTF=False)
-    fb.setupGlyphOrder(names)
-    fb.setupCharacterMap({32: "space", **{ord(c): f"g{i}" for i, c in enumerate(LETTERS)}})
-    strings = {}
-    for n in names:
-        pen = T2CharStringPen(600, None)
-        if n.startswith("g"):
-            pen.moveTo((50, 0)), pen.lineTo((550, 0)), pen.lineTo((550, 700)), pen.lineTo((50, 700)), pen.closePath()
-        strings[n] = pen.getCharString()
-    fb.setupCFF("Boxes-Regular", {"FullName": "Boxes"}, strings, {})
-    fb.setupHorizontalMetrics({n: (600, 50) for n in names})
-    fb.setupHorizontalHeader(ascent=900, descent=-250)
-    fb.setupNameTable({"familyName": "Boxes", "styleName": "Regular"})
-    fb.setupOS2(sTypoAscender=900, usWinAscent=900, usWinDescent=250)
-    fb.setupPost()
-    fb.save(path)
-    return path
-
-
 def test_tesseract_reads_a_real_font_and_not_boxes(dejavu_sans, tmp_path):
     assert ocr.available(), "tesseract-ocr is installed by scripts/install-system.sh"
     assert ocr.font_cer(dejavu_sans) <= 0.02
-    assert ocr.font_cer(_box_font(str(tmp_path / "boxes.otf"))) >= 0.5
+    assert ocr.font_cer(build_picture_font(str(tmp_path / "boxes.otf"), "Boxes", [(50, 0), (550, 0), (550, 700), (50, 700)], 600)) >= 0.5
     assert ocr.cer("abc def", "abc  dxf") == pytest.approx(1 / 7)
