@@ -38,7 +38,7 @@ def check_contract(out, refs, chars=FULL):
     assert s["checkpoint"]
     font = TTFont(str(out / "font.otf"))
     cmap = font.getBestCmap()
-    assert {cp: cmap[cp] for cp in cmap if cp != 32} == {ord(c): glyph_name(c) for c in chars}
+    assert {cp: cmap[cp] for cp in cmap if cp not in (0x20, 0xA0)} == {ord(c): glyph_name(c) for c in chars}
     face = open_font(str(out / "font.otf"))[0]
     ink = render([face.direct_svg_path(c) for c in chars], 64).sum((1, 2))
     assert (ink > 0).all(), [c for c, v in zip(chars, ink) if v == 0]
@@ -235,7 +235,7 @@ def test_letters_only_checkpoint_writes_52_glyphs(letters_checkpoint, tiny_check
     assert sorted(os.listdir(out / "svg")) == sorted(svg_filename(c) for c in LETTERS)
     assert len(os.listdir(out / "raw")) == 52
     cmap = TTFont(str(out / "font.otf")).getBestCmap()
-    assert set(cmap) <= {32} | {ord(c) for c in LETTERS}
+    assert set(cmap) <= {0x20, 0xA0} | {ord(c) for c in LETTERS}
     assert not any("have no" in n for n in s["notes"])
 
 

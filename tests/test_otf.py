@@ -51,7 +51,7 @@ def test_full_character_set_maps_code_points_to_agl_names(tmp_path, dejavu_sans)
     assert [cmap[cp] for cp in range(0x30, 0x3A)] == ["zero", "one", "two", "three", "four", "five", "six",
                                                         "seven", "eight", "nine"]
     assert cmap[ord('"')] == "quotedbl" and cmap[ord(".")] == "period" and cmap[ord("&")] == "ampersand"
-    assert font.getGlyphOrder() == [".notdef", "space"] + [glyph_name(c) for c in FULL]
+    assert font.getGlyphOrder() == [".notdef", "space", "uni00A0"] + [glyph_name(c) for c in FULL]
     again = open_font(path)[0]
     a = render([again.direct_svg_path(c) for c in "0.&\""], 128)
     b = render([face.direct_svg_path(c) for c in "0.&\""], 128)
@@ -66,7 +66,7 @@ def test_glyphs_outside_the_set_are_named_and_ordered_after_it(tmp_path, dejavu_
     outlines = {"é": face.outline("e"), "A": face.outline("A"), "0": face.outline("0")}  # é: any outline
     path = build_otf(str(tmp_path / "x.otf"), outlines, {c: 0.6 for c in outlines})
     font = TTFont(path)
-    assert font.getGlyphOrder() == [".notdef", "space", "A", "zero", "eacute"]
+    assert font.getGlyphOrder() == [".notdef", "space", "uni00A0", "A", "zero", "eacute"]
     assert font.getBestCmap()[ord("é")] == "eacute"
     assert otf_glyph_name("\u4e00") == "uni4E00"
 

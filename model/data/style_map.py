@@ -10,7 +10,9 @@ The file is a plain ``.npz`` (no pickles): arrays ``latents`` (N, latent) float1
 string with a record per font (full name, family, style, weight class, italic angle, width
 class, serif hint, licence, dataset row), and ``thumbs`` (N, 3, 32, 32) uint8 renderings of
 A, a and g for hover previews, and the ``density_*`` arrays of a ``LatentDensity`` fitted to
-the codes (``model.data.density``: random fonts are drawn from it). The app draws it;
+the codes (``model.data.density``), and ``metrics`` (N, len(``fontinfo.ROW_FIELDS``)) float32:
+each font's vertical metrics, x-height, cap height, weight, width, slope and monospace
+(``model.outline.fontinfo.to_row``; NaN unknown; absent from maps made before it). The app draws it;
 generation uses it to name the nearest fonts of a new design and to borrow their metrics.
 """
 from __future__ import annotations
@@ -21,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from model.data.density import LatentDensity
+from model.outline import fontinfo
 
 THUMB_CHARS = "Aag"
 
@@ -33,6 +36,7 @@ class StyleMap:
     meta: list  # dicts
     thumbs: np.ndarray | None = None  # (N, len(THUMB_CHARS), 32, 32) uint8 coverage, for hover previews
     density: LatentDensity | None = None  # where the codes lie (random fonts are drawn from it)
+    metrics: np.ndarray | None = None  # (N, len(fontinfo.ROW_FIELDS)): what the fonts say of themselves
 
     def __len__(self):
         return len(self.meta)
@@ -69,6 +73,8 @@ class StyleMap:
         extra = {} if self.thumbs is None else {"thumbs": self.thumbs.astype(np.uint8)}
         if self.density is not None:
             extra.update(self.density.arrays())
+        if self.metrics is not None:
+            extra["metrics"] = self.metrics.astype(np.float32)
         np.savez_compressed(path, latents=self.latents.astype(np.float16), xy=self.xy.astype(np.float32),
                             advance=self.advance.astype(np.float16), meta=np.array(json.dumps(self.meta)), **extra)
 
@@ -78,4 +84,13 @@ class StyleMap:
             arrays = {k: f[k] for k in f.files}
         return cls(arrays["latents"].astype(np.float32), arrays["xy"].astype(np.float32),
                    arrays["advance"].astype(np.float32), json.loads(str(arrays["meta"])),
-                   arrays.get("thumbs"), LatentDensity.from_arrays(arrays))
+                   arrays.get("thumbs"), LatentDensity.from_arrays(arrays), arrays.get("metrics"))
+
+    def font_info(self, z: np.ndarray, k: int = 5):
+        """The metrics and style the ``k`` fonts nearest to ``z`` share (``fontinfo.median``), or
+        None for a map without metrics."""
+        if self.metrics is None or self.metrics.shape[1] != len(fontinfo.ROW_FIELDS):
+            return None
+        idx, _ = self.nearest(z, k)
+        names = ", ".join(self.meta[i]["full_name"] for i in idx)
+        return fontinfo.median(self.metrics[idx], f"the {len(idx)} nearest training fonts' metrics ({names})")

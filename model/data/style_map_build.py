@@ -2,7 +2,8 @@
 a dataset split: each font's z = μ from the references A B a b (``encode_split``), a 2-D
 T-SNE of those codes (scikit-learn, perplexity 30, or (n − 1)/3 but at least 2 for n < 91
 fonts; PCA init, seed 0), the advance widths and 32² thumbnails of A, a and g averaged down from the
-split's 64² images, and the fonts' display names and metadata (``compute``).
+split's 64² images, the fonts' display names and metadata, and what their files say of their
+metrics and style (``font_metrics``) (``compute``).
 The command line is ``python -m model.cli.style_map``.
 """
 from __future__ import annotations
@@ -15,8 +16,9 @@ from model.data.batches import DEFAULT_REFS, Batcher
 from model.data.dataset import load_split
 from model.data.style_map import THUMB_CHARS, StyleMap
 from model.nets.deepvecfont import load_checkpoint
-from model.outline.fonts import display_names
-from model.outline.glyph import CHARS
+from model.outline import fontinfo
+from model.outline.fonts import display_names, open_font
+from model.outline.glyph import CHARS, GlyphError
 
 META_KEYS = ("full_name", "family", "style", "weight_class", "italic_angle", "width_class",
              "serif_hint", "license", "row", "format")
@@ -54,4 +56,17 @@ def compute(checkpoint: str, data: str, split_name: str = "train", perplexity: f
         rec.update({k: v for k, v in display_names(f).items() if k in ("family", "style", "full_name")})
         rec["license"] = (rec["license"] or "")[:120]
         meta.append(rec)
-    return StyleMap(latents, xy.astype(np.float32), advance, meta, thumbs)
+    return StyleMap(latents, xy.astype(np.float32), advance, meta, thumbs, metrics=font_metrics(split.fonts))
+
+
+def font_metrics(fonts: list) -> np.ndarray:
+    """(N, len(fontinfo.ROW_FIELDS)) what each font file says of its metrics and style, read
+    from the files the dataset was built from (NaN rows for a file no longer there)."""
+    rows = np.full((len(fonts), len(fontinfo.ROW_FIELDS)), np.nan, np.float32)
+    for i, f in enumerate(fonts):
+        try:
+            faces = open_font(f["path"])
+            rows[i] = fontinfo.to_row(faces[int(f.get("face", 0))].info())
+        except (GlyphError, OSError, IndexError, KeyError):
+            continue
+    return rows

@@ -8,7 +8,7 @@ The format is told by the file's first bytes, never by its extension.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from fontTools.pens.basePen import NullPen
 from fontTools.pens.svgPathPen import SVGPathPen
@@ -16,9 +16,10 @@ from fontTools.pens.transformPen import TransformPen
 from fontTools.t1Lib import T1Font
 from fontTools.ttLib import TTCollection, TTFont
 
-from model.outline import type1
+from model.outline import fontinfo, type1
 from model.outline.charset import FULL, glyph_name
 from model.outline.files import MAX_FONT_BYTES, regular_file
+from model.outline.fontinfo import FontInfo
 from model.outline.glyph import CHARS, GlyphError, canonicalize, canvas_transform, outline_from_drawable
 
 FONT_EXTENSIONS = (".ttf", ".otf", ".ttc", ".otc", ".pfb", ".pfa", ".t1", ".woff", ".woff2")
@@ -62,6 +63,21 @@ class FontFace:
     _glyph_set: object = None
     _names: dict = field(default_factory=dict)  # char -> glyph name
     _advances: dict = field(default_factory=dict)  # glyph name -> advance (font units)
+    _font: object = None  # the fontTools TTFont of an sfnt face (None for Type 1)
+
+    def info(self) -> FontInfo:
+        """The face's metrics, weight, slope, monospace and licence (``model.outline.fontinfo``);
+        a Type 1 face knows only its names, weight and slope (the canvas's metrics otherwise)."""
+        names = {k: self.metadata.get(k) or "" for k in ("family", "style", "license")}
+        if self._font is not None:
+            try:
+                return fontinfo.from_ttfont(self._font, None, names)
+            except Exception as e:  # a damaged OS/2, hhea or post table
+                raise GlyphError("corrupt", f"{os.path.basename(self.path)}: its metrics cannot be read ({e})") from None
+        italic = bool(self.metadata.get("italic_angle")) or "italic" in names["style"].lower()
+        return replace(fontinfo.DEFAULT, weight_class=int(self.metadata.get("weight_class") or 400), italic=italic,
+                       italic_angle=float(self.metadata.get("italic_angle") or 0.0), notes=[],
+                       source="the reference font's names (a Type 1 font: metrics from the canvas)", **names)
 
     def has(self, char: str) -> bool:
         return char in self._names
@@ -224,7 +240,7 @@ def _open_sfnt(path: str, index: int, font) -> FontFace:
     })
     if "fvar" in font:  # a variable font is read at its default instance
         meta["variable_axes"] = {a.axisTag: a.defaultValue for a in font["fvar"].axes}
-    return FontFace(path, index, upm, meta, font.getGlyphSet(), names, advances)
+    return FontFace(path, index, upm, meta, font.getGlyphSet(), names, advances, font)
 
 
 def _open_type1(path: str) -> FontFace:

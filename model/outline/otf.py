@@ -1,31 +1,64 @@
-"""OpenType (CFF) export of a generated alphabet, through fontTools' FontBuilder and
-T2CharStringPen.
+"""The installable fonts of a generated alphabet, through fontTools' FontBuilder: OpenType
+with CFF outlines (``font.otf``), TrueType (``font.ttf``, quadratics by fontTools' cu2qu)
+and WOFF2 of the TrueType (``font.woff2``); the UFO source beside them is
+``model.outline.ufo``'s, from the same ``FontData``.
 
 Glyphs arrive as canvas outlines (``model.glyph``): the canvas is centred on each glyph's
 advance, so an outline plus its advance width fixes both side bearings. Units per em are
-1000; the ascender/descender follow the canvas (0.9 em above, 0.3 em below the baseline)
-widened to the actual ink so that nothing is clipped on screen. Any character may be
-given: glyphs go in the order of the character set (``model.outline.charset.FULL``: the
-letters, the digits, the marks), then any other in the order given; each is named by the
-Adobe Glyph List (``A``, ``zero``, ``quotedbl``; ``uniXXXX`` where the list has no name)
-and mapped from its Unicode code point.
+1000. Coordinates are rounded to integers once, in font units (fontTools' RoundingPen);
+outer contours run counter-clockwise in the CFF and the UFO (PostScript's way) and
+clockwise in the TrueType (the canvas's own order). Any character may be given: glyphs go
+in the order of the character set (``model.outline.charset.FULL``: the letters, the
+digits, the marks), then any other in the order given; each is named by the Adobe Glyph
+List (``A``, ``zero``, ``quotedbl``; ``uniXXXX`` where the list has no name) and mapped from
+its code point. ``space`` and the no-break space ``uni00A0`` are always there.
+
+Metrics and style come from a ``model.outline.fontinfo.FontInfo`` (the reference font's, the
+nearest training fonts', or the canvas's): the line metrics (the typo values where the source
+sets USE_TYPO_METRICS, else its hhea values) go into hhea and OS/2 typo alike with
+USE_TYPO_METRICS set, the win values are the source's where they cover every glyph's ink (and
+stay within twice it); weight and width class,
+italic angle and caret slope, fsSelection and macStyle, PANOSE, and for a monospace source one
+advance for every glyph (isFixedPitch, PANOSE proportion "monospaced"). Names follow the
+weight and slope by the RIBBI rule (``fontinfo.style_names``) on Windows records only, with a
+unique ID and version string that name the generation, and the provenance (what made it, from
+which references, which existing fonts lent glyphs under which licences) in the licence and
+description records. Pair kerning is computed from the outlines (``model.outline.kerning``)
+and compiled as a class-based ``kern`` feature (fontTools' feaLib).
 """
 from __future__ import annotations
 
+import hashlib
+import math
 import re
 import unicodedata
+from dataclasses import dataclass, field, replace
 
 from fontTools.agl import UV2AGL
+from fontTools.feaLib.builder import addOpenTypeFeaturesFromString
 from fontTools.fontBuilder import FontBuilder
+from fontTools.misc.roundTools import otRound
+from fontTools.misc.transform import Transform
 from fontTools.pens.boundsPen import BoundsPen
+from fontTools.pens.cu2quPen import Cu2QuPen
+from fontTools.pens.recordingPen import RecordingPen
 from fontTools.pens.reverseContourPen import ReverseContourPen
+from fontTools.pens.roundingPen import RoundingPen
 from fontTools.pens.t2CharStringPen import T2CharStringPen
 from fontTools.pens.transformPen import TransformPen
+from fontTools.pens.ttGlyphPen import TTGlyphPen
+from fontTools.ttLib import TTFont, newTable
+from fontTools.ttLib.tables import ttProgram
 
-from model.outline import charset
+from model.outline import charset, fontinfo, kerning
+from model.outline.fontinfo import FontInfo
 from model.outline.glyph import CANVAS_EM, TOP_EM, draw_outline
 
 UPM = 1000
+VENDOR = "DVFS"
+GENERATOR = "DeepVecFont studio"
+NBSP = "uni00A0"
+CU2QU_ERROR = 1.0  # font units: the quadratic outlines stay within one unit of the cubic ones
 
 
 def canvas_to_font(advance_em: float):
@@ -59,71 +92,282 @@ def glyph_order(chars) -> list:
     return [c for c in charset.FULL if c in chars] + [c for c in chars if c not in charset.FULL]
 
 
-def build_otf(path: str, outlines: dict, advances: dict, family: str = "DeepVecFont Generated",
-              style: str = "Regular", version: str = "1.000") -> str:
-    """Write an installable OpenType/CFF font with the given glyphs plus space.
+@dataclass
+class FontData:
+    """Everything the font formats are written from: glyphs in font units (rounded, the
+    canvas's contour order), metrics, names and kerning."""
 
-    outlines: char → canvas outline; advances: char → advance width in em."""
-    chars = [c for c in glyph_order(outlines) if c != " "]
-    order = [".notdef", "space"] + [glyph_name(c) for c in chars]
-    charstrings, metrics = {}, {}
-    notdef = T2CharStringPen(int(0.5 * UPM), None)
-    # .notdef as the customary empty box
-    for rect in ((50, 0, 450, 700), (100, 50, 400, 650)):
-        x0, y0, x1, y1 = rect
-        pts = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)] if rect[0] == 50 else [(x0, y0), (x0, y1), (x1, y1), (x1, y0)]
-        notdef.moveTo(pts[0])
+    family: str  # the family name as given (e.g. "DejaVu Sans DVF")
+    info: FontInfo
+    order: list  # characters, in glyph order
+    glyphs: dict  # glyph name → RecordingPen (font units, integer, TrueType contour order)
+    advances: dict  # glyph name → advance (units)
+    lsb: dict  # glyph name → left side bearing (units)
+    kerning: dict  # (char, char) → units
+    version: str
+    unique: str  # a hash of the glyphs, advances and names: one per distinct generation
+    names: dict  # the name records (FontBuilder's keys)
+    provenance: dict = field(default_factory=dict)
+    line: tuple = (0, 0, 0)  # ascender, descender, line gap in units
+    win: tuple = (0, 0)
+    x_height: int = 0
+    cap_height: int = 0
+
+    def name_of(self, char: str) -> str:
+        return glyph_name(char)
+
+
+def _record(outline, advance_em: float, squeeze: float = 1.0) -> RecordingPen:
+    """The outline in font units, rounded; ``squeeze`` condenses it about the canvas's centre."""
+    tf = Transform(*canvas_to_font(advance_em)).translate(0.5, 0).scale(squeeze, 1).translate(-0.5, 0)
+    rec = RecordingPen()
+    draw_outline(outline, TransformPen(RoundingPen(rec, roundFunc=otRound), tf))
+    return rec
+
+
+def _bounds(rec: RecordingPen):
+    b = BoundsPen(None)
+    rec.replay(b)
+    return b.bounds
+
+
+def _fixed(outlines: dict, advances: dict, info: FontInfo):
+    """For a monospace source: (squeeze per char, advances) with every glyph on the one
+    advance and any ink wider than 96 % of it condensed to fit (W and M stay in their cell);
+    otherwise no squeeze and the advances as given."""
+    if not info.fixed_pitch or not info.fixed_advance:
+        return {c: 1.0 for c in outlines}, advances
+    adv = info.fixed_advance
+    squeeze = {}
+    for c, o in outlines.items():
+        b = BoundsPen(None)
+        draw_outline(o, b)
+        width = (b.bounds[2] - b.bounds[0]) * CANVAS_EM if b.bounds else 0.0
+        squeeze[c] = min(1.0, 0.96 * adv / width) if width else 1.0
+    return squeeze, {c: adv for c in outlines}
+
+
+def _space(advances: dict, info: FontInfo) -> int:
+    if info.fixed_pitch and info.fixed_advance:
+        return otRound(info.fixed_advance * UPM)
+    if "i" in advances:
+        return otRound(max(0.2, min(0.4, advances["i"] * 0.9)) * UPM)
+    return otRound(0.25 * UPM)
+
+
+def _name_records(family: str, info: FontInfo, version: str, unique: str, provenance: dict) -> dict:
+    st = fontinfo.style_names(info)
+    fam1 = f"{family} {st['family_suffix']}".strip()
+    full = f"{family} {st['typo_style']}"
+    ps = _ps_name(f"{family}-{st['typo_style'].replace(' ', '')}")
+    names = {"familyName": fam1, "styleName": st["style"], "fullName": full, "psName": ps,
+             "uniqueFontIdentifier": f"{version};{VENDOR};{ps};{unique}", "version": f"Version {version}; {unique}",
+             "copyright": provenance.get("copyright") or f"Generated by {GENERATOR}",
+             "manufacturer": GENERATOR, "description": provenance.get("description", ""),
+             "licenseDescription": provenance.get("license", ""), "licenseInfoURL": provenance.get("license_url", "")}
+    if not st["ribbi"]:
+        names.update({"typographicFamily": family, "typographicSubfamily": st["typo_style"]})
+    return {k: v for k, v in names.items() if v}
+
+
+def _unique(family: str, order: list, glyphs: dict, advances: dict) -> str:
+    h = hashlib.sha1(family.encode())
+    for c in order:
+        n = glyph_name(c)
+        h.update(f"{n}:{advances[n]}:{glyphs[n].value}".encode())
+    return h.hexdigest()[:10]
+
+
+def font_data(outlines: dict, advances: dict, family: str = "DeepVecFont Generated", info: FontInfo | None = None,
+              version: str = "1.000", provenance: dict | None = None, kern: bool = True) -> FontData:
+    """Lay out a font: outlines (char → canvas outline), advances (char → em), ``info``."""
+    info = info or replace(fontinfo.DEFAULT, notes=[])
+    outlines = {c: o for c, o in outlines.items() if c != " "}
+    squeeze, advances = _fixed(outlines, advances, info)
+    order = glyph_order(outlines)
+    glyphs, adv, lsb, profiles = {}, {}, {}, {}
+    ymin, ymax = 0, 0
+    for c in order:
+        n = glyph_name(c)
+        adv[n] = max(1, otRound(advances[c] * UPM))
+        glyphs[n] = _record(outlines[c], adv[n] / UPM, squeeze[c])
+        b = _bounds(glyphs[n])
+        lsb[n] = math.floor(b[0]) if b else 0
+        if b:
+            ymin, ymax = min(ymin, math.floor(b[1])), max(ymax, math.ceil(b[3]))
+        pen = kerning.ProfilePen(scale=1 / UPM)
+        glyphs[n].replay(pen)
+        profiles[c] = pen.profiles()
+    pairs = kerning.compute(profiles, {c: adv[glyph_name(c)] / UPM for c in order}, UPM) if kern else {}
+    if info.use_typo_metrics:
+        line = (info.typo_ascender, info.typo_descender, info.typo_line_gap)
+    else:
+        line = (info.ascender, info.descender, info.line_gap)
+    # a line gap goes half above and half below (where CSS puts it anyway): hhea's gap stays 0
+    line = (otRound((line[0] + line[2] / 2) * UPM), otRound((line[1] - line[2] / 2) * UPM), 0)
+    # win: the source's clipping box, but covering every glyph's ink and at most twice it
+    # (fontbakery's bound); USE_TYPO_METRICS leaves the line height to the typo values
+    win = (max(ymax, min(otRound(info.win_ascent * UPM), 2 * ymax)),
+           max(-ymin, min(otRound(info.win_descent * UPM), -2 * ymin)))
+    unique = _unique(family, order, glyphs, adv)
+    prov = provenance or {}
+    names = _name_records(family, info, version, unique, prov)
+    data = FontData(family, info, order, glyphs, adv, lsb, pairs, version, unique, names, prov, line, win)
+    data.x_height = _height(data, "x", info.x_height)
+    data.cap_height = _height(data, "H", info.cap_height)
+    return data
+
+
+def _height(data: FontData, char: str, known: float | None) -> int:
+    """The generated glyph's ink top (what the font draws), else the source's value, else the canvas's."""
+    n = glyph_name(char)
+    b = _bounds(data.glyphs[n]) if n in data.glyphs else None
+    if b:
+        return math.ceil(b[3])
+    return otRound((known or {"x": 0.5, "H": 0.7}[char]) * UPM)
+
+
+def notdef(pen) -> None:
+    """The customary empty box of .notdef, drawn counter-clockwise outside (PostScript's way)."""
+    for box, cw in (((50, 0, 450, 700), False), ((100, 50, 400, 650), True)):
+        x0, y0, x1, y1 = box
+        pts = [(x0, y0), (x0, y1), (x1, y1), (x1, y0)] if cw else [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+        pen.moveTo(pts[0])
         for p in pts[1:]:
-            notdef.lineTo(p)
-        notdef.closePath()
-    charstrings[".notdef"] = notdef.getCharString()
-    metrics[".notdef"] = (int(0.5 * UPM), 50)
-    space_adv = int(round(0.25 * UPM))
-    if "i" in chars:
-        space_adv = int(round(max(0.2, min(0.4, advances["i"] * 0.9)) * UPM))
-    charstrings["space"] = T2CharStringPen(space_adv, None).getCharString()
-    metrics["space"] = (space_adv, 0)
-    ymin_all, ymax_all = 0, 0
-    for c in chars:
-        adv = max(1, int(round(advances[c] * UPM)))
-        pen = T2CharStringPen(adv, None)
-        bounds = BoundsPen(None)
-        tf = canvas_to_font(adv / UPM)
-        # the canvas's outer contours run clockwise (TrueType's way); CFF wants them counter-clockwise
-        draw_outline(outlines[c], TransformPen(ReverseContourPen(pen), tf))
-        draw_outline(outlines[c], TransformPen(bounds, tf))
-        charstrings[glyph_name(c)] = pen.getCharString()
-        lsb = int(round(bounds.bounds[0])) if bounds.bounds else 0
-        if bounds.bounds:
-            ymin_all = min(ymin_all, bounds.bounds[1])
-            ymax_all = max(ymax_all, bounds.bounds[3])
-        metrics[glyph_name(c)] = (adv, lsb)
-    ascent = int(max(TOP_EM * UPM * 0.9, ymax_all))
-    descent = int(min(-(CANVAS_EM - TOP_EM) * UPM * 0.8, ymin_all))
-    ps = _ps_name(f"{family}-{style}")
-    fb = FontBuilder(UPM, isTTF=False)
-    fb.setupGlyphOrder(order)
-    fb.setupCharacterMap({32: "space", **{ord(c): glyph_name(c) for c in chars}})
-    fb.setupCFF(ps, {"FullName": _latin(f"{family} {style}"), "FamilyName": _latin(family), "Weight": _latin(style)},
-                charstrings, {})
+            pen.lineTo(p)
+        pen.closePath()
+
+
+def _setup_tables(fb: FontBuilder, data: FontData, space: int) -> None:
+    info = data.info
+    order = [".notdef", "space", NBSP] + [glyph_name(c) for c in data.order]
+    blank = space if info.fixed_pitch else 500  # a monospace font's .notdef takes the one advance too
+    metrics = {".notdef": (blank, 50), "space": (space, 0), NBSP: (space, 0)}
+    metrics.update({n: (data.advances[n], data.lsb[n]) for n in data.advances})
     fb.setupHorizontalMetrics(metrics)
-    fb.setupHorizontalHeader(ascent=ascent, descent=descent, lineGap=0)
-    fb.setupNameTable({"familyName": family, "styleName": style, "uniqueFontIdentifier": f"{ps};{version}",
-                       "fullName": f"{family} {style}", "psName": ps, "version": f"Version {version}",
-                       "copyright": "Generated by DeepVecFont studio"})
-    x_height = _height(outlines, advances, "x") or int(0.5 * UPM)
-    cap_height = _height(outlines, advances, "H") or int(0.7 * UPM)
-    fb.setupOS2(sTypoAscender=ascent, sTypoDescender=descent, sTypoLineGap=0, usWinAscent=ascent,
-                usWinDescent=-descent, sxHeight=x_height, sCapHeight=cap_height,
-                achVendID="DVFS", fsType=0, usWeightClass=400)
-    fb.setupPost()
+    rise, run = UPM, otRound(UPM * math.tan(math.radians(-info.italic_angle)))
+    fb.setupHorizontalHeader(ascent=data.line[0], descent=data.line[1], lineGap=data.line[2],
+                             caretSlopeRise=rise if run else 1, caretSlopeRun=run)
+    fb.setupNameTable(data.names, mac=False)
+    italic = info.italic or info.oblique
+    fs = (1 if italic else 0) | (1 << 5 if info.bold else 0) | (1 << 7) | (1 << 9 if info.oblique else 0)
+    if not italic and not info.bold:
+        fs |= 1 << 6
+    fb.setupOS2(version=4, sTypoAscender=data.line[0], sTypoDescender=data.line[1], sTypoLineGap=data.line[2],
+                usWinAscent=data.win[0], usWinDescent=data.win[1], sxHeight=data.x_height,
+                sCapHeight=data.cap_height, achVendID=VENDOR, fsType=0, usWeightClass=info.weight_class,
+                usWidthClass=info.width_class, fsSelection=fs, usDefaultChar=0, usBreakChar=32,
+                usMaxContext=2 if data.kerning else 0)
+    panose = list(info.panose)
+    if info.fixed_pitch:
+        panose[0] = panose[0] or 2
+        panose[3] = fontinfo.PANOSE_MONOSPACED
+    elif panose[3] == fontinfo.PANOSE_MONOSPACED:
+        panose[3] = 0
+    for k, v in zip(fontinfo.PANOSE_FIELDS, panose):
+        setattr(fb.font["OS/2"].panose, k, v)
+    fb.setupPost(italicAngle=round(info.italic_angle, 2), isFixedPitch=int(info.fixed_pitch),
+                 underlinePosition=-100, underlineThickness=50)
+    fb.font["head"].macStyle = (1 if info.bold else 0) | (2 if italic else 0)
+    fb.font["head"].fontRevision = float(data.version)
+    assert fb.font.getGlyphOrder() == order
+
+
+def _finish(fb: FontBuilder, data: FontData) -> None:
+    """The tables that need the whole font: kerning, Unicode and code-page ranges."""
+    feature = kerning.feature_text(data.kerning, glyph_name)
+    if feature:
+        addOpenTypeFeaturesFromString(fb.font, feature)
+    os2 = fb.font["OS/2"]
+    os2.recalcUnicodeRanges(fb.font)
+    os2.recalcCodePageRanges(fb.font)
+    os2.recalcAvgCharWidth(fb.font)
+
+
+def _builder(data: FontData, ttf: bool) -> FontBuilder:
+    fb = FontBuilder(UPM, isTTF=ttf)
+    fb.setupGlyphOrder([".notdef", "space", NBSP] + [glyph_name(c) for c in data.order])
+    fb.setupCharacterMap({32: "space", 0xA0: NBSP, **{ord(c): glyph_name(c) for c in data.order}})
+    return fb
+
+
+def space_advance(data: FontData) -> int:
+    """The word space's advance (units): the one advance of a monospace font, else 0.9 × i's
+    kept within 0.2–0.4 em, else 0.25 em."""
+    return _space({c: data.advances[glyph_name(c)] / UPM for c in data.order}, data.info)
+
+
+def write_otf(path: str, data: FontData) -> str:
+    space = space_advance(data)
+    fb = _builder(data, ttf=False)
+    charstrings = {}
+    pen = T2CharStringPen(500, None)
+    notdef(pen)
+    charstrings[".notdef"] = pen.getCharString()
+    charstrings["space"] = charstrings[NBSP] = T2CharStringPen(space, None).getCharString()
+    for n, rec in data.glyphs.items():
+        pen = T2CharStringPen(data.advances[n], None)
+        rec.replay(ReverseContourPen(pen))  # CFF wants outer contours counter-clockwise
+        charstrings[n] = pen.getCharString()
+    top = {"FullName": _latin(data.names["fullName"]), "FamilyName": _latin(data.names["familyName"]),
+           "Weight": fontinfo.weight_name(data.info.weight_class), "version": data.version,
+           "isFixedPitch": int(data.info.fixed_pitch), "ItalicAngle": round(data.info.italic_angle, 2)}
+    fb.setupCFF(data.names["psName"], top, charstrings, {})
+    _setup_tables(fb, data, space)
+    _finish(fb, data)
     fb.save(path)
     return path
 
 
-def _height(outlines, advances, char):
-    if char not in outlines:
-        return None
-    b = BoundsPen(None)
-    draw_outline(outlines[char], TransformPen(b, canvas_to_font(advances[char])))
-    return int(round(b.bounds[3])) if b.bounds else None
+def write_ttf(path: str, data: FontData) -> str:
+    space = space_advance(data)
+    fb = _builder(data, ttf=True)
+    glyphs = {}
+    pen = TTGlyphPen(None)
+    notdef(ReverseContourPen(pen))
+    glyphs[".notdef"] = pen.glyph()
+    glyphs["space"] = TTGlyphPen(None).glyph()
+    glyphs[NBSP] = TTGlyphPen(None).glyph()
+    for n, rec in data.glyphs.items():
+        pen = TTGlyphPen(None)
+        rec.replay(Cu2QuPen(pen, CU2QU_ERROR, reverse_direction=False))  # the canvas's order is TrueType's
+        glyphs[n] = pen.glyph()
+    fb.setupGlyf(glyphs)
+    fb.setupMaxp()
+    _unhinted(fb.font)
+    _setup_tables(fb, data, space)
+    _finish(fb, data)
+    fb.save(path)
+    return path
+
+
+def _unhinted(font) -> None:
+    """An unhinted TrueType's customary tables: 'prep' switching on smart dropout control
+    (push 511, SCANCTRL; push 4, SCANTYPE) and 'gasp' asking for smoothing at every size."""
+    prep = newTable("prep")
+    prep.program = ttProgram.Program()
+    prep.program.fromAssembly(["PUSHW[ ]", "511", "SCANCTRL[ ]", "PUSHB[ ]", "4", "SCANTYPE[ ]"])
+    font["prep"] = prep
+    gasp = newTable("gasp")
+    gasp.version = 1
+    gasp.gaspRange = {0xFFFF: 0x000F}
+    font["gasp"] = gasp
+
+
+def write_woff2(path: str, ttf_path: str) -> str:
+    font = TTFont(ttf_path)
+    font.flavor = "woff2"
+    font.save(path)
+    return path
+
+
+def build_otf(path: str, outlines: dict, advances: dict, family: str = "DeepVecFont Generated",
+              style: str = "Regular", version: str = "1.000", info: FontInfo | None = None,
+              provenance: dict | None = None) -> str:
+    """Write an installable OpenType/CFF font with the given glyphs plus space and no-break
+    space. outlines: char → canvas outline; advances: char → advance width in em; ``style``
+    is the weight-and-slope name when no ``info`` is given ("Bold", "Italic", …)."""
+    if info is None:
+        info = replace(fontinfo.DEFAULT, notes=[], weight_class=700 if "Bold" in style else 400,
+                       italic="Italic" in style)
+    return write_otf(path, font_data(outlines, advances, family, info, version, provenance))

@@ -396,17 +396,17 @@ def strip_svg(steps, text: str, em: float = 34.0, labels: tuple = ("A", "B")) ->
 
 
 def bundle(studio, result, zip_path: str, name: str = "DeepVecFont Generated", extra: dict | None = None) -> dict:
-    """The download: the output-contract folder that ``Studio.write`` makes (svg/ with the
-    result's glyphs under their contract names, raw/, font.otf, summary.json) plus
-    ``contact_sheet.png``, zipped at ``zip_path``. Returns the summary."""
+    """The download: the output-contract folder that ``Studio.write`` makes (svg/ and raw/
+    under their contract names, font.otf, font.ttf, font.woff2, the font.ufo source,
+    PROVENANCE.txt, summary.json) plus ``contact_sheet.png``, zipped at ``zip_path``. Returns
+    the summary."""
     with tempfile.TemporaryDirectory(prefix="dvf-bundle-") as tmp:
         summary = studio.write(result, tmp, name, extra)
         with open(os.path.join(tmp, "contact_sheet.png"), "wb") as f:
             f.write(contact_sheet(result, title=name))
         with zipfile.ZipFile(zip_path, "w", zipfile.ZIP_DEFLATED) as z:
-            for sub in ("svg", "raw"):
-                for c in result.chars:
-                    z.write(os.path.join(tmp, sub, svg_filename(c)), f"{sub}/{svg_filename(c)}")
-            for fn in ("font.otf", "summary.json", "contact_sheet.png"):
-                z.write(os.path.join(tmp, fn), fn)
+            for folder, _, files in sorted(os.walk(tmp)):
+                for fn in sorted(files):
+                    full = os.path.join(folder, fn)
+                    z.write(full, os.path.relpath(full, tmp))
     return summary

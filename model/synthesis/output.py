@@ -22,11 +22,14 @@ import json
 import os
 import shutil
 import tempfile
+from dataclasses import replace
 
 from model import ROOT
 from model.outline.charset import svg_filename
 from model.outline.glyph import GlyphError, command_count, path_data, svg_document
-from model.outline.otf import build_otf
+from model.outline import fontinfo
+from model.outline.fontfiles import FILES, write_fonts
+from model.synthesis import fontmeta
 from model.synthesis.pool import candidate_row
 
 
@@ -103,20 +106,27 @@ def _write_into(res, out: str, checkpoint: str, name: str, extra: dict | None) -
     os.makedirs(os.path.join(out, "raw"), exist_ok=True)
     glyphs, raw = {}, {}
     chars = res.chars
+    info = res.info or replace(fontinfo.DEFAULT, notes=[])
+    final, advances = dict(res.final), dict(res.advances)
+    squeezed = fontmeta.fit_monospace(final, advances, info, res.kept)
     for c in chars:
         fn = svg_filename(c)
         with open(os.path.join(out, "svg", fn), "w") as f:
-            f.write(svg_document(path_data(res.final.get(c) or [])))
+            f.write(svg_document(path_data(final.get(c) or [])))
         with open(os.path.join(out, "raw", fn), "w") as f:
             f.write(svg_document(path_data(res.raw.get(c) or [])))
         glyphs[c], raw[c] = f"svg/{fn}", f"raw/{fn}"
-    build_otf(os.path.join(out, "font.otf"), {c: o for c, o in res.final.items() if o}, res.advances, family=name)
+    prov = fontmeta.provenance(res)
+    data = write_fonts(out, {c: o for c, o in final.items() if o}, advances, name, info, prov)
+    with open(os.path.join(out, "PROVENANCE.txt"), "w") as f:
+        f.write(fontmeta.provenance_text(prov, name))
     summary = {
         "glyphs": glyphs, "raw": raw, "references": list(res.references), "seconds": res.seconds,
         "checkpoint": _checkpoint_name(checkpoint), "font": "font.otf", "family": name,
         "commands": {c: command_count(res.final.get(c) or []) for c in chars},
         "scores": res.scores, "nearest_fonts": [{"name": n, "distance": round(d, 4)} for n, d in res.nearest],
-        "advances_em": {c: round(v, 4) for c, v in res.advances.items()},
+        "advances_em": {c: round(v, 4) for c, v in advances.items()},
+        "fonts": dict(FILES), "metrics": _metrics(data, squeezed), "provenance": prov,
         "empty": [c for c in chars if not res.final.get(c)],
         "notes": res.notes, "latent": [round(float(v), 5) for v in res.z],
         "sources": list(res.sources),
@@ -127,3 +137,15 @@ def _write_into(res, out: str, checkpoint: str, name: str, extra: dict | None) -
     with open(os.path.join(out, "summary.json"), "w") as f:
         json.dump(summary, f, indent=1)
     return summary
+
+
+def _metrics(data, squeezed: list) -> dict:
+    """What summary.json says of the fonts' metrics, names and kerning (units per em 1000)."""
+    info = data.info
+    return {"source": info.source, "units_per_em": 1000, "ascender": data.line[0], "descender": data.line[1],
+            "line_gap": data.line[2], "win": list(data.win), "x_height": data.x_height,
+            "cap_height": data.cap_height, "weight_class": info.weight_class, "width_class": info.width_class,
+            "italic_angle": round(info.italic_angle, 2), "monospace": bool(info.fixed_pitch),
+            "condensed_to_fit": squeezed, "family": data.names["familyName"], "style": data.names["styleName"],
+            "full_name": data.names["fullName"], "unique_id": data.names["uniqueFontIdentifier"],
+            "kerning_pairs": len(data.kerning)}

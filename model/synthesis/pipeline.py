@@ -28,8 +28,11 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
+from model.outline import fontinfo
 from model.outline.charset import LETTERS
+from model.outline.fontinfo import FontInfo
 from model.outline.glyph import GlyphError, command_count, path_data, render
+from model.synthesis import fontmeta
 from model.synthesis import pool as P
 from model.synthesis.limits import check_generation, check_range, check_temperature
 from model.synthesis.draws import checked_random_latent
@@ -67,6 +70,9 @@ class Result:
     refined: bool = False
     chars: str = LETTERS  # the characters of the glyphs and images, in slot order
     kept: list = field(default_factory=list)  # reference characters kept as the user gave them
+    info: FontInfo = None  # metrics and style of the font files (``model.synthesis.fontmeta``)
+    refs: References | None = None
+    licences: dict = field(default_factory=dict)  # full name → licence of the fonts that lent candidates
 
     def slot(self, char: str) -> int:
         """The index of a character's images."""
@@ -101,7 +107,7 @@ def design(studio, cmd: str, font: str | None = None, svg: list | None = None, c
             raise GlyphError("references", "--chars is empty: name 1 to 8 reference characters, e.g. ABab")
         refs = studio.references_from_font(font, chars or "ABab") if font else studio.references_from_svg(svg, chars)
         z = studio.encode(refs)
-        name = f"{refs.source} DVF"
+        name = fontmeta.family_name(refs, refs.info or fontinfo.DEFAULT)
     elif cmd == "interpolate":
         check_range(t, "--t", 0.0, 1.0)
         z = interpolate(studio.latent_of(a), studio.latent_of(b), t)
@@ -170,6 +176,8 @@ def generate(studio, z: np.ndarray, refs: References | None = None, samples: int
     if refs and keep_references:
         keep_given(res, refs)
     res.advances = studio.advances(z, res.final, refs)
+    res.info, res.refs = fontmeta.font_info(studio.style_map, z, refs), refs
+    res.licences = fontmeta.licences(studio.style_map, pool)
     if studio.style_map is not None:
         idx, d = studio.style_map.nearest(z, 3)
         res.nearest = [(studio.style_map.meta[i]["full_name"], float(dd)) for i, dd in zip(idx, d)]
@@ -178,6 +186,7 @@ def generate(studio, z: np.ndarray, refs: References | None = None, samples: int
         res.scores[c] = P.score_entry(res, c)
     if refine:
         refine_result(res, progress)
+    res.notes += fontmeta.provenance(res)["notes"]
     return res
 
 

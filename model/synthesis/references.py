@@ -24,6 +24,7 @@ from model.outline.fonts import open_font
 from model.outline.charset import DIGITS, FULL, LETTERS, PUNCTUATION
 from model.outline.glyph import GlyphError, command_count, encode
 from model.outline.files import read_bytes
+from model.outline.fontinfo import FontInfo
 from model.outline.svg import DEFAULT_MAX_BYTES, read_svg_glyphs
 
 MAX_REFERENCES = 8  # the most reference glyphs the encoder reads
@@ -36,6 +37,7 @@ class References:
     advances: dict = field(default_factory=dict)  # char → em, where known
     notes: list = field(default_factory=list)
     source: str = ""
+    info: FontInfo | None = None  # the font file's metrics and style (None for SVG references)
 
     def tensors(self, max_commands):
         return {c: encode(self.outlines[c], max_commands) for c in self.chars}
@@ -104,7 +106,7 @@ def from_font(path: str, chars: str, face: int, max_commands: int, allowed: str 
         axes = ", ".join(f"{k} {v:g}" for k, v in f.metadata["variable_axes"].items())
         notes.append(f"{os.path.basename(path)} is a variable font: its default instance ({axes}) was read")
     return References(chars, outlines, {c: f.advance(c) for c in chars}, notes,
-                      source=f.metadata.get("full_name") or os.path.basename(path))
+                      source=f.metadata.get("full_name") or os.path.basename(path), info=f.info())
 
 
 def from_svg(files: list, chars: str | None, max_commands: int, allowed: str = FULL) -> References:
