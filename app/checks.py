@@ -8,7 +8,8 @@ import math
 import os
 import re
 
-from model.outline.glyph import CHARS, GlyphError
+from model.outline.charset import LETTERS
+from model.outline.glyph import GlyphError
 from model.synthesis.references import MAX_REFERENCES
 
 MAX_UPLOAD_BYTES = 5 * 1024 * 1024
@@ -128,9 +129,10 @@ def letters_per_file(spec: str | None, files: int) -> list | None:
     return [None if c == "?" else c for c in spec]
 
 
-def ticked_letters(ticked) -> str:
-    """The ticked reference letters in alphabet order."""
-    chars = "".join(c for c in CHARS if c in (ticked or []))
+def ticked_letters(ticked, chars: str = LETTERS) -> str:
+    """The ticked reference characters in the order of ``chars`` (the checkpoint's set:
+    the letters in alphabet order, then its digits and marks)."""
+    chars = "".join(c for c in chars if c in (ticked or []))
     if not 1 <= len(chars) <= MAX_REFERENCES:
         raise Refused(f"tick 1 to {MAX_REFERENCES} reference characters, not {len(chars)}")
     return chars
@@ -155,8 +157,8 @@ def temperature(t) -> float:
 
 
 def switchable(current, char, index) -> int:
-    """A candidate switch needs a refined current font, a letter and one of its candidates:
-    → the candidate's index."""
+    """A candidate switch needs a refined current font, one of its characters (``res.chars``)
+    and one of that glyph's candidates: → the candidate's index."""
     if current is None:
         raise Refused("generate a font first")
     if index is None or not char:
@@ -164,7 +166,7 @@ def switchable(current, char, index) -> int:
     res = current["result"]
     if not res.refined:
         raise Refused("candidates can be switched once the glyphs are refined")
-    pool = res.pool.get(char) if char in CHARS else None
+    pool = res.pool.get(char) if isinstance(char, str) and len(char) == 1 and char in res.chars else None
     if not pool:
         raise Refused(f"the current font has no candidates for {quoted(char, 4)}")
     return whole(index, 0, len(pool) - 1, f"the candidate of {char}")

@@ -14,7 +14,7 @@ import time
 
 import gradio as gr
 
-from model.outline.glyph import CHARS
+from model.outline.charset import LETTERS
 from model.report import preview as P
 from model.synthesis.draws import checked_random_latent
 
@@ -37,13 +37,14 @@ def _guarded(gen, uploads=()):
         yield {"status": html.not_done(msg)}
 
 
-def _word_chars(word: str) -> str:
-    """The distinct letters of ``word`` in order; none: all 52."""
+def _word_chars(word: str, chars: str) -> str:
+    """The distinct characters of ``word`` that the checkpoint draws (``chars``), in order;
+    none: the 52 letters."""
     seen = []
     for c in word or "":
-        if c in CHARS and c not in seen:
+        if c in chars and c not in seen:
             seen.append(c)
-    return "".join(seen) or CHARS
+    return "".join(seen) or LETTERS
 
 
 class Generate:
@@ -87,7 +88,7 @@ class Generate:
         yield from _guarded(run())
 
     def _from_font(self, path, label, ticked, settings, state, progress):
-        refs = self.studio.references_from_font(path, checks.ticked_letters(ticked))
+        refs = self.studio.references_from_font(path, checks.ticked_letters(ticked, self.studio.chars))
         yield from self._generate(state, self.studio.encode(refs), refs, f"Few-shot ({refs.source})", label,
                                   {"references_from": label}, settings, progress)
 
@@ -201,7 +202,7 @@ class Generate:
         try:
             t, word = checks.mix(t), checks.limited(word, checks.MAX_WORD, "the preview word")
             z = P.interpolate(self.fonts.latent(a, state), self.fonts.latent(b, state), t)
-            chars = _word_chars(word)
+            chars = _word_chars(word, self.studio.chars)
             images, outlines = self.studio.preview(z, chars)
             sheet = P.preview_sheet(images, outlines, chars, columns=13 if len(chars) > 13 else len(chars))
             line = None
@@ -216,8 +217,9 @@ class Generate:
         try:
             word = checks.limited(word, checks.MAX_WORD, "the preview word")
             za, zb = self.fonts.latent(a, state), self.fonts.latent(b, state)
-            text = "".join(c for c in word if c in CHARS or c == " ").strip() or STRIP_TEXT
-            steps = P.interpolation_steps(self.studio, za, zb, STRIP_STEPS, _word_chars(text))
+            drawn = self.studio.chars
+            text = "".join(c for c in word if c in drawn or c == " ").strip() or STRIP_TEXT
+            steps = P.interpolation_steps(self.studio, za, zb, STRIP_STEPS, _word_chars(text, drawn))
             return html.strip(P.strip_svg(steps, text))
         except Exception as e:  # noqa: BLE001
             return html.problem(checks.message(e))

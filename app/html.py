@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import html
 
-from model.outline.glyph import CHARS
+from model.outline.charset import GROUPS, LETTERS
 from model.report import preview as P
 
-TITLE = ('<div class="dvf-title"><h1>DeepVecFont studio</h1><p>Few-shot vector fonts: give a few '
-         'letters, get all 52 as images and as vector glyphs, refined and ready to install. Browse '
-         'the style map, blend two fonts, or draw a new one at random.</p></div>')
+_TITLE = ('<div class="dvf-title"><h1>DeepVecFont studio</h1><p>Few-shot vector fonts: give a few '
+          '{given}, get all {whole} as images and as vector glyphs, refined and ready to install. Browse '
+          'the style map, blend two fonts, or draw a new one at random.</p></div>')
 NO_MAP = "<p>No style map: run <code>python -m model.data.style_map</code>.</p>"
 SECTION_CURRENT = '<div class="dvf-section">The current font</div>'
 NO_FONT = '<div class="dvf-empty">No font yet.</div>'
@@ -18,9 +18,27 @@ NO_INTERPOLATION = '<div class="dvf-empty">Choose A and B, then drag λ.</div>'
 NO_TESTER = '<div class="dvf-empty">Generate a font to see your text set in it.</div>'
 READY = "Ready. Upload reference glyphs below, or click a point on the map."
 
-_LEGEND = ('<div class="dvf-grid-legend">each letter: <b>synthesized image</b> · <b>raw vector glyph</b>, one '
+_LEGEND = ('<div class="dvf-grid-legend">each {what}: <b>synthesized image</b> · <b>raw vector glyph</b>, one '
            'colour per drawing command · <b>refined glyph</b> and where it came from (model sample, nearest '
            'training font, traced image)')
+
+
+def set_words(chars: str) -> str:
+    """What a checkpoint's set is called on the page: "52 letters", or with the rest,
+    "52 letters, 10 digits and 13 marks"."""
+    words = {"letters": "letters", "digits": "digits", "punctuation": "marks"}
+    parts = [f"{n} {words[g]}" for g, members in GROUPS if (n := sum(c in members for c in chars))]
+    return parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
+
+
+def title(chars: str = LETTERS) -> str:
+    """The page's heading, naming what the checkpoint draws."""
+    if chars == LETTERS:
+        return _TITLE.format(given="letters", whole="52")
+    return _TITLE.format(given="characters", whole=f"{len(chars)} ({set_words(chars)})")
+
+
+TITLE = title()
 
 
 def problem(message: str) -> str:
@@ -39,26 +57,30 @@ def startup_status(warnings) -> str:
 
 
 def _cell(res, i: int, c: str, images, refs: set, refining: bool) -> str:
-    is_ref = c in refs
+    is_ref, shown = c in refs, html.escape(c)
     chosen = res.pool[c][res.choice[c]] if not refining and c in res.choice else None
     refined = '<div class="dvf-wait">refining…</div>' if refining else P.glyph_svg(res.final.get(c) or [], 72)
     src = ""
     if chosen is not None:
         src = (f'<em class="dvf-src dvf-src-{chosen.source}" title="{html.escape(chosen.detail)}">'
                f'{html.escape(chosen.source)}</em>')
-    return (f'<div class="dvf-cell{" dvf-ref" if is_ref else ""}" data-char="{c}" data-source="'
+    return (f'<div class="dvf-cell{" dvf-ref" if is_ref else ""}" data-char="{shown}" data-source="'
             f'{chosen.source if chosen is not None else ""}">'
-            f'<div class="dvf-cell-head"><b>{c}</b>{"<span>reference</span>" if is_ref else ""}{src}</div>'
-            f'<div class="dvf-panels"><img alt="synthesized {c}" src="{P.data_uri(P.image_png(images[i], 96))}"/>'
+            f'<div class="dvf-cell-head"><b>{shown}</b>{"<span>reference</span>" if is_ref else ""}{src}</div>'
+            f'<div class="dvf-panels"><img alt="synthesized {shown}" '
+            f'src="{P.data_uri(P.image_png(images[i], 96))}"/>'
             f'{P.command_svg(res.raw.get(c) or [], 72)}{refined}</div></div>')
 
 
 def grid(res, refining: bool = False) -> str:
-    """All 52 letters: synthesized image, raw glyph, refined glyph (or a wait mark) and its source."""
+    """Every glyph of the result (``res.chars``, the checkpoint's set: the 52 letters, then
+    any digits and marks it draws), in slot order: synthesized image, raw glyph, refined
+    glyph (or a wait mark) and its source."""
     images = res.images256 if res.images256 is not None else res.images64
     refs = set(res.references)
-    cells = "".join(_cell(res, i, c, images, refs, refining) for i, c in enumerate(CHARS))
-    return _LEGEND + (' (refining…)' if refining else '') + '</div><div class="dvf-grid">' + cells + "</div>"
+    cells = "".join(_cell(res, i, c, images, refs, refining) for i, c in enumerate(res.chars))  # i: c's slot
+    legend = _LEGEND.format(what="letter" if res.chars == LETTERS else "glyph")
+    return legend + (' (refining…)' if refining else '') + '</div><div class="dvf-grid">' + cells + "</div>"
 
 
 def info(name: str, source: str, res) -> str:

@@ -28,7 +28,7 @@ import inspect
 
 import gradio as gr
 
-from model.outline.glyph import CHARS
+from model.outline.charset import LETTERS
 from model.synthesis.references import MAX_REFERENCES
 from model.synthesis.studio import RANDOM_TEMPERATURE
 
@@ -58,13 +58,13 @@ def build(studio, work_dir: str | None = None, session_ttl: float = DEFAULT_TTL_
         # one dict per session, made by session.initial; ended by app.expiry once idle for the TTL
         # (not time_to_live, which counts from the last write and leaves Gradio's copy of the page)
         c["state"] = gr.State(session.initial, delete_callback=expiry.ended)
-        gr.HTML(html.TITLE)
+        gr.HTML(html.title(studio.chars))
         _map_panel(c, fonts, list(getattr(studio, "warnings", [])))
         with gr.Tabs():
-            _fewshot_tab(c, fonts)
+            _fewshot_tab(c, fonts, studio.chars)
             _interpolation_tab(c, fonts)
             _random_tab(c)
-        _current_font(c)
+        _current_font(c, studio.chars)
         gen = Generate(studio, fonts, downloads)
         _wire_generation(c, gen)
         _wire_views(c, gen)
@@ -108,8 +108,9 @@ def _map_panel(c: dict, fonts: Fonts, warnings: list):
                 c["seed"] = inputs.Number(0, minimum=0, maximum=MAX_SEED, step=1, label="Sampling seed")
 
 
-def _fewshot_tab(c: dict, fonts: Fonts):
-    refs_label = f"Reference letters (1 to {MAX_REFERENCES})"
+def _fewshot_tab(c: dict, fonts: Fonts, chars: str):
+    """``chars``: the checkpoint's set, every one of them a reference the model takes."""
+    refs_label = f"Reference {'letters' if chars == LETTERS else 'characters'} (1 to {MAX_REFERENCES})"
     with gr.Tab("Few-shot", id="fewshot"), gr.Tabs():
         with gr.Tab("SVG glyphs"), gr.Row():
             c["svg_files"] = gr.File(file_count="multiple", file_types=[".svg"], type="filepath",
@@ -126,7 +127,7 @@ def _fewshot_tab(c: dict, fonts: Fonts):
                                          label="A TTF, OTF, TTC or Type 1 font", scale=2, elem_id="font-file")
                 c["font_go"] = gr.Button("Generate from the ticked letters", variant="primary", scale=1,
                                          elem_id="font-go")
-            c["font_chars"] = inputs.CheckboxGroup(list(CHARS), value=DEFAULT_REFERENCES, label=refs_label,
+            c["font_chars"] = inputs.CheckboxGroup(list(chars), value=DEFAULT_REFERENCES, label=refs_label,
                                                elem_id="font-chars")
         with gr.Tab("Example font"):
             names = list(fonts.examples)
@@ -135,7 +136,7 @@ def _fewshot_tab(c: dict, fonts: Fonts):
                                                label="Test-split fonts the model has not seen", scale=2,
                                                elem_id="example-font")
                 c["example_go"] = gr.Button("Generate from the ticked letters", variant="primary", scale=1)
-            c["example_chars"] = inputs.CheckboxGroup(list(CHARS), value=DEFAULT_REFERENCES, label=refs_label)
+            c["example_chars"] = inputs.CheckboxGroup(list(chars), value=DEFAULT_REFERENCES, label=refs_label)
 
 
 def _interpolation_tab(c: dict, fonts: Fonts):
@@ -163,7 +164,8 @@ def _random_tab(c: dict):
         c["r_next"] = gr.Button("Another", elem_id="another")
 
 
-def _current_font(c: dict):
+def _current_font(c: dict, chars: str):
+    """``chars``: the checkpoint's set, the glyphs of every font it makes."""
     gr.HTML(html.SECTION_CURRENT)
     c["info"] = gr.Markdown("", elem_id="font-info")
     with gr.Row(equal_height=False):
@@ -172,11 +174,12 @@ def _current_font(c: dict):
                                    max_length=MAX_TEXT)
             c["tester"] = gr.HTML(html.NO_TESTER, elem_id="tester")
         with gr.Column(scale=1, min_width=260):
-            c["download"] = gr.DownloadButton("Download zip (52 SVGs, font.otf, contact sheet)", visible=False,
-                                              variant="primary", elem_id="download")
+            c["download"] = gr.DownloadButton(f"Download zip ({len(chars)} SVGs, font.otf, contact sheet)",
+                                              visible=False, variant="primary", elem_id="download")
             c["files"] = gr.File(label="Files", file_count="multiple", interactive=False, elem_id="files")
     with gr.Row(equal_height=True):
-        c["char"] = inputs.Dropdown(list(CHARS), value=None, label="Switch a glyph: letter", scale=1,
+        what = "letter" if chars == LETTERS else "character"
+        c["char"] = inputs.Dropdown(list(chars), value=None, label=f"Switch a glyph: {what}", scale=1,
                                     min_width=120, elem_id="pick-char")
         c["cand"] = inputs.Dropdown([], value=None, label="its candidates (source, L1 to the synthesized image, "
                                     "commands)", scale=4, elem_id="pick-cand")

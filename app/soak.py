@@ -29,12 +29,13 @@ import threading
 import time
 import urllib.request
 from concurrent.futures import ThreadPoolExecutor
+from html import unescape
 
 import numpy as np
 from gradio_client import Client
 
 from model import DEFAULT_CHECKPOINT, DEFAULT_NEAREST, DEFAULT_STYLE_MAP, ROOT
-from model.outline.glyph import CHARS
+from model.outline.charset import LETTERS
 
 HOST = "127.0.0.1"
 CALL_TIMEOUT_S = 600
@@ -133,7 +134,17 @@ def _timed(log: list, endpoint: str, client: Client, *args):
 
 
 def _refs_shown(grid: str) -> list:
-    return re.findall(r'class="dvf-cell dvf-ref" data-char="(.)"', grid)
+    return [unescape(c) for c in re.findall(r'class="dvf-cell dvf-ref" data-char="([^"]*)"', grid)]
+
+
+def _plan(k: int, chars: str) -> dict:
+    """Client ``k``'s own word and reference letters, from the checkpoint's set ``chars``:
+    the word a capital and a small letter, and one of the digits or marks where it draws
+    them; the references letters (which every example font has)."""
+    extra = chars[len(LETTERS):]
+    word = LETTERS[k % 26] + LETTERS[26 + (k * 7 + 3) % 26] + (extra[k % len(extra)] if extra else "")
+    refs = [LETTERS[k % 26], LETTERS[26 + k % 26]]
+    return {"word": word, "refs": refs, "chars": chars}
 
 
 def _one_request(k: int, i: int, c: Client, plan: dict, log: list) -> str | None:
@@ -142,7 +153,7 @@ def _one_request(k: int, i: int, c: Client, plan: dict, log: list) -> str | None
     if i == 0:  # the client's one few-shot generation, from reference letters of its own
         out = _timed(log, "/fewshot_example", c, plan["example"], plan["refs"], False, k, 4, text)
         plan["tester"] = out[6]
-        want = [ch for ch in CHARS if ch in plan["refs"]]
+        want = [ch for ch in plan["chars"] if ch in plan["refs"]]
         return None if out[2].startswith("Generated") and _refs_shown(out[0]) == want else f"few-shot: {out[2]}"
     if i % 3 == 0:  # a random font of the client's own seed
         seed = 1000 * (k + 1) + i
@@ -151,16 +162,16 @@ def _one_request(k: int, i: int, c: Client, plan: dict, log: list) -> str | None
         return None if f"Random seed {seed} " in out[2] else f"random font: {out[2]}"
     t = plan["lambdas"].pop()  # a λ no other client uses
     html = _timed(log, "/interp_preview", c, plan["a"], plan["b"], t, word)
-    shown = set(re.findall(r'data-char="(.)"', html))
+    shown = {unescape(c) for c in re.findall(r'data-char="([^"]*)"', html)}
     return None if f'data-t="{t:.3f}"' in html and shown == set(word) else f"preview at {t}: {html[:120]}"
 
 
-def _client(k: int, url: str, requests: int, names: list, examples: list, lambdas: list) -> tuple:
-    """One client's session: → (latencies [(endpoint, s)], problems [str])."""
+def _client(k: int, url: str, requests: int, names: list, examples: list, lambdas: list, chars: str) -> tuple:
+    """One client's session (``chars``: the checkpoint's set, as the page offers it):
+    → (latencies [(endpoint, s)], problems [str])."""
     log, problems = [], []
-    plan = {"word": CHARS[k % 26] + CHARS[26 + (k * 7 + 3) % 26], "refs": [CHARS[k % 26], CHARS[26 + k % 26]],
-            "example": examples[k % len(examples)], "a": names[k % len(names)], "b": names[-1 - k % len(names)],
-            "lambdas": lambdas, "tester": None}
+    plan = dict(_plan(k, chars), example=examples[k % len(examples)], a=names[k % len(names)],
+                b=names[-1 - k % len(names)], lambdas=lambdas, tester=None)
     try:
         c = Client(url, verbose=False)
         for i in range(requests):
@@ -190,6 +201,7 @@ def mix(server: Server, clients: int, requests: int) -> int:
     """Mode 1; → the number of errors."""
     probe = Client(server.url, verbose=False)
     names, examples = _choices(probe, "font-a"), _choices(probe, "example-font")
+    chars = "".join(_choices(probe, "font-chars")) or LETTERS  # the reference choices: the checkpoint's set
     if len(names) < 2 or not examples:
         raise SystemExit("the studio offers no map fonts or no example fonts to soak with")
     steps = clients * requests + 2
@@ -197,7 +209,7 @@ def mix(server: Server, clients: int, requests: int) -> int:
     per_client = [[lambdas[j] for j in range(k, len(lambdas), clients)] for k in range(clients)]
     t0 = time.time()
     with ThreadPoolExecutor(clients) as pool:
-        results = list(pool.map(lambda k: _client(k, server.url, requests, names, examples, per_client[k]),
+        results = list(pool.map(lambda k: _client(k, server.url, requests, names, examples, per_client[k], chars),
                                 range(clients)))
     log = [x for lg, _ in results for x in lg]
     problems = [p for _, ps in results for p in ps]

@@ -194,3 +194,23 @@ def build_picture_font(path: str, family: str, points: list, advance: int = 800)
     fb.setupPost()
     fb.save(path)
     return path
+
+
+@pytest.fixture(scope="session")
+def tiny_letters_checkpoint(tmp_path_factory):
+    """A checkpoint of the 52 letters only, as every one before the wider set (and the
+    shipped one): the tiny networks with random weights (nothing trained: only which
+    characters it draws matters), the tiny checkpoint's latent size, so that its style map
+    loads with it. (The tiny checkpoint itself draws all 75 characters.)"""
+    import torch
+
+    from model.nets.deepvecfont import DeepVecFont, SuperResolution, make_config, save_checkpoint
+    from model.outline.charset import LETTERS
+
+    with torch.random.fork_rng():
+        torch.manual_seed(0)
+        cfg = make_config("tiny", chars=LETTERS)
+        nets = {"main": DeepVecFont(cfg).eval(), "sr": SuperResolution(cfg).eval()}
+    path = str(tmp_path_factory.mktemp("letters_ckpt") / "letters.pt")
+    save_checkpoint(path, nets, cfg)
+    return path
