@@ -7,6 +7,7 @@ import html
 
 from model.outline.charset import GROUPS, LETTERS
 from model.report import preview as P
+from model.synthesis import fontmeta
 
 _TITLE = ('<div class="dvf-title"><h1>DeepVecFont studio</h1><p>Few-shot vector fonts: give a few '
           '{given}, get all {whole} as images and as vector glyphs, refined and ready to install. Browse '
@@ -90,8 +91,13 @@ def info(name: str, source: str, res) -> str:
     secs = res.seconds
     timing = f"{secs.get('total', 0):.1f} s" + (f" (refinement {secs['refine']:.1f} s)" if secs.get("refine") else "")
     lines = [f"### {name}", f"{source} · references: {refs} · {timing}", f"**3 nearest training fonts:** {near}"]
-    if res.notes:
-        lines.append("<small>" + " · ".join(res.notes[:6]) + "</small>")
+    # the licence notices follow the glyphs chosen now (a switch to a nearest font's glyph adds one)
+    notices = fontmeta.provenance(res)["notes"]
+    notes = [n for n in res.notes if not n.startswith(fontmeta.LICENCE_NOTE)]
+    if notices:
+        lines.append("⚠️ **Licence notice** — " + " · ".join(html.escape(n) for n in notices))
+    if notes:
+        lines.append("<small>" + " · ".join(notes[:6]) + "</small>")
     return "\n\n".join(lines)
 
 

@@ -174,7 +174,7 @@ def _current_font(c: dict, chars: str):
                                    max_length=MAX_TEXT)
             c["tester"] = gr.HTML(html.NO_TESTER, elem_id="tester")
         with gr.Column(scale=1, min_width=260):
-            c["download"] = gr.DownloadButton(f"Download zip ({len(chars)} SVGs, font.otf, contact sheet)",
+            c["download"] = gr.DownloadButton(f"Download zip ({len(chars)} SVGs, OTF, TTF, WOFF2, UFO, contact sheet)",
                                               visible=False, variant="primary", elem_id="download")
             c["files"] = gr.File(label="Files", file_count="multiple", interactive=False, elem_id="files")
     with gr.Row(equal_height=True):

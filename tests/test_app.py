@@ -107,7 +107,7 @@ def test_fewshot_from_svg_uploads_is_the_library_result(app, client, serif_svgs,
     out = _named(client.predict([handle_file(p) for p in serif_svgs], "", False, 0, 6, "Hamburg",
                                 api_name="/fewshot_svg"))
     assert out["status"].startswith("Generated"), out["status"]
-    assert len(re.findall(r'class="dvf-cell(?: dvf-ref)?" data-char', out["grid"])) == 52
+    assert len(re.findall(r'class="dvf-cell(?: dvf-ref)?" data-char', out["grid"])) == len(studio.chars)
     assert re.findall(r'class="dvf-cell dvf-ref" data-char="(.)"', out["grid"]) == list("ABab")
     # the very glyphs python -m model.generate makes from the same files and settings
     refs = studio.references_from_svg(serif_svgs)
@@ -143,11 +143,12 @@ def test_each_glyph_shows_its_source_and_can_switch_candidate(app, client, serif
     out = _named(client.predict([handle_file(p) for p in serif_svgs], "", True, 0, 3, "gag",
                                 api_name="/fewshot_svg"))
     assert out["status"].startswith("Generated"), out["status"]
-    sources = re.findall(r'data-char="(.)" data-source="(\w+)"', out["grid"])
+    sources = re.findall(r'data-char="([^"]*)" data-source="(\w+)"', out["grid"])
     # the uploaded references come back as given ("reference"); the rest are generated
-    assert len(sources) == 52 and {s for _, s in sources} <= {"model", "nearest", "trace", "reference"}
+    assert len(sources) == len(studio.chars)  # the tiny checkpoint draws all 75
+    assert {s for _, s in sources} <= {"model", "nearest", "trace", "reference"}
     assert dict(sources)["g"] != "reference"
-    assert len(re.findall(r'class="dvf-src dvf-src-(\w+)"', out["grid"])) == 52
+    assert len(re.findall(r'class="dvf-src dvf-src-(\w+)"', out["grid"])) == len(studio.chars)
     with _zip(url, out) as z:
         summary = json.loads(z.read("summary.json"))
         before = z.read("svg/g.svg").decode()

@@ -12,6 +12,7 @@ import zipfile
 
 import pytest
 
+from model.outline.charset import FULL
 from model.outline.glyph import CHARS, path_data, svg_document, svg_filename
 
 CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
@@ -151,7 +152,7 @@ def test_upload_generate_download(page, tmp_path, dejavu_serif):
     page.click("#svg-go")
     _wait(lambda: "Few-shot (SVG)" in page.inner_text("#font-info"), timeout=120, what="the generated font")
     cells = page.locator("#glyph-grid .dvf-cell")
-    assert cells.count() == 52
+    assert cells.count() == len(FULL)  # the tiny checkpoint draws all 75
     refs = page.locator("#glyph-grid .dvf-cell.dvf-ref")
     assert [refs.nth(i).get_attribute("data-char") for i in range(refs.count())] == ["H", "a", "g"]
     # every cell: a synthesized image, a coloured raw glyph, a refined glyph
@@ -192,7 +193,7 @@ def test_switch_a_glyph_to_another_candidate(page):
     _wait(lambda: "(refined)" in page.inner_text("#status"), timeout=240, what="the refined font")
     cell = page.locator('#glyph-grid .dvf-cell[data-char="g"]')
     labels = page.locator("#glyph-grid .dvf-cell .dvf-src")
-    assert labels.count() == 52
+    assert labels.count() == len(FULL)
     before_source, before_svg = cell.get_attribute("data-source"), cell.locator("svg").nth(1).inner_html()
     assert cell.locator(".dvf-src").inner_text() == before_source
     _pick(page, "#pick-char", lambda t: t == "g")

@@ -18,9 +18,10 @@ from fontTools.pens.svgPathPen import SVGPathPen
 from fontTools.pens.transformPen import TransformPen
 from fontTools.ttLib import TTFont
 
+from app import html as app_html
 from model.outline import fontinfo
 from model.outline.charset import FULL, glyph_name
-from model.outline.fontfiles import FILES, write_fonts
+from model.outline.fontfiles import EM_SVG_DIR, FILES, write_fonts
 from model.outline.fonts import open_font
 from model.outline.glyph import canvas_transform, path_data, render, svg_document
 from model.report import spacing
@@ -226,10 +227,16 @@ def test_weight_monospace_and_line_height_follow_a_bold_monospace_reference(tiny
 def test_provenance_names_the_fonts_that_lent_glyphs(tiny_checkpoint, tiny_nearest, dejavu_serif, tmp_path):
     studio = Studio(*tiny_checkpoint, nearest=tiny_nearest)
     refs = studio.references_from_font(dejavu_serif, "ABab")
-    res = pipeline.generate(studio, studio.encode(refs), refs, samples=2, refine=False)
+    res = pipeline.generate(studio, studio.encode(refs), refs, samples=2, refine=False, sources=("model", "nearest"))
+    for c, i in res.choice.items():  # no glyph of an existing font: the page shows no licence notice
+        if res.pool[c][i].source == "nearest":
+            pipeline.choose(res, c, next(j for j, x in enumerate(res.pool[c]) if x.source == "model"))
+    assert "Licence notice" not in app_html.info("Prov Test", "test", res)
     k = next(i for i, x in enumerate(res.pool["g"]) if x.source == "nearest")
     pipeline.choose(res, "g", k)
     lender = res.pool["g"][k].detail
+    page = app_html.info("Prov Test", "test", res)
+    assert "Licence notice" in page and lender in page  # the app warns once a borrowed glyph is chosen
     out = tmp_path / "prov"
     studio.write(res, str(out), "Prov Test")
     text = (out / "PROVENANCE.txt").read_text()
@@ -269,3 +276,24 @@ def test_the_app_zip_holds_every_format(tiny_checkpoint, tiny_nearest, dejavu_sa
                "font.ufo/metainfo.plist", "font.ufo/fontinfo.plist", "font.ufo/kerning.plist",
                "font.ufo/glyphs/contents.plist", "svg/A_.svg", "raw/a.svg"):
         assert fn in names, fn
+
+
+def test_em_box_svgs_import_into_fontforge_at_their_size_on_the_baseline(dejavu_fonts, tmp_path):
+    """svg-em/: FontForge's File > Import (importOutlines) of each file into a new 1000-unit
+    font gives the glyph the font file holds, to the unit."""
+    out, _, _ = dejavu_fonts
+    script = tmp_path / "imp.py"
+    script.write_text(
+        "import fontforge, sys, json\n"
+        "src = fontforge.open(sys.argv[1]); f = fontforge.font(); f.em = 1000\n"
+        "out = {}\n"
+        "for name, fn in (('A', 'A_.svg'), ('g', 'g.svg'), ('p', 'p.svg'), ('zero', 'zero.svg'), ('Q', 'Q_.svg')):\n"
+        "    g = f.createChar(-1, name); g.importOutlines(sys.argv[2] + '/' + fn)\n"
+        "    out[name] = [list(g.boundingBox()), list(src[name].boundingBox())]\n"
+        "print(json.dumps(out))\n")
+    r = subprocess.run(["fontforge", "-quiet", "-lang=py", "-script", str(script), str(out / FILES["otf"]),
+                        str(out / EM_SVG_DIR)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr[-400:]
+    boxes = json.loads(r.stdout.strip().splitlines()[-1])
+    for name, (imported, font) in boxes.items():
+        assert np.abs(np.subtract(imported, font)).max() <= 1.0, (name, imported, font)

@@ -30,6 +30,7 @@ FIT = 0.96  # a monospace glyph's ink may fill this much of its cell
 GENERATOR = "DeepVecFont studio (dual-modality vector font synthesis)"
 NO_NOTICE = ("public domain", "cc0", "unlicense")
 OFL_URL = "https://openfontlicense.org"
+LICENCE_NOTE = "licence: "  # how a licence notice starts among a result's notes
 
 
 def font_info(style_map, z, refs) -> FontInfo:
@@ -135,7 +136,7 @@ def provenance(res) -> dict:
     notes = []
     for r in rows:
         if _asks_notice(r["license"]):
-            notes.append(f"licence: {r['chars']} come from {r['font']}, whose licence ({_short(r['license'], 80)}) "
+            notes.append(f"{LICENCE_NOTE}{r['chars']} come from {r['font']}, whose licence ({_short(r['license'], 80)}) "
                          f"asks that its notice go with the glyphs; it is in the font's licence record and "
                          f"PROVENANCE.txt")
     url = OFL_URL if any("ofl" in r["license"].lower() or "open font license" in r["license"].lower()
