@@ -126,3 +126,65 @@ def test_fontforge_validate_finds_no_wrong_direction(tmp_path, dejavu_sans):
     assert r.returncode == 0, r.stderr[-500:]
     counts = json.loads(r.stdout.strip().splitlines()[-1])
     assert counts["wrong-direction"] == 0 and counts["open"] == 0, counts
+
+
+def test_extrema_are_on_curve_points_with_flat_handles():
+    """A quarter-to-quarter arc whose top lies inside one cubic comes out split there: an
+    on-curve point at the extremum with horizontal handles, and the same curve."""
+    from fontTools.pens.recordingPen import RecordingPen
+    from fontTools.misc.bezierTools import calcCubicBounds
+
+    from model.outline.hygiene import ExtremaPen
+
+    rec = RecordingPen()
+    pen = ExtremaPen(rec)
+    pen.moveTo((0, 0))
+    pen.curveTo((0, 150), (200, 150), (200, 0))
+    pen.closePath()
+    curves = [args for op, args in rec.value if op == "curveTo"]
+    assert len(curves) == 2
+    top = curves[0][2]
+    assert abs(top[1] - calcCubicBounds((0, 0), (0, 150), (200, 150), (200, 0))[3]) < 1e-9
+    assert abs(curves[0][1][1] - top[1]) < 1e-9 and abs(curves[1][0][1] - top[1]) < 1e-9  # flat tangent
+
+
+def test_clean_merges_overlaps_and_drops_slivers():
+    from fontTools.pens.areaPen import AreaPen
+    from fontTools.pens.recordingPen import RecordingPen
+
+    from model.outline.hygiene import clean_rounded
+
+    rec = RecordingPen()
+    for x0, y0, x1, y1 in ((0, 0, 100, 100), (50, 50, 150, 150), (300, 0, 301, 1)):  # two overlap; a sliver
+        rec.moveTo((x0, y0)); rec.lineTo((x0, y1)); rec.lineTo((x1, y1)); rec.lineTo((x1, y0)); rec.closePath()
+    out = clean_rounded(rec, round)
+    assert sum(op == "moveTo" for op, _ in out.value) == 1
+    area = AreaPen()
+    out.replay(area)
+    assert abs(area.value + (2 * 100 * 100 - 50 * 50)) < 1e-6  # the union, clockwise (TrueType's order)
+
+
+def test_fontforge_finds_no_overlap_no_missing_extremum_in_a_messy_font(tmp_path, dejavu_sans):
+    """Glyphs drawn as two overlapping letters (an O over an I) with curves that pass their
+    extrema: FontForge's validate finds none self-intersecting and none missing extrema."""
+    import json
+    import subprocess
+
+    from fontTools.misc.transform import Transform
+
+    from model.outline.glyph import OutlinePen, draw_outline
+
+    face = open_font(dejavu_sans)[0]
+    outlines = {c: face.outline(c) for c in "OQSgae"}
+    outlines["B"] = face.outline("O") + face.outline("I")  # overlapping contours
+    turned = OutlinePen()  # an O turned 12° about the canvas centre: its extrema fall inside its curves
+    draw_outline(face.outline("O"), TransformPen(turned, Transform().translate(0.5, 0.5).rotate(0.21).translate(-0.5, -0.5)))
+    outlines["D"] = turned.outline()
+    path = build_otf(str(tmp_path / "messy.otf"), outlines, {c: face.advance(c) for c in "OQSgae"} | {"B": 0.8, "D": 0.8})
+    script = tmp_path / "check.py"
+    script.write_text(FONTFORGE_CHECK)
+    r = subprocess.run(["fontforge", "-quiet", "-lang=py", "-script", str(script), path], capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 0, r.stderr[-500:]
+    counts = json.loads(r.stdout.strip().splitlines()[-1])
+    assert counts["self-intersecting"] == 0 and counts["missing-extrema"] == 0 and counts["wrong-direction"] == 0

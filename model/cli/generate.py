@@ -1,5 +1,7 @@
 """Generation: from references (a font file or SVG glyphs), from two fonts (interpolation) or
-from a seed (random sampling) to a whole 52-letter alphabet, refined and exported.
+from a seed (random sampling) to a whole alphabet — every character the checkpoint draws (the
+52 letters; a checkpoint of the wider set adds the digits and punctuation) — refined and
+exported as installable fonts.
 
     python -m model.generate few-shot --font FILE [--chars ABab] --out DIR
     python -m model.generate few-shot --svg A_.svg a.svg … [--chars Aa] --out DIR
@@ -13,7 +15,8 @@ FONT in ``interpolate`` is a font's name on the style map or a font file. Every 
 writes the output contract's folder (``docs/glyph-canvas.md``): ``svg/`` (refined glyphs),
 ``raw/`` (the best-scoring unrefined candidates), ``font.otf`` and ``summary.json`` (with,
 per glyph, the winning candidate's source, its L1 to the synthesized image before and after
-refinement and its command count, and the whole candidate pool).
+refinement and its command count, and the whole candidate pool), plus ``font.ttf``,
+``font.woff2``, ``font.ufo/``, ``svg-em/`` and ``PROVENANCE.txt`` (``model.outline.fontfiles``).
 
 This module is the argument parser only: the design comes from
 ``model.synthesis.pipeline.design``, the font from ``make_font``, the folder from

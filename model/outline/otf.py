@@ -5,7 +5,9 @@ and WOFF2 of the TrueType (``font.woff2``); the UFO source beside them is
 
 Glyphs arrive as canvas outlines (``model.glyph``): the canvas is centred on each glyph's
 advance, so an outline plus its advance width fixes both side bearings. Units per em are
-1000. Coordinates are rounded to integers once, in font units (fontTools' RoundingPen);
+1000. Each outline is cleaned once in font units (``model.outline.hygiene``: overlaps removed
+by skia-pathops, an on-curve point at every extremum, degenerate contours dropped) and its
+coordinates rounded to integers (fontTools' RoundingPen);
 outer contours run counter-clockwise in the CFF and the UFO (PostScript's way) and
 clockwise in the TrueType (the canvas's own order). Any character may be given: glyphs go
 in the order of the character set (``model.outline.charset.FULL``: the letters, the
@@ -50,7 +52,7 @@ from fontTools.pens.ttGlyphPen import TTGlyphPen
 from fontTools.ttLib import TTFont, newTable
 from fontTools.ttLib.tables import ttProgram
 
-from model.outline import charset, fontinfo, kerning
+from model.outline import charset, fontinfo, hygiene, kerning
 from model.outline.fontinfo import FontInfo
 from model.outline.glyph import CANVAS_EM, TOP_EM, draw_outline
 
@@ -118,11 +120,13 @@ class FontData:
 
 
 def _record(outline, advance_em: float, squeeze: float = 1.0) -> RecordingPen:
-    """The outline in font units, rounded; ``squeeze`` condenses it about the canvas's centre."""
+    """The outline in font units, cleaned (``model.outline.hygiene``: overlaps removed, extrema
+    on-curve, degenerate contours dropped) and rounded; ``squeeze`` condenses it about the
+    canvas's centre."""
     tf = Transform(*canvas_to_font(advance_em)).translate(0.5, 0).scale(squeeze, 1).translate(-0.5, 0)
-    rec = RecordingPen()
-    draw_outline(outline, TransformPen(RoundingPen(rec, roundFunc=otRound), tf))
-    return rec
+    exact = RecordingPen()
+    draw_outline(outline, TransformPen(exact, tf))
+    return hygiene.clean_rounded(exact, otRound)
 
 
 def _bounds(rec: RecordingPen):
