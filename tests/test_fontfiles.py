@@ -221,7 +221,7 @@ def test_weight_monospace_and_line_height_follow_a_bold_monospace_reference(tiny
     s = json.loads((out / "summary.json").read_text())
     assert s["metrics"]["monospace"] and s["metrics"]["weight_class"] == 700
     assert sorted(os.listdir(out)) == sorted(["PROVENANCE.txt", "font.otf", "font.ttf", "font.ufo", "font.woff2",
-                                              "raw", "summary.json", "svg"])
+                                              "raw", "summary.json", "svg", "svg-em"])
 
 
 def test_provenance_names_the_fonts_that_lent_glyphs(tiny_checkpoint, tiny_nearest, dejavu_serif, tmp_path):
