@@ -81,6 +81,13 @@ def settings(refine, seed_, samples_, text) -> tuple:
     return bool(refine), seed(seed_), samples(samples_), limited(text, MAX_TEXT, "the type tester text")
 
 
+def flag(v) -> bool:
+    """A checkbox's value: True or False (None, as an API call that leaves it out sends, is False)."""
+    if v is None or isinstance(v, bool):
+        return bool(v)
+    raise Refused(f"a checkbox is true or false, not {quoted(v)}")
+
+
 def without_folders(msg: str, uploads) -> str:
     """``msg`` with every upload's server path cut to the file's own name: the person never
     saw the server's temporary folders."""

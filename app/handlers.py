@@ -56,7 +56,8 @@ class Generate:
     # ------------------------------------------------------------------ endpoints that make a font
     # settings = (refine, seed, samples, text), the last the type tester's
 
-    def fewshot_svg(self, files, chars, refine, seed, samples, text, state, progress=gr.Progress()):
+    def fewshot_svg(self, files, chars, refine, seed, samples, text, regenerate=False, state=None,
+                    progress=gr.Progress()):
         paths = [checks.upload_path(f, str(f)) for f in (files or [])]
 
         def run():
@@ -64,33 +65,38 @@ class Generate:
             checks.svg_files(paths)
             refs = self.studio.references_from_svg(paths, checks.letters_per_file(chars, len(paths)))
             yield from self._generate(state, self.studio.encode(refs), refs, "Few-shot (SVG)",
-                                      f"{len(paths)} SVG file(s)", {"references_from": "svg"}, settings, progress)
+                                      f"{len(paths)} SVG file(s)", {"references_from": "svg"}, settings, progress,
+                                      keep_references=not checks.flag(regenerate))
 
         yield from _guarded(run(), paths)
 
-    def fewshot_font(self, file, chars, refine, seed, samples, text, state, progress=gr.Progress()):
+    def fewshot_font(self, file, chars, refine, seed, samples, text, regenerate=False, state=None,
+                     progress=gr.Progress()):
         path = checks.upload_path(file)
 
         def run():
             settings = checks.settings(refine, seed, samples, text)
             checks.font_file(path)
-            yield from self._from_font(path, os.path.basename(path), chars, settings, state, progress)
+            yield from self._from_font(path, os.path.basename(path), chars, settings, state, progress,
+                                       not checks.flag(regenerate))
 
         yield from _guarded(run(), [path])
 
-    def fewshot_example(self, example, chars, refine, seed, samples, text, state, progress=gr.Progress()):
+    def fewshot_example(self, example, chars, refine, seed, samples, text, regenerate=False, state=None,
+                        progress=gr.Progress()):
         def run():
             settings = checks.settings(refine, seed, samples, text)
             if not isinstance(example, str) or example not in self.fonts.examples:
                 raise checks.Refused(f"no example font named {checks.quoted(example)}")
-            yield from self._from_font(self.fonts.examples[example], example, chars, settings, state, progress)
+            yield from self._from_font(self.fonts.examples[example], example, chars, settings, state, progress,
+                                       not checks.flag(regenerate))
 
         yield from _guarded(run())
 
-    def _from_font(self, path, label, ticked, settings, state, progress):
+    def _from_font(self, path, label, ticked, settings, state, progress, keep_references=True):
         refs = self.studio.references_from_font(path, checks.ticked_letters(ticked, self.studio.chars))
         yield from self._generate(state, self.studio.encode(refs), refs, f"Few-shot ({refs.source})", label,
-                                  {"references_from": label}, settings, progress)
+                                  {"references_from": label}, settings, progress, keep_references=keep_references)
 
     def reconstruct(self, font, refine, seed, samples, text, state, progress=gr.Progress()):
         def run():
@@ -130,14 +136,15 @@ class Generate:
         except checks.Refused:
             return 0
 
-    def _generate(self, state, z, refs, name, source, extra, settings, progress):
+    def _generate(self, state, z, refs, name, source, extra, settings, progress, keep_references=True):
         """Raw glyphs first (shown at once), then refinement with progress, then the downloads.
-        ``settings``: as ``checks.settings`` returns them."""
+        ``settings``: as ``checks.settings`` returns them; ``keep_references``: the user's
+        reference glyphs come back as given (False: drawn anew, the app's checkbox)."""
         refine, seed, samples, text = settings
         state, name = session.numbered(state, name)
         t0 = time.perf_counter()
         progress(0.05, desc="drawing glyphs")
-        res = self.studio.generate(z, refs, samples=samples, refine=False, seed=seed)
+        res = self.studio.generate(z, refs, samples=samples, refine=False, seed=seed, keep_references=keep_references)
         state = session.with_font(state, name, z, self.fonts.place(z), res, source, extra)
         if refine:
             out = self._shown(state, text, refining=True,

@@ -106,6 +106,8 @@ def _map_panel(c: dict, fonts: Fonts, warnings: list):
                 c["refine"] = gr.Checkbox(True, label="Refine the vector glyphs (slower, cleaner)", elem_id="refine")
                 c["samples"] = inputs.Slider(1, MAX_SAMPLES, value=20, step=1, label="Candidates per glyph (N_s)")
                 c["seed"] = inputs.Number(0, minimum=0, maximum=MAX_SEED, step=1, label="Sampling seed")
+                c["regen"] = gr.Checkbox(False, label="Few-shot: regenerate my reference glyphs too (by default "
+                                                      "they come back as given)", elem_id="regen-refs")
 
 
 def _fewshot_tab(c: dict, fonts: Fonts, chars: str):
@@ -211,11 +213,12 @@ def _wire_generation(c: dict, gen: Generate):
     outs = [c[k] for k in OUTPUTS]
     settings = [c["refine"], c["seed"], c["samples"], c["text"], c["state"]]
     heavy = dict(outputs=outs, concurrency_id="generate", concurrency_limit=1)
-    c["svg_go"].click(_named(gen.fewshot_svg, c), [c["svg_files"], c["svg_chars"]] + settings,
+    few = settings[:-1] + [c["regen"], c["state"]]  # few-shot also asks whether to keep the references
+    c["svg_go"].click(_named(gen.fewshot_svg, c), [c["svg_files"], c["svg_chars"]] + few,
                       api_name="fewshot_svg", **heavy)
-    c["font_go"].click(_named(gen.fewshot_font, c), [c["font_file"], c["font_chars"]] + settings,
+    c["font_go"].click(_named(gen.fewshot_font, c), [c["font_file"], c["font_chars"]] + few,
                        api_name="fewshot_font", **heavy)
-    c["example_go"].click(_named(gen.fewshot_example, c), [c["example"], c["example_chars"]] + settings,
+    c["example_go"].click(_named(gen.fewshot_example, c), [c["example"], c["example_chars"]] + few,
                           api_name="fewshot_example", **heavy)
     c["recon"].click(_named(gen.reconstruct, c), [c["selected"]] + settings, api_name="reconstruct", **heavy)
     interp_in = [c["a"], c["b"], c["t"]] + settings

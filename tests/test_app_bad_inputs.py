@@ -91,6 +91,10 @@ def _settings(text=""):
     return [False, 0, 2, text]  # refine, seed, samples, type tester text
 
 
+def _few(text=""):
+    return _settings(text) + [False]  # few-shot also sends "regenerate the references"
+
+
 def _svgs(paths):
     return [handle_file(q) for q in paths]
 
@@ -158,6 +162,9 @@ CASES = [
     ("font-sparse-200mb", "/fewshot_font", lambda p: [handle_file(p["sparse"]), ["A"], *_settings()],
      ["maximum file size"]),
     ("font-none", "/fewshot_font", lambda p: [None, ["A"], *_settings()], ["upload a font file"]),
+    ("regenerate-not-a-flag", "/fewshot_font",
+     lambda p: [handle_file("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"), ["A"], *_settings(), "yes"],
+     ["checkbox"]),
     ("font-nothing-ticked", "/fewshot_font", lambda p: [handle_file(p["text"]), None, *_settings()],
      ["tick 1 to 8"]),
     ("svg-billion-laughs", "/fewshot_svg", lambda p: [_svgs([p["laughs"]]), "", *_settings()], ["entit"]),
@@ -244,13 +251,13 @@ RAW = [
     ("temperature-inf", "random_font", '{"data": [1, Infinity, false, 2, ""]}', ["maximum"]),
     ("lambda-nan", "interp_preview", f'{{"data": ["{A}", "{B}", NaN, ""]}}', ["λ", "finite"]),
     ("lambda-minus-inf", "interp_preview", f'{{"data": ["{A}", "{B}", -Infinity, ""]}}', ["minimum"]),
-    ("server-path-shadow", "fewshot_font", json.dumps({"data": [_file("/etc/shadow"), ["A"], *_settings()]}),
+    ("server-path-shadow", "fewshot_font", json.dumps({"data": [_file("/etc/shadow"), ["A"], *_few()]}),
      ["cannot"]),
     ("server-path-font", "fewshot_font",
-     json.dumps({"data": [_file("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"), ["A"], *_settings()]}),
+     json.dumps({"data": [_file("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"), ["A"], *_few()]}),
      ["cannot"]),
-    ("server-path-fifo", "fewshot_font", json.dumps({"data": [_file("FIFO"), ["A"], *_settings()]}), ["cannot"]),
-    ("server-path-svg", "fewshot_svg", json.dumps({"data": [[_file("/etc/passwd")], "", *_settings()]}),
+    ("server-path-fifo", "fewshot_font", json.dumps({"data": [_file("FIFO"), ["A"], *_few()]}), ["cannot"]),
+    ("server-path-svg", "fewshot_svg", json.dumps({"data": [[_file("/etc/passwd")], "", *_few()]}),
      ["cannot"]),
 ]
 
