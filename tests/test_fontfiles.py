@@ -216,6 +216,7 @@ def test_weight_monospace_and_line_height_follow_a_bold_monospace_reference(tiny
             assert b.bounds[0] >= 0 and b.bounds[2] <= cell, g  # no ink outside its cell
     line = lambda f: (f["hhea"].ascent - f["hhea"].descent + f["hhea"].lineGap) / f["head"].unitsPerEm  # noqa: E731
     assert abs(line(tt) / line(source) - 1) < 0.10
+    assert "GPOS" not in tt  # a monospace font is not kerned: its cells are its spacing
     results = _fontbakery(out / "font.ttf", tmp_path)
     assert _bad(results) == {}, _bad(results)
     s = json.loads((out / "summary.json").read_text())

@@ -26,7 +26,8 @@ weight and slope by the RIBBI rule (``fontinfo.style_names``) on Windows records
 unique ID and version string that name the generation, and the provenance (what made it, from
 which references, which existing fonts lent glyphs under which licences) in the licence and
 description records. Pair kerning is computed from the outlines (``model.outline.kerning``)
-and compiled as a class-based ``kern`` feature (fontTools' feaLib).
+and compiled as a class-based ``kern`` feature (fontTools' feaLib); a monospace font is not
+kerned.
 """
 from __future__ import annotations
 
@@ -202,6 +203,9 @@ def font_data(outlines: dict, advances: dict, family: str = "DeepVecFont Generat
         pen = kerning.ProfilePen(scale=1 / UPM)
         glyphs[n].replay(pen)
         profiles[c] = pen.profiles()
+    # a monospace design is not kerned: its cells are its spacing (kerning DejaVu Sans Mono's
+    # pairs put them 3.5× further from the designer's gaps; docs/measurements.md)
+    kern = kern and not info.fixed_pitch
     pairs = kerning.compute(profiles, {c: adv[glyph_name(c)] / UPM for c in order}, UPM) if kern else {}
     if info.use_typo_metrics:
         line = (info.typo_ascender, info.typo_descender, info.typo_line_gap)
