@@ -224,7 +224,7 @@ def test_nearest_asset_accepts_repaired_names_only_for_unusable_ones(dejavu_data
 def test_outline_asset_packs_the_datasets_whole_set_with_its_mask(dejavu_dataset, tiny_nearest, tmp_path):
     """The asset holds every character of the dataset; a font lacking a glyph (the CFF
     fonts built from letters only) has it stored empty and flagged; a letters-only packing
-    and the shipped asset (packed before the wider set, no ``chars``) hold the letters."""
+    and an asset packed before the wider set (no ``chars``) holds the letters."""
     from model.data.dataset import load_split
     from model.data.nearest import NearestOutlines, pack
 
@@ -244,9 +244,11 @@ def test_outline_asset_packs_the_datasets_whole_set_with_its_mask(dejavu_dataset
             truth = decode(GlyphTensor(np.asarray(shard["types"][j][i]), np.asarray(shard["args"][j][i]),
                                        np.asarray(shard["pos"][j][i])))
             got = asset.outline(row, c)
-            assert command_count(got) == command_count(truth) == asset.counts(row, c)[0], (row, c)
-            if c in "0&\"":
-                assert np.abs(render([path_data(got)], 64) - render([path_data(truth)], 64)).mean() < 1e-3
+            assert command_count(truth) == asset.counts(row, c)[0], (row, c)
+            # a segment shorter than the 1/1024-canvas quantum may merge into its neighbour
+            assert 0 <= command_count(truth) - command_count(got) <= 1, (row, c)
+            if c in "0&\"":  # within the quantum (1/1024 of the canvas: a quarter pixel at 256²)
+                assert np.abs(render([path_data(got)], 64) - render([path_data(truth)], 64)).mean() < 2e-3
     assert lacking > 0  # the dataset's letters-only fonts
     assert all(asset.holds(c) for c in FULL)
     # the typical count is over the fonts that have the glyph, not dragged down by the rest
@@ -258,7 +260,10 @@ def test_outline_asset_packs_the_datasets_whole_set_with_its_mask(dejavu_dataset
     assert small.chars == LETTERS and info["chars"] == 52 and not small.holds("0") and not small.has(0, "0")
     assert np.array_equal(small.counts(0), asset.counts(0, LETTERS))
     shipped = NearestOutlines.load(os.path.join(ROOT, "assets", "nearest_outlines.npz"))
-    assert shipped.chars == LETTERS and shipped.present.all() and not shipped.holds("0")
+    if shipped.chars == LETTERS:  # packed before the wider set: every letter present
+        assert shipped.present.all() and not shipped.holds("0")
+    else:
+        assert shipped.chars == FULL and all(shipped.holds(c) for c in FULL)
 
 
 def test_budgets_of_characters_the_asset_lacks(dejavu_dataset, tmp_path, dejavu_serif):

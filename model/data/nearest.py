@@ -5,11 +5,12 @@ font. The dataset shards hold them as float tensors (~90 MB for the letters); th
 keeps only what decoding needs:
 
 - ``types``: uint8, one per drawing command (MOVE, LINE, CURVE), glyph after glyph;
-- ``coords``: int16, the absolute points of those commands (1 for a move or line, 3 for a
-  curve) quantised to 1/4096 of the canvas and delta-coded along the stream, which zlib
-  then squeezes well;
-- ``cmd_start`` / ``pt_start``: int32 offsets of each glyph (font-major, ``len(chars)`` per
-  font);
+- ``coords_xy``: int16 (2, points), the absolute points of those commands (1 for a move or
+  line, 3 for a curve) quantised to 1/``SCALE`` of the canvas (1/1024: a quarter pixel at
+  256², 1.2 units of a 1000-unit em), delta-coded along the stream and stored x plane then y
+  plane, which zlib squeezes well;
+- ``glyph_commands``: uint16, each glyph's command count (font-major, ``len(chars)`` per
+  font); the glyphs' offsets into both streams follow from it and from ``types``;
 - ``rows``: the training-split row of each font (the style map's ``meta[i]["row"]``), and
   ``names``, its full name (a style map from another dataset is refused by name);
 - ``chars``: the characters packed, in slot order (any set the dataset holds, by default
@@ -36,7 +37,8 @@ from model.outline.fonts import display_names, usable_name
 from model.outline.glyph import CURVE, END, LINE, MOVE, OutlinePen
 
 DEFAULT_PATH = DEFAULT_NEAREST
-SCALE = 4096.0  # quantisation steps per canvas side (1/16 px at 256²)
+SCALE = 1024.0  # quantisation steps per canvas side (1/4 px at 256²)
+OLD_SCALE = 4096.0  # assets packed before the compact format: ``coords`` (points, 2) at 1/4096
 
 
 def _glyph_points(t, a, p, n: int) -> list:
@@ -55,7 +57,7 @@ def pack(data: str, out: str, split_name: str = "train", progress: bool = True, 
     character set (``model.data.dataset.load_split``); None packs all of it."""
     split = load_split(data, split_name, chars)
     chars = split.chars
-    types_out, pts_out, cmd_start, pt_start = [], [], [0], [0]
+    types_out, pts_out, cmd_start = [], [], [0]
     counts = np.zeros((len(split), len(chars)), np.int32)
     present = np.zeros((len(split), len(chars)), bool)
     for row in tqdm(range(len(split)), desc="packing", disable=not progress, file=sys.stderr):
@@ -70,7 +72,6 @@ def pack(data: str, out: str, split_name: str = "train", progress: bool = True, 
             pts_out += _glyph_points(t, A[c], P[c], n)
             types_out.append(t[:n].astype(np.uint8))
             cmd_start.append(cmd_start[-1] + n)
-            pt_start.append(len(pts_out))
     q = np.round(np.asarray(pts_out).reshape(-1, 2) * SCALE).astype(np.int64)
     delta = np.diff(q, axis=0, prepend=np.zeros((1, 2), np.int64))
     if len(delta) and np.abs(delta).max() >= 2 ** 15:
@@ -78,9 +79,8 @@ def pack(data: str, out: str, split_name: str = "train", progress: bool = True, 
     have = present.sum(0)
     arrays = {
         "types": np.concatenate(types_out) if types_out else np.zeros(0, np.uint8),
-        "coords": delta.astype(np.int16),
-        "cmd_start": np.asarray(cmd_start, np.int32),
-        "pt_start": np.asarray(pt_start, np.int32),
+        "coords_xy": np.ascontiguousarray(delta.astype(np.int16).T),
+        "glyph_commands": np.diff(np.asarray(cmd_start, np.int64)).astype(np.uint16),
         "rows": np.asarray([f["row"] for f in split.fonts], np.int32),
         "names": np.asarray([display_names(f)["full_name"] for f in split.fonts], dtype=str),
         "chars": np.asarray(chars),
@@ -101,9 +101,16 @@ class NearestOutlines:
 
     def __init__(self, arrays: dict):
         self.types = arrays["types"]
-        self.points = np.cumsum(arrays["coords"].astype(np.int64), axis=0) / SCALE
-        self.cmd_start = arrays["cmd_start"]
-        self.pt_start = arrays["pt_start"]
+        if "coords_xy" in arrays:  # the compact format
+            self.points = np.cumsum(arrays["coords_xy"].T.astype(np.int64), axis=0) / SCALE
+            self.cmd_start = np.concatenate([[0], np.cumsum(arrays["glyph_commands"].astype(np.int64))])
+            per_command = np.where(self.types == CURVE, 3, 1)
+            ends = np.concatenate([[0], np.cumsum(per_command)])
+            self.pt_start = ends[self.cmd_start]
+        else:  # assets packed before it
+            self.points = np.cumsum(arrays["coords"].astype(np.int64), axis=0) / OLD_SCALE
+            self.cmd_start = arrays["cmd_start"]
+            self.pt_start = arrays["pt_start"]
         self.row_index = {int(r): i for i, r in enumerate(arrays["rows"])}
         self.names = [str(n) for n in arrays["names"]]
         self.chars = str(arrays["chars"]) if "chars" in arrays else LETTERS
