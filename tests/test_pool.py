@@ -181,6 +181,12 @@ def test_evaluation_reports_each_source_and_the_pool(tiny_checkpoint, tiny_neare
         assert 0 <= v["letter_rate"] <= 1 and 0 <= v["fonts_read"] <= 1
     md = to_markdown(r, "tiny.pt", "ds", "train")
     assert "**pool**" in md and "pool wins" in md and "closest training font" in md
+    q = r["quality"]  # retrieval of a training font is the font itself: no turning error, no topology change
+    assert q["turning_retrieval"] == 0.0 and q["topology_retrieval"] == 0.0 and q["turning_pool"] > 0
+    assert q["reference_l1"] < 0.003  # the references come back as given
+    assert set(q["fontforge"]) == {"open", "self_intersecting", "wrong_direction", "missing_extrema"}
+    assert q["fontforge"]["wrong_direction"] == 0 and 0 <= q["cer"] <= 1.5 and q["cer_source"] < 0.05
+    assert "turning error" in md and "FontForge validate" in md
 
 
 def test_letter_reader_reads_real_glyphs_and_refuses_wrong_ones(dejavu_dataset):

@@ -14,7 +14,9 @@ and IoU (ink > 0.5) against the ground truth, and commands per glyph, for
 - retrieval: the training font whose A B a b look most like the references, as it is;
 - vtracer: the synthesized 256² image traced, as it is;
 - image: the synthesized (super-resolved) image itself, for reference;
-the validation losses (image L1, MDN, command CE) for N_r = 1, 2, 4, 8 references
+the outline measures of ``model.report.outline_quality`` (turning error, topology, the
+references' L1, FontForge's validate on font.otf, tesseract beside the source font), the
+validation losses (image L1, MDN, command CE) for N_r = 1, 2, 4, 8 references
 (Table 3), and how letter-like random draws from the prior are (``prior_legibility``, the
 draws of ``model.synthesis.latent``). ``write_report`` writes the Markdown (``docs/eval.md``)
 and the numbers beside it as JSON.
@@ -26,6 +28,7 @@ import json
 import os
 import platform
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -38,6 +41,7 @@ from model.data.dataset import load_split
 from model.data.twins import TWIN_L1  # the same design under two names: model.data.twins
 from model.nets.deepvecfont import aggregate_kl, aggregate_moments
 from model.outline.glyph import CHARS, GlyphTensor, command_count, decode, path_data, render
+from model.report import outline_quality as Q
 from model.synthesis.latent import RANDOM_TEMPERATURE, random_latent
 from model.synthesis.pipeline import fine_stage
 from model.synthesis.pool import SOURCES
@@ -146,6 +150,58 @@ def _retrieve(split, train, train_refs: np.ndarray, row: int, tally: _Tally) -> 
     return font_outlines(train, best)
 
 
+def _quality(studio, res, split, row: int, gt: dict, outs: dict, gt_img: np.ndarray) -> dict:
+    """The outline measures of ``model.report.outline_quality`` for one font: turning error and
+    topology mismatches of the pool and of retrieval against the truth, the references' L1 to
+    the glyphs given, and — on the written font.otf — FontForge's flags and tesseract's error
+    rate beside the source font's."""
+    truth = [gt[c] for c in OTHERS]
+    q = {}
+    for m in ("pool", "retrieval"):
+        q[f"turning_{m}"] = Q.turning_error(outs[m], truth)
+        q[f"topology_{m}"] = Q.topology_mismatches(render([path_data(g) for g in outs[m]], 256), gt_img)
+    given = render([path_data(gt[c]) for c in REF_CHARS], 256)
+    back = render([path_data(res.final.get(c) or []) for c in REF_CHARS], 256)
+    q["reference_l1"] = float(np.abs(given - back).mean())
+    with tempfile.TemporaryDirectory(prefix="dvf-eval-") as tmp:
+        studio.write(res, os.path.join(tmp, "font"), "Eval Font")
+        font = os.path.join(tmp, "font", "font.otf")
+        q["fontforge"] = Q.fontforge_counts(font)
+        try:
+            q["cer"], q["cer_source"] = Q.cer_pair(font, split.fonts[row]["path"])
+        except OSError:  # a source Pillow's FreeType cannot open (e.g. a Type 1 font)
+            q["cer"], q["cer_source"] = Q.cer_pair(font, font)[0], float("nan")
+    return q
+
+
+def quality_table(rows: list) -> dict:
+    """Means over fonts of ``_quality``'s numbers (FontForge flags as the share of glyphs)."""
+    out = {k: float(np.nanmean([r[k] for r in rows])) for k in
+           ("turning_pool", "turning_retrieval", "topology_pool", "topology_retrieval", "reference_l1", "cer",
+            "cer_source")}
+    ff = [r["fontforge"] for r in rows if r.get("fontforge")]
+    if ff:
+        glyphs = sum(f["glyphs"] for f in ff)
+        out["fontforge"] = {k: sum(f[k] for f in ff) / max(glyphs, 1) for k in Q.FONTFORGE_FLAGS.values()}
+    return out
+
+
+def quality_markdown(q: dict) -> list:
+    lines = ["", "Outlines as a type designer sees them (pool; `model/report/outline_quality.py`):", "",
+             "| measure | pool | retrieval |", "|---|---|---|",
+             f"| turning error (mean \|log ratio\| per letter) ↓ | {q['turning_pool']:.3f} | "
+             f"{q['turning_retrieval']:.3f} |",
+             f"| letters per font whose parts/holes differ from the truth ↓ | {q['topology_pool']:.2f} | "
+             f"{q['topology_retrieval']:.2f} |",
+             f"| references' L1 to the glyphs given (256²) | {q['reference_l1']:.4f} | |",
+             f"| tesseract character error rate, pangrams at 48 px (source font: {q['cer_source']:.1%}) | "
+             f"{q['cer']:.1%} | |"]
+    if "fontforge" in q:
+        lines.append("| FontForge validate on font.otf, share of glyphs: " + ", ".join(
+            f"{k.replace('_', ' ')} {v:.1%}" for k, v in q["fontforge"].items()) + " | | |")
+    return lines
+
+
 def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str, samples: int = 20,
              k_nearest: int = 1, progress: bool = True, nearest: str | None = None) -> dict:
     """The evaluation of the module docstring on ``n`` fonts of a split → the report's numbers."""
@@ -158,6 +214,7 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
                            for r in range(len(train))]).astype(np.float32) / 255
     sources = [s for s in SOURCES if s != "nearest" or studio.nearest is not None]
     tally = _Tally(("raw", *sources, "pool", "retrieval", "vtracer", "image"), sources)
+    quality = []
     for row in tqdm(rows, desc="evaluating", disable=not progress, file=sys.stderr):
         gt, res = _generate_font(studio, split, int(row), tally, samples, k_nearest)
         gt_img = render([path_data(gt[c]) for c in OTHERS], 256)
@@ -171,6 +228,7 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
             tally.add(m, render([path_data(g) for g in glyphs], 256), gt_img, glyphs)
         tally.add("image", res.images256[oi], gt_img)
         tally.cmds["gt"].append([command_count(gt[c]) for c in OTHERS])
+        quality.append(_quality(studio, res, split, int(row), gt, outs, gt_img))
     table = tally.table([True] * len(rows))
     clean = [not t for t in tally.twins]
     table_clean = tally.table(clean) if any(clean) else None
@@ -182,7 +240,7 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
             "twins": int(sum(tally.twins)), "gt_commands": float(np.mean(np.concatenate(tally.cmds["gt"]))),
             "by_refs": nr, "seconds_per_font": float(np.mean(tally.seconds)), "samples": samples,
             "k_nearest": k_nearest, "sources": sources,
-            "fine_per_glyph": float(np.mean(tally.fine_counts)) / len(OTHERS)}
+            "fine_per_glyph": float(np.mean(tally.fine_counts)) / len(OTHERS), "quality": quality_table(quality)}
 
 
 class LetterReader:
@@ -360,6 +418,8 @@ def to_markdown(r: dict, checkpoint: str, data: str, split: str) -> str:
               "| N_r | references | image L1 | MDN | command CE |", "|---|---|---|---|---|"]
     for k, v in r["by_refs"].items():
         lines.append(f"| {k} | {REF_SETS[int(k)]} | {v['l1']:.4f} | {v['mdn']:.4f} | {v['ce']:.4f} |")
+    if r.get("quality"):
+        lines += quality_markdown(r["quality"])
     if "prior" in r:
         lines += [""] + prior_markdown(r["prior"], r.get("spread"))
     return "\n".join(lines) + "\n"
