@@ -18,7 +18,8 @@ import json
 import sys
 
 from model.outline.glyph import CHARS
-from model.report.svg_placement import CONVENTIONS, dejavu_fonts, format_report, measure
+from model.report.svg_placement import CONVENTIONS, dejavu_fonts, few_shot_routes, format_report, measure
+from model.synthesis.studio import Studio
 
 
 def parser() -> argparse.ArgumentParser:
@@ -31,6 +32,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--conventions", nargs="*", default=list(CONVENTIONS), choices=CONVENTIONS)
     p.add_argument("--size", type=int, default=256, help="image side for the L1 (default 256)")
     p.add_argument("--json", help="also write the numbers here")
+    p.add_argument("--few-shot", action="store_true",
+                   help="instead: generate whole fonts from A B a b given as the font file and as each convention's "
+                        "SVGs (the shipped checkpoint), and compare the other letters' L1 at 256²")
+    p.add_argument("--samples", type=int, default=20, help="with --few-shot: candidates per glyph")
     return p
 
 
@@ -45,6 +50,17 @@ def main(argv=None) -> int:
     if bad:
         print(f"--sets takes letters A-Z a-z (or 'all'), not {' '.join(sorted(set(bad)))}", file=sys.stderr)
         return 2
+    if args.few_shot:
+        studio = Studio()
+        result = few_shot_routes(studio, fonts, [c for c in args.conventions if c != "fontforge"], samples=args.samples)
+        for row in result["fonts"]:
+            print(json.dumps(row))
+        print("mean L1 of the other letters:", json.dumps({k: round(v, 4) for k, v in result["mean"].items()}),
+              "ratio to the font file's:", json.dumps({k: round(v, 3) for k, v in result["ratio"].items()}))
+        if args.json:
+            with open(args.json, "w") as f:
+                json.dump(result, f, indent=1)
+        return 0
     result = measure(fonts, sets, args.conventions, args.size)
     print(format_report(result))
     if args.json:

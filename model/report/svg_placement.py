@@ -194,3 +194,29 @@ def format_report(result: dict) -> str:
                  "adv.err: mean |advance − font's advance|, em")
     lines += [f"skipped: {s}" for s in result["skipped"]]
     return "\n".join(lines)
+
+
+def few_shot_routes(studio, fonts: list[str], conventions=("em-box", "drawing"), letters: str = "ABab",
+                    samples: int = 20, refine: bool = True) -> dict:
+    """What placement costs the generated font: each font's ``letters`` given as the font
+    file (the reference route) and as SVG exports in each convention, the whole pipeline run
+    from each (same seed), and the other letters scored against the font at 256² (mean L1).
+    → {"fonts": [{font, route: l1}], "mean": {route: l1}, "ratio": {convention: mean / font's}}."""
+    others = [c for c in CHARS if c not in letters]
+    rows = []
+    for path in fonts:
+        face, export = open_font(path)[0], FontExport(path)
+        truth = render([path_data(face.outline(c)) for c in others], 256)
+        routes = {"font": studio.references_from_font(path, letters)}
+        for conv in conventions:
+            routes[conv] = studio.references_from_svg([(svg_filename(c), export.svg(c, conv)) for c in letters],
+                                                      letters)
+        row = {"font": os.path.basename(path)}
+        for name, refs in routes.items():
+            res = studio.generate(studio.encode(refs), refs, samples=samples, refine=refine, seed=0)
+            got = render([path_data(res.final.get(c) or []) for c in others], 256)
+            row[name] = float(np.abs(got - truth).mean())
+        rows.append(row)
+    names = ["font", *conventions]
+    mean = {k: float(np.mean([r[k] for r in rows])) for k in names}
+    return {"fonts": rows, "mean": mean, "ratio": {k: mean[k] / mean["font"] for k in conventions}}
