@@ -48,6 +48,7 @@ def main(argv=None) -> int:
     p.add_argument("--exclude-map", default=None)
     p.add_argument("--n", type=int, default=60)
     p.add_argument("--json")
+    p.add_argument("--fit-steps", type=int, default=0, help="also score z fitted to the references (this many steps)")
     a = p.parse_args(argv)
     torch.set_num_threads(cpu_threads(1))
     index = json.load(open(f"{a.data}/index.json"))
@@ -66,9 +67,11 @@ def main(argv=None) -> int:
             face = open_font(f["path"])[int(f.get("face", 0))]
             row = {"font": f["full_name"]}
             gt64, gt256 = truth(face, LETTERS + DIGITS + PUNCTUATION, 64), truth(face, LETTERS + DIGITS + PUNCTUATION, 256)
-            for k, st in studios.items():
+            arms = [(k, st, 0) for k, st in studios.items()]
+            arms += [(f"{k}fit", st, a.fit_steps) for k, st in studios.items()] if a.fit_steps else []
+            for k, st, steps in arms:
                 refs = st.references_from_font(f["path"], REFS)
-                img64, img256 = st.images(st.encode(refs))
+                img64, img256 = st.images(st.fitted(refs, steps)[0] if steps else st.encode(refs))
                 for group, chars in (("letters", [c for c in LETTERS if c not in REFS]), ("digits", DIGITS),
                                      ("punctuation", PUNCTUATION)):
                     have = [c for c in chars if c in st.chars and c in gt64]

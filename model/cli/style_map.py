@@ -9,7 +9,7 @@ import sys
 
 import torch
 
-from model import DEFAULT_CHECKPOINT, DEFAULT_STYLE_MAP
+from model import DEFAULT_CHECKPOINT, DEFAULT_STYLE_MAP, cpu_threads
 from model.data.density import COMPONENTS, LatentDensity
 from model.data.style_map import StyleMap
 from model.data.style_map_build import compute
@@ -24,7 +24,7 @@ def main(argv=None):
     p.add_argument("--density-only", action="store_true", help="refit only the latent density of the map at --out")
     p.add_argument("--components", type=int, default=COMPONENTS)
     a = p.parse_args(argv)
-    torch.set_num_threads(2)
+    torch.set_num_threads(cpu_threads())
     if a.density_only:
         sm = StyleMap.load(a.out)
     else:

@@ -17,6 +17,9 @@ import argparse
 import json
 import sys
 
+import torch
+
+from model import cpu_threads
 from model.outline.glyph import CHARS
 from model.report.svg_placement import CONVENTIONS, dejavu_fonts, few_shot_routes, format_report, measure
 from model.synthesis.studio import Studio
@@ -51,6 +54,7 @@ def main(argv=None) -> int:
         print(f"--sets takes letters A-Z a-z (or 'all'), not {' '.join(sorted(set(bad)))}", file=sys.stderr)
         return 2
     if args.few_shot:
+        torch.set_num_threads(cpu_threads())
         studio = Studio()
         result = few_shot_routes(studio, fonts, [c for c in args.conventions if c != "fontforge"], samples=args.samples)
         for row in result["fonts"]:

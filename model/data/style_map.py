@@ -6,7 +6,8 @@ its reading (``StyleMap``); ``model.data.style_map_build`` computes one:
                                   --out assets/style_map.npz
 
 The file is a plain ``.npz`` (no pickles): arrays ``latents`` (N, latent) float16, ``xy``
-(N, 2) float32 T-SNE coordinates, ``advance`` (N, 52) float16 in em, and ``meta``, one JSON
+(N, 2) float32 T-SNE coordinates, ``advance`` (N, C) float16 in em (one column per character of the
+checkpoint it was made with, NaN where a font lacks the glyph), and ``meta``, one JSON
 string with a record per font (full name, family, style, weight class, italic angle, width
 class, serif hint, licence, dataset row), and ``thumbs`` (N, 3, 32, 32) uint8 renderings of
 A, a and g for hover previews, and the ``density_*`` arrays of a ``LatentDensity`` fitted to
@@ -32,7 +33,7 @@ THUMB_CHARS = "Aag"
 class StyleMap:
     latents: np.ndarray  # (N, latent) float32
     xy: np.ndarray  # (N, 2)
-    advance: np.ndarray  # (N, 52)
+    advance: np.ndarray  # (N, C): the checkpoint's characters, NaN where a font lacks one
     meta: list  # dicts
     thumbs: np.ndarray | None = None  # (N, len(THUMB_CHARS), 32, 32) uint8 coverage, for hover previews
     density: LatentDensity | None = None  # where the codes lie (random fonts are drawn from it)

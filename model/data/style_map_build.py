@@ -2,7 +2,8 @@
 a dataset split: each font's z = μ from the references A B a b (``encode_split``), a 2-D
 T-SNE of those codes (scikit-learn, perplexity 30, or (n − 1)/3 but at least 2 for n < 91
 fonts; PCA init, seed 0), the advance widths and 32² thumbnails of A, a and g averaged down from the
-split's 64² images, the fonts' display names and metadata, and what their files say of their
+split's 64² images (one advance column per character of the checkpoint, NaN where a font lacks
+the glyph), the fonts' display names and metadata, and what their files say of their
 metrics and style (``font_metrics``) (``compute``).
 The command line is ``python -m model.cli.style_map``.
 """
@@ -42,11 +43,12 @@ def encode_split(model, split, refs: str = DEFAULT_REFS, batch: int = 64) -> np.
 
 def compute(checkpoint: str, data: str, split_name: str = "train", perplexity: float = 30.0) -> StyleMap:
     _, mods, _ = load_checkpoint(checkpoint)
-    split = load_split(data, split_name)
+    split = load_split(data, split_name, mods["main"].cfg.chars)  # the checkpoint's characters
     latents = encode_split(mods["main"], split)
     xy = TSNE(n_components=2, perplexity=min(perplexity, max(2.0, (len(latents) - 1) / 3)),
               init="pca", random_state=0).fit_transform(latents.astype(np.float64))
-    advance = np.stack([np.asarray(split.get("advance", r)) for r in range(len(split))])
+    advance = np.stack([np.where(np.asarray(split.get("present", r), bool), np.asarray(split.get("advance", r)), np.nan)
+                        for r in range(len(split))])  # NaN: the font lacks that glyph
     idx = [CHARS.index(c) for c in THUMB_CHARS]
     thumbs = np.stack([np.asarray(split.get("images", r))[idx].reshape(len(idx), 32, 2, 32, 2).mean((2, 4))
                        for r in range(len(split))]).round().astype(np.uint8)

@@ -2,7 +2,7 @@
 
 With a style map: per character the median advance of the 5 training fonts nearest to the
 code, scaled by the median ratio of the references' own advances to those (where the
-references know theirs). The style map's advance columns are the characters of the
+references know theirs); fonts lacking a glyph (NaN in the map) are left out of its median. The style map's advance columns are the characters of the
 dataset it was made from, in slot order (the first 52 are the letters); a character past
 its columns (a digit or mark of a wider checkpoint with a letters-only style map) is
 spaced as without one. Without one: the ink's width, kept inside a canvas centred on the
@@ -40,14 +40,15 @@ def advances(style_map, z, outlines: dict, refs, chars: str = LETTERS) -> dict:
     mapped = chars[:style_map.advance.shape[1]] if style_map is not None else ""
     if mapped:
         idx, _ = style_map.nearest(z, NEIGHBOURS)
-        adv = np.median(style_map.advance[idx], axis=0)  # (columns,)
+        with np.errstate(all="ignore"):
+            adv = np.nanmedian(style_map.advance[idx], axis=0)  # (columns,); NaN: none of them has it
         scale = 1.0
-        known = [c for c in (refs.advances if refs else {}) if c in mapped]
+        known = [c for c in (refs.advances if refs else {}) if c in mapped and np.isfinite(adv[chars.index(c)])]
         if known:
             ratios = [refs.advances[c] / max(adv[chars.index(c)], 1e-3) for c in known]
             scale = float(np.median(ratios))
         for i, c in enumerate(mapped):
-            out[c] = float(adv[i] * scale)
+            out[c] = float(adv[i] * scale) if np.isfinite(adv[i]) else ink_advance(outlines.get(c))
     for c in chars[len(mapped):]:
         out[c] = ink_advance(outlines.get(c))
     if refs:

@@ -34,7 +34,7 @@ from model.data.style_map import StyleMap
 from model.nets.deepvecfont import load_checkpoint
 from model.outline.files import regular_file
 from model.outline.glyph import GlyphError, GlyphTensor, OutlinePen, canonicalize, draw, path_data, render
-from model.synthesis import output, pipeline, references, spacing
+from model.synthesis import fitting, output, pipeline, references, spacing
 from model.synthesis.latent import RANDOM_TEMPERATURE  # noqa: F401  (app/ imports it from here)
 from model.synthesis.pool import COMPACTNESS, DEFAULT_SOURCES
 from model.synthesis.references import References
@@ -131,6 +131,14 @@ class Studio:
     def encode(self, refs: References) -> np.ndarray:
         """The references' code z = μ."""
         return self.posterior(refs)[0]
+
+    def fitted(self, refs: References, steps: int = fitting.STEPS) -> tuple:
+        """z fitted so the decoder redraws the references (``model.synthesis.fitting``), from
+        z = μ → (z, the references' 64² L1 at μ, at z)."""
+        mu, _ = self.posterior(refs)
+        tensors = refs.tensors(self.cfg.max_commands)
+        images = render([path_data(tensors[c]) for c in refs.chars], self.cfg.image_size)
+        return fitting.fit(self.model, mu, images, [self.cfg.chars.index(c) for c in refs.chars], steps)
 
     @torch.no_grad()
     def posterior(self, refs: References) -> tuple:
