@@ -64,7 +64,7 @@ class Generate:
             settings = checks.settings(refine, seed, samples, text)
             checks.svg_files(paths)
             refs = self.studio.references_from_svg(paths, checks.letters_per_file(chars, len(paths)))
-            yield from self._generate(state, self.studio.encode(refs), refs, "Few-shot (SVG)",
+            yield from self._generate(state, self.studio.code(refs), refs, "Few-shot (SVG)",
                                       f"{len(paths)} SVG file(s)", {"references_from": "svg"}, settings, progress,
                                       keep_references=not checks.flag(regenerate))
 
@@ -95,7 +95,7 @@ class Generate:
 
     def _from_font(self, path, label, ticked, settings, state, progress, keep_references=True):
         refs = self.studio.references_from_font(path, checks.ticked_letters(ticked, self.studio.chars))
-        yield from self._generate(state, self.studio.encode(refs), refs, f"Few-shot ({refs.source})", label,
+        yield from self._generate(state, self.studio.code(refs), refs, f"Few-shot ({refs.source})", label,
                                   {"references_from": label}, settings, progress, keep_references=keep_references)
 
     def reconstruct(self, font, refine, seed, samples, text, state, progress=gr.Progress()):

@@ -102,6 +102,7 @@ def cli_cases(root: str, fonts: dict, make: bool = True) -> list[Case]:
         Case("samples-huge", few("sh", "--samples", "100000"), ["--samples"]),
         Case("seq-temperature-nan", few("stn", "--seq-temperature", "nan"), ["--seq-temperature"]),
         Case("k-nearest-huge", few("kn", "--k-nearest", "100000"), ["--k-nearest"]),
+        Case("fit-steps-negative", few("fs", "--fit-steps", "-3"), ["--fit-steps"]),
         Case("compactness-inf", few("ci", "--compactness", "inf"), ["--compactness"]),
         Case("random-temperature-nan", ["random", "--temperature", "nan", "--out", out("rt")], ["--temperature"]),
         Case("random-temperature-negative", ["random", "--temperature", "-1", "--out", out("rn")], ["--temperature"]),

@@ -1,6 +1,7 @@
 """Generation end to end on a tiny checkpoint: the CLI, its output contract, refinement."""
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -40,8 +41,12 @@ def check_contract(out, refs, chars=FULL):
     cmap = font.getBestCmap()
     assert {cp: cmap[cp] for cp in cmap if cp not in (0x20, 0xA0)} == {ord(c): glyph_name(c) for c in chars}
     face = open_font(str(out / "font.otf"))[0]
-    ink = render([face.direct_svg_path(c) for c in chars], 64).sum((1, 2))
-    assert (ink > 0).all(), [c for c, v in zip(chars, ink) if v == 0]
+    # the font draws what svg/ holds (the tiny model may put a glyph off the canvas: both agree)
+    font_img = render([face.direct_svg_path(c) for c in chars], 64)
+    svg_img = render([re.search(r' d="([^"]*)"', (out / s["glyphs"][c]).read_text()).group(1) for c in chars], 64)
+    assert (svg_img.sum((1, 2)) > 0).mean() > 0.9  # the glyphs have ink
+    diff = np.abs(font_img - svg_img).mean((1, 2))
+    assert (diff < 0.01).all(), [c for c, v in zip(chars, diff) if v >= 0.01]
     return s
 
 

@@ -33,9 +33,10 @@ from model import DEFAULT_CHECKPOINT, DEFAULT_NEAREST, DEFAULT_STYLE_MAP, cpu_th
 from model.outline.files import MAX_FONT_BYTES, regular_file
 from model.outline.glyph import GlyphError
 from model.outline.svg import DEFAULT_MAX_BYTES
+from model.synthesis.fitting import MAX_STEPS as MAX_FIT_STEPS, STEPS as FIT_STEPS
 from model.synthesis.latent import RANDOM_TEMPERATURE
 from model.synthesis.pipeline import design, make_font
-from model.synthesis.limits import check_generation, check_range, check_temperature
+from model.synthesis.limits import check_generation, check_int, check_range, check_temperature
 from model.synthesis.output import check_out
 from model.synthesis.pool import COMPACTNESS, DEFAULT_SOURCES, check_source_names
 from model.synthesis.references import check_chars
@@ -69,6 +70,8 @@ def parser() -> argparse.ArgumentParser:
     f.add_argument("--font")
     f.add_argument("--svg", nargs="+")
     f.add_argument("--chars", default=None)
+    f.add_argument("--fit-steps", type=int, default=FIT_STEPS,
+                   help=f"Adam steps fitting the code to the references (default {FIT_STEPS}; 0: the encoder's z = μ)")
     _common(f)
     i = sub.add_parser("interpolate", help="between two fonts")
     i.add_argument("--a", required=True)
@@ -80,7 +83,8 @@ def parser() -> argparse.ArgumentParser:
                    help=f"scale of the latent draw (1 = N(0, I); default {RANDOM_TEMPERATURE})")
     _common(r)
     # what one command does not ask for, the design does not use
-    p.set_defaults(font=None, svg=None, chars=None, a=None, b=None, t=0.5, temperature=RANDOM_TEMPERATURE)
+    p.set_defaults(font=None, svg=None, chars=None, a=None, b=None, t=0.5, temperature=RANDOM_TEMPERATURE,
+                   fit_steps=FIT_STEPS)
     return p
 
 
@@ -89,6 +93,7 @@ def check(a) -> None:
     every number, the reference characters and the files named."""
     check_out(a.out)
     check_generation(a.samples, a.seq_temperature, a.k_nearest, a.compactness, a.seed, a.name)
+    check_int(a.fit_steps, "--fit-steps", 0, MAX_FIT_STEPS)
     check_source_names(a.sources)
     if a.cmd == "few-shot":
         if a.chars is not None:
@@ -115,7 +120,7 @@ def main(argv=None):
         torch.set_num_threads(cpu_threads())
         studio = Studio(a.checkpoint, a.style_map, nearest=a.nearest)
         d = design(studio, a.cmd, font=a.font, svg=a.svg, chars=a.chars, a=a.a, b=a.b, t=a.t, seed=a.seed,
-                   temperature=a.temperature)
+                   temperature=a.temperature, fit_steps=a.fit_steps)
         res = make_font(studio, d, samples=a.samples, refine=not a.no_refine, seed=a.seed,
                         temperature=a.seq_temperature, sources=[s.strip() for s in a.sources.split(",") if s.strip()],
                         k_nearest=a.k_nearest, compactness=a.compactness,

@@ -162,7 +162,9 @@ def clean(rec: RecordingPen) -> RecordingPen:
         simple = rec
     out = RecordingPen()
     pen = ExtremaPen(out)
-    kept = [c for c in map(_drop_tiny, _contours(simple)) if len(c) > 3 and abs(_area(c)) >= MIN_AREA]
+    contours = [c for c in map(_drop_tiny, _contours(simple)) if len(c) > 3 and abs(_area(c)) > 0]
+    # slivers go, but never all the ink: a glyph of nothing but thin strokes keeps them
+    kept = [c for c in contours if abs(_area(c)) >= MIN_AREA] or contours
     if not kept:
         return out
     # skia's outer contours run counter-clockwise (y up): the largest contour decides the order
@@ -196,4 +198,8 @@ def clean_rounded(rec: RecordingPen, round_func, passes: int = 3) -> RecordingPe
         out = tidy(rounded)
         if not _crosses(out):
             break
+    if not out.value and rec.value:  # ink too thin to survive: rounded as it is rather than lost
+        plain = RecordingPen()
+        rec.replay(RoundingPen(plain, roundFunc=round_func))
+        return plain
     return out

@@ -47,7 +47,7 @@ def test_sheet(studio, split, rows, refine=True, chars=SHOW):
     for row in rows:
         gt = font_outlines(split, int(row))
         refs = References(REF_CHARS, {c: gt[c] for c in REF_CHARS})
-        z = studio.encode(refs)
+        z = studio.code(refs)
         res = studio.generate(z, refs, samples=10 if refine else 6, refine=refine)
         idx = [CHARS.index(c) for c in chars]
         gt_img = render([path_data(gt[c]) for c in chars], 64)

@@ -213,7 +213,7 @@ def few_shot_routes(studio, fonts: list[str], conventions=("em-box", "drawing"),
                                                       letters)
         row = {"font": os.path.basename(path)}
         for name, refs in routes.items():
-            res = studio.generate(studio.encode(refs), refs, samples=samples, refine=refine, seed=0)
+            res = studio.generate(studio.code(refs), refs, samples=samples, refine=refine, seed=0)
             got = render([path_data(res.final.get(c) or []) for c in others], 256)
             row[name] = float(np.abs(got - truth).mean())
         rows.append(row)

@@ -14,6 +14,7 @@ import numpy as np
 import torch
 
 STEPS = 60
+MAX_STEPS = 1000  # what a command line may ask for
 LR = 0.03
 REG = 1e-3
 
@@ -35,7 +36,7 @@ def fit(model, mu: np.ndarray, images: np.ndarray, chars: list, steps: int = STE
             img = model.decode_image(z[None].expand(len(idx), -1), idx)
             l1 = (img - target).abs().mean()
             if first is None:
-                first = float(l1)
+                first = float(l1.detach())
             loss = l1 + reg * ((z - mu_t) ** 2).sum()
             opt.zero_grad()
             loss.backward()

@@ -34,8 +34,9 @@ from model.outline.fontinfo import FontInfo
 from model.outline.glyph import GlyphError, command_count, path_data, render
 from model.synthesis import fontmeta
 from model.synthesis import pool as P
-from model.synthesis.limits import check_generation, check_range, check_temperature
+from model.synthesis.limits import check_generation, check_int, check_range, check_temperature
 from model.synthesis.draws import checked_random_latent
+from model.synthesis.fitting import MAX_STEPS as FIT_MAX, STEPS as FIT_STEPS
 from model.synthesis.latent import RANDOM_TEMPERATURE, interpolate
 from model.synthesis.references import References
 from model.synthesis.refine import refine_batch, remove_overlaps
@@ -95,7 +96,7 @@ class Design:
 
 def design(studio, cmd: str, font: str | None = None, svg: list | None = None, chars: str | None = None,
            a: str | None = None, b: str | None = None, t: float = 0.5, seed: int = 0,
-           temperature: float = RANDOM_TEMPERATURE) -> Design:
+           temperature: float = RANDOM_TEMPERATURE, fit_steps: int = FIT_STEPS) -> Design:
     """The code of ``few-shot`` (``font`` or ``svg``, ``chars``), ``interpolate`` (``a``,
     ``b``, ``t``) or ``random`` (``seed``, ``temperature``)."""
     refs, extra = None, {}
@@ -106,8 +107,10 @@ def design(studio, cmd: str, font: str | None = None, svg: list | None = None, c
         if chars is not None and not chars.strip():
             raise GlyphError("references", "--chars is empty: name 1 to 8 reference characters, e.g. ABab")
         refs = studio.references_from_font(font, chars or "ABab") if font else studio.references_from_svg(svg, chars)
-        z = studio.encode(refs)
+        z, before, after = studio.fitted(refs, check_int(fit_steps, "--fit-steps", 0, FIT_MAX))
         name = fontmeta.family_name(refs, refs.info or fontinfo.DEFAULT)
+        extra = {"fit": {"steps": fit_steps, "reference_l1_at_mu": round(before, 5),
+                         "reference_l1_fitted": round(after, 5)}}
     elif cmd == "interpolate":
         check_range(t, "--t", 0.0, 1.0)
         z = interpolate(studio.latent_of(a), studio.latent_of(b), t)

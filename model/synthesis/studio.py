@@ -132,6 +132,10 @@ class Studio:
         """The references' code z = μ."""
         return self.posterior(refs)[0]
 
+    def code(self, refs: References, steps: int = fitting.STEPS) -> np.ndarray:
+        """The code a few-shot font is made from: z fitted to the references (``fitted``)."""
+        return self.fitted(refs, steps)[0]
+
     def fitted(self, refs: References, steps: int = fitting.STEPS) -> tuple:
         """z fitted so the decoder redraws the references (``model.synthesis.fitting``), from
         z = μ → (z, the references' 64² L1 at μ, at z)."""
