@@ -112,7 +112,7 @@ def test_fewshot_from_svg_uploads_is_the_library_result(app, client, serif_svgs,
     assert re.findall(r'class="dvf-cell dvf-ref" data-char="(.)"', out["grid"]) == list("ABab")
     # the very glyphs python -m model.generate makes from the same files and settings
     refs = studio.references_from_svg(serif_svgs)
-    want = studio.generate(studio.encode(refs), refs, samples=6, refine=False, seed=0)
+    want = studio.generate(studio.code(refs), refs, samples=6, refine=False, seed=0)
     want_img = render([path_data(want.raw[c] or []) for c in CHARS], 64)
     with _zip(url, out) as z:
         assert np.abs(_raw_images(z) - want_img).max() < 1e-6

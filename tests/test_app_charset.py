@@ -147,7 +147,7 @@ def test_wide_font_shows_every_glyph_and_sets_digits(wide, dejavu_serif):
     assert _refs(out["grid"]) == ticked  # a digit and a mark are references too
     # the glyphs are the library's own for the same references and settings
     refs = studio.references_from_font(dejavu_serif, "Ab0&")
-    want = studio.generate(studio.encode(refs), refs, samples=3, refine=False, seed=0)
+    want = studio.generate(studio.code(refs), refs, samples=3, refine=False, seed=0)
     for c in "1&?":
         assert want.final[c], c
     # the type tester draws the digit and the marks: 5 glyphs, the library's outlines, no boxes
