@@ -197,8 +197,12 @@ def test_fewshot_from_a_font_file(app, client, dejavu_sans):
     out = _named(client.predict(handle_file(dejavu_sans), ["A", "B", "a", "b"], False, 0, 4, "Ab",
                                 api_name="/fewshot_font"))
     assert out["status"].startswith("Generated"), out["status"]
-    # the tiny model was trained on DejaVu: its code for DejaVu Sans is the map's own point
-    assert "**3 nearest training fonts:** **DejaVu Sans** (0.00)" in out["info"]
+    # the code is fitted to the references (model.synthesis.fitting), so it is near, not on,
+    # the map's own point for DejaVu Sans: the page names the 3 nearest training fonts
+    names = re.findall(r"\*\*([^*]+)\*\* \((\d+\.\d+)\)", out["info"].split("nearest training fonts:**")[1])
+    assert len(names) == 3 and all(n in studio.style_map.names() for n, _ in names)
+    fitted = studio.code(studio.references_from_font(dejavu_sans, "ABab"))
+    assert [n for n, _ in names] == [studio.style_map.meta[i]["full_name"] for i in studio.style_map.nearest(fitted, 3)[0]]
     with _zip(url, out) as z:
         assert json.loads(z.read("summary.json"))["references"] == list("ABab")
 
