@@ -189,7 +189,7 @@ def quality_table(rows: list) -> dict:
 def quality_markdown(q: dict) -> list:
     lines = ["", "Outlines as a type designer sees them (pool; `model/report/outline_quality.py`):", "",
              "| measure | pool | retrieval |", "|---|---|---|",
-             f"| turning error (mean \|log ratio\| per letter) ↓ | {q['turning_pool']:.3f} | "
+             f"| turning error (mean \\|log ratio\\| per letter) ↓ | {q['turning_pool']:.3f} | "
              f"{q['turning_retrieval']:.3f} |",
              f"| letters per font whose parts/holes differ from the truth ↓ | {q['topology_pool']:.2f} | "
              f"{q['topology_retrieval']:.2f} |",
