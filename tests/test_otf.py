@@ -6,6 +6,7 @@ from fontTools.ttLib import TTFont
 from model.outline.charset import FULL, glyph_name
 from model.outline.fonts import open_font
 from model.outline.glyph import CHARS, render
+from model.report.outline_quality import fontforge_counts
 from model.outline.otf import build_otf, glyph_name as otf_glyph_name
 
 
@@ -96,18 +97,6 @@ def test_outer_contours_run_counter_clockwise_as_cff_wants(tmp_path, dejavu_sans
         assert max(areas, key=abs) > 0, f"{c}: its largest contour runs clockwise"
 
 
-FONTFORGE_CHECK = """
-import fontforge, json, sys
-f = fontforge.open(sys.argv[1])
-flags = {0x4: "self-intersecting", 0x8: "wrong-direction", 0x20: "missing-extrema", 0x2: "open"}
-out = {name: 0 for name in flags.values()}
-for g in f.glyphs():
-    if g.isWorthOutputting() and g.glyphname not in (".notdef", "space"):
-        v = g.validate(1)
-        for bit, name in flags.items():
-            out[name] += bool(v & bit)
-print(json.dumps(out))
-"""
 
 
 def test_fontforge_validate_finds_no_wrong_direction(tmp_path, dejavu_sans):
@@ -119,13 +108,9 @@ def test_fontforge_validate_finds_no_wrong_direction(tmp_path, dejavu_sans):
     face = open_font(dejavu_sans)[0]
     path = build_otf(str(tmp_path / "font.otf"), {c: face.outline(c) for c in CHARS},
                      {c: face.advance(c) for c in CHARS})
-    script = tmp_path / "check.py"
-    script.write_text(FONTFORGE_CHECK)
-    r = subprocess.run(["fontforge", "-quiet", "-lang=py", "-script", str(script), path], capture_output=True,
-                       text=True, timeout=120)
-    assert r.returncode == 0, r.stderr[-500:]
-    counts = json.loads(r.stdout.strip().splitlines()[-1])
-    assert counts["wrong-direction"] == 0 and counts["open"] == 0, counts
+    counts = fontforge_counts(path)  # FontForge's validate, scripted (model.report.outline_quality)
+    assert counts is not None, "FontForge did not run"
+    assert counts["wrong_direction"] == 0 and counts["open"] == 0, counts
 
 
 def test_extrema_are_on_curve_points_with_flat_handles():
@@ -181,10 +166,6 @@ def test_fontforge_finds_no_overlap_no_missing_extremum_in_a_messy_font(tmp_path
     draw_outline(face.outline("O"), TransformPen(turned, Transform().translate(0.5, 0.5).rotate(0.21).translate(-0.5, -0.5)))
     outlines["D"] = turned.outline()
     path = build_otf(str(tmp_path / "messy.otf"), outlines, {c: face.advance(c) for c in "OQSgae"} | {"B": 0.8, "D": 0.8})
-    script = tmp_path / "check.py"
-    script.write_text(FONTFORGE_CHECK)
-    r = subprocess.run(["fontforge", "-quiet", "-lang=py", "-script", str(script), path], capture_output=True,
-                       text=True, timeout=120)
-    assert r.returncode == 0, r.stderr[-500:]
-    counts = json.loads(r.stdout.strip().splitlines()[-1])
-    assert counts["self-intersecting"] == 0 and counts["missing-extrema"] == 0 and counts["wrong-direction"] == 0
+    counts = fontforge_counts(path)  # FontForge's validate, scripted (model.report.outline_quality)
+    assert counts is not None, "FontForge did not run"
+    assert counts["self_intersecting"] == 0 and counts["missing_extrema"] == 0 and counts["wrong_direction"] == 0
