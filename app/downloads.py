@@ -34,8 +34,7 @@ class Downloads:
 
     def write(self, studio, res, name: str, extra: dict, session_id: str) -> list:
         """[zip, font.otf, contact_sheet.png] of ``res``, the font family named ``name`` less its "#n"."""
-        self.prune()
-        mine = self.folder(session_id)
+        mine = self.folder(session_id)  # (old folders are pruned by app.expiry's sweep, which knows the live sessions)
         os.makedirs(mine, exist_ok=True)
         folder = tempfile.mkdtemp(dir=mine, prefix=f"{time.time_ns():020d}-")  # names sort by age
         base = re.sub(r"[^A-Za-z0-9]+", "-", name).strip("-")[:80] or "font"
@@ -47,6 +46,7 @@ class Downloads:
                     f.write(zf.read(fn))
         for old in sorted(glob.glob(os.path.join(mine, "*")))[:-KEEP]:
             shutil.rmtree(old, ignore_errors=True)
+        os.utime(mine)  # its age counts from the newest font
         return [zip_path] + [os.path.join(folder, fn) for fn in LOOSE]
 
     def remove(self, session_id: str):
@@ -61,12 +61,15 @@ class Downloads:
         return sorted(os.path.basename(d) for d in glob.glob(os.path.join(self.work, "*"))
                       if _SESSION_ID.fullmatch(os.path.basename(d)))
 
-    def prune(self, max_age_s: float | None = None):
+    def prune(self, max_age_s: float | None = None, live=()):
         """Drop folders idle for longer than ``max_age_s`` (the session TTL): a long-running
-        studio must not fill the disk, whatever became of the session that wrote them."""
+        studio must not fill the disk, whatever became of the session that wrote them. The
+        folders of the ``live`` session ids stay, however old their files."""
         limit = self.max_age_s if max_age_s is None else max_age_s
-        now = time.time()
+        now, live = time.time(), set(live)
         for d in glob.glob(os.path.join(self.work, "*")):
+            if os.path.basename(d) in live:
+                continue
             try:
                 if now - os.path.getmtime(d) > limit:
                     shutil.rmtree(d, ignore_errors=True)

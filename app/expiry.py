@@ -84,7 +84,9 @@ class Expiry:
             holder.delete_state(sid)  # calls ended() for the session's state
             holder.session_data.pop(sid, None)
             holder.time_last_used.pop(sid, None)
-        self.downloads.prune(self.ttl_s)  # files whose session ended without a callback
+        live = {v["id"] for data in list(holder.session_data.values())
+                for v in list(getattr(data, "state_data", {}).values()) if isinstance(v, dict) and v.get("id")}
+        self.downloads.prune(self.ttl_s, live=live)  # files whose session ended without a callback
         if idle:
             gc.collect()
             _trim()

@@ -429,3 +429,22 @@ def test_session_ttl_is_an_option(tiny_checkpoint):
     assert parser().parse_args([]).session_ttl == 3600
     assert parser().parse_args(["--session-ttl", "90"]).session_ttl == 90
     assert main(["--checkpoint", tiny_checkpoint[0], "--session-ttl", "0"]) == 2
+
+
+def test_old_files_of_a_live_session_stay(tmp_path):
+    """A session still in use keeps its downloads however long ago it made its font (a visitor
+    typing in the tester for an hour); an abandoned folder of the same age goes."""
+    import time
+
+    from app.downloads import Downloads
+
+    d = Downloads(str(tmp_path), max_age_s=5)
+    live, gone = "a" * 32, "b" * 32
+    for sid in (live, gone):
+        os.makedirs(os.path.join(d.folder(sid), "0001-font"))
+        old = time.time() - 60
+        os.utime(d.folder(sid), (old, old))
+    d.prune(live=[live])
+    assert d.sessions() == [live]
+    d.prune()
+    assert d.sessions() == []
