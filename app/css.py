@@ -19,6 +19,8 @@ CSS = """
   border-radius: 4px; background: white; }
 .dvf-wait { display: flex; align-items: center; justify-content: center; color: #8a919e; font-size: 11px; }
 .dvf-empty { color: #8a919e; padding: 12px; }
+.dvf-placement-glyphs { overflow-x: auto; }
+.dvf-placement-notes { color: #5b6270; font-size: 12px; margin: 6px 0 0 18px; }
 .dvf-tester svg { max-width: 100%; height: auto; }
 .dvf-tester { background: white; border: 1px solid #e3e6ec; border-radius: 8px; padding: 6px; overflow-x: auto; }
 .dvf-live svg.dvf-preview { max-width: 100%; height: auto; }

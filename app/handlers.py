@@ -56,19 +56,35 @@ class Generate:
     # ------------------------------------------------------------------ endpoints that make a font
     # settings = (refine, seed, samples, text), the last the type tester's
 
-    def fewshot_svg(self, files, chars, refine, seed, samples, text, regenerate=False, state=None,
-                    progress=gr.Progress()):
+    def fewshot_svg(self, files, chars, refine, seed, samples, text, regenerate=False, scale=1.0, shift=0.0,
+                    state=None, progress=gr.Progress()):
+        """``scale``, ``shift``: the placement the person confirmed in the preview
+        (``svg_placement``)."""
         paths = [checks.upload_path(f, str(f)) for f in (files or [])]
 
         def run():
             settings = checks.settings(refine, seed, samples, text)
             checks.svg_files(paths)
-            refs = self.studio.references_from_svg(paths, checks.letters_per_file(chars, len(paths)))
+            refs = self.studio.references_from_svg(paths, checks.letters_per_file(chars, len(paths)), scale, shift)
+            extra = {"references_from": "svg", "svg_placement": {"scale": float(scale), "shift_em": float(shift)}}
             yield from self._generate(state, self.studio.code(refs), refs, "Few-shot (SVG)",
-                                      f"{len(paths)} SVG file(s)", {"references_from": "svg"}, settings, progress,
+                                      f"{len(paths)} SVG file(s)", extra, settings, progress,
                                       keep_references=not checks.flag(regenerate))
 
         yield from _guarded(run(), paths)
+
+    def svg_placement(self, files, chars, scale=1.0, shift=0.0):
+        """The SVG files as the model will read them, on the canvas with the guides, and the
+        notes on how each was placed; nothing uploaded: the hint; a bad file: why."""
+        paths = [checks.upload_path(f, str(f)) for f in (files or [])]
+        if not paths:
+            return html.NO_PLACEMENT
+        try:
+            checks.svg_files(paths)
+            refs = self.studio.references_from_svg(paths, checks.letters_per_file(chars, len(paths)), scale, shift)
+        except Exception as e:  # noqa: BLE001 — a file that cannot be read is said, not raised
+            return html.problem(checks.without_folders(checks.message(e), paths))
+        return html.placement(P.placement_svg(refs.outlines, refs.advances, refs.chars), refs.notes)
 
     def fewshot_font(self, file, chars, refine, seed, samples, text, regenerate=False, state=None,
                      progress=gr.Progress()):

@@ -16,6 +16,8 @@ NO_MAP = "<p>No style map: run <code>python -m model.data.style_map</code>.</p>"
 SECTION_CURRENT = '<div class="dvf-section">The current font</div>'
 NO_FONT = '<div class="dvf-empty">No font yet.</div>'
 NO_INTERPOLATION = '<div class="dvf-empty">Choose A and B, then drag λ.</div>'
+NO_PLACEMENT = ('<div class="dvf-empty">Upload SVG glyphs to see them as the model will read them, on the '
+                'baseline with the x-height and cap-height guides.</div>')
 NO_TESTER = '<div class="dvf-empty">Generate a font to see your text set in it.</div>'
 READY = "Ready. Upload reference glyphs below, or click a point on the map."
 
@@ -51,6 +53,14 @@ def problem(message: str) -> str:
 def not_done(message: str) -> str:
     """The status line of a refused input."""
     return f"⚠️ **Not done:** {message}"
+
+
+def placement(svg: str, notes: list) -> str:
+    """The SVG references on the canvas (``model.report.preview.placement_svg``) and how each
+    was placed (the notes name the files a client sent: escaped)."""
+    items = "".join(f"<li>{html.escape(n)}</li>" for n in notes)
+    return (f'<div class="dvf-placement-view"><div class="dvf-placement-glyphs">{svg}</div>'
+            f'<ul class="dvf-placement-notes">{items}</ul></div>')
 
 
 def startup_status(warnings) -> str:

@@ -2,7 +2,9 @@
 of ``app.handlers``. Results live in the session's ``gr.State`` (``app.session``).
 
 Named endpoints (``api_name``), usable from ``gradio_client``:
-  fewshot_svg(files, chars, refine, seed, samples, text)       references from SVG glyph files
+  fewshot_svg(files, chars, refine, seed, samples, text, regenerate, scale, shift)
+                                                               references from SVG glyph files
+  svg_placement(files, chars, scale, shift)                    how those files are placed (a preview)
   fewshot_font(file, chars, refine, seed, samples, text)       references from a TTF/OTF/Type 1 file
   fewshot_example(example, chars, refine, seed, samples, text) a test-split example font
   reconstruct(font, refine, seed, samples, text)               a style-map font from its own code
@@ -29,6 +31,7 @@ import inspect
 import gradio as gr
 
 from model.outline.charset import LETTERS
+from model.outline.svg.placement import SCALE_RANGE, SHIFT_RANGE_EM
 from model.synthesis.references import MAX_REFERENCES
 from model.synthesis.studio import RANDOM_TEMPERATURE
 
@@ -114,15 +117,17 @@ def _fewshot_tab(c: dict, fonts: Fonts, chars: str):
     """``chars``: the checkpoint's set, every one of them a reference the model takes."""
     refs_label = f"Reference {'letters' if chars == LETTERS else 'characters'} (1 to {MAX_REFERENCES})"
     with gr.Tab("Few-shot", id="fewshot"), gr.Tabs():
-        with gr.Tab("SVG glyphs"), gr.Row():
-            c["svg_files"] = gr.File(file_count="multiple", file_types=[".svg"], type="filepath",
-                                     label=f"1 to {MAX_REFERENCES} SVG files, one glyph each (A_.svg, a.svg, "
-                                           "uni0041.svg, glyph-b.svg …)", elem_id="svg-files", scale=3)
-            with gr.Column(scale=2):
-                c["svg_chars"] = gr.Textbox(label="Which letter each file is (optional)",
-                                            placeholder="one per file in upload order, ? = from its name",
-                                            elem_id="svg-chars", max_length=MAX_LETTERS)
-                c["svg_go"] = gr.Button("Generate from the SVG glyphs", variant="primary", elem_id="svg-go")
+        with gr.Tab("SVG glyphs"):
+            with gr.Row():
+                c["svg_files"] = gr.File(file_count="multiple", file_types=[".svg"], type="filepath",
+                                         label=f"1 to {MAX_REFERENCES} SVG files, one glyph each (A_.svg, a.svg, "
+                                               "uni0041.svg, glyph-b.svg …)", elem_id="svg-files", scale=3)
+                with gr.Column(scale=2):
+                    c["svg_chars"] = gr.Textbox(label="Which letter each file is (optional)",
+                                                placeholder="one per file in upload order, ? = from its name",
+                                                elem_id="svg-chars", max_length=MAX_LETTERS)
+                    c["svg_go"] = gr.Button("Generate from the SVG glyphs", variant="primary", elem_id="svg-go")
+            _placement_panel(c)
         with gr.Tab("Font file"):
             with gr.Row():
                 c["font_file"] = gr.File(file_types=FONT_TYPES, type="filepath",
@@ -139,6 +144,18 @@ def _fewshot_tab(c: dict, fonts: Fonts, chars: str):
                                                elem_id="example-font")
                 c["example_go"] = gr.Button("Generate from the ticked letters", variant="primary", scale=1)
             c["example_chars"] = inputs.CheckboxGroup(list(chars), value=DEFAULT_REFERENCES, label=refs_label)
+
+
+def _placement_panel(c: dict):
+    """The SVG references as the model will read them, and the person's correction of the
+    placement that a generation then uses."""
+    with gr.Accordion("Placement: check the uploaded glyphs on the baseline and correct them", open=True):
+        c["svg_preview"] = gr.HTML(html.NO_PLACEMENT, elem_id="svg-placement")
+        with gr.Row():
+            c["svg_scale"] = inputs.Slider(SCALE_RANGE[0], SCALE_RANGE[1], value=1.0, step=0.01,
+                                           label="Scale (× the size read from the files)", elem_id="svg-scale")
+            c["svg_shift"] = inputs.Slider(SHIFT_RANGE_EM[0], SHIFT_RANGE_EM[1], value=0.0, step=0.005,
+                                           label="Move up (em; negative: down)", elem_id="svg-shift")
 
 
 def _interpolation_tab(c: dict, fonts: Fonts):
@@ -214,7 +231,8 @@ def _wire_generation(c: dict, gen: Generate):
     settings = [c["refine"], c["seed"], c["samples"], c["text"], c["state"]]
     heavy = dict(outputs=outs, concurrency_id="generate", concurrency_limit=1)
     few = settings[:-1] + [c["regen"], c["state"]]  # few-shot also asks whether to keep the references
-    c["svg_go"].click(_named(gen.fewshot_svg, c), [c["svg_files"], c["svg_chars"]] + few,
+    placed = [c["svg_scale"], c["svg_shift"]]  # the placement the person confirmed in the preview
+    c["svg_go"].click(_named(gen.fewshot_svg, c), [c["svg_files"], c["svg_chars"]] + few[:-1] + placed + [c["state"]],
                       api_name="fewshot_svg", **heavy)
     c["font_go"].click(_named(gen.fewshot_font, c), [c["font_file"], c["font_chars"]] + few,
                        api_name="fewshot_font", **heavy)
@@ -240,6 +258,11 @@ def _wire_views(c: dict, gen: Generate):
         comp.change(gen.interp_preview, preview_in, api_name=False, **live)
         comp.change(gen.interp_strip, strip_in, c["strip"], api_name="interp_strip" if comp is c["a"] else False,
                     concurrency_id="preview", concurrency_limit=1, trigger_mode="always_last")
+    placement_in = [c["svg_files"], c["svg_chars"], c["svg_scale"], c["svg_shift"]]
+    for comp in (c["svg_files"], c["svg_chars"], c["svg_scale"], c["svg_shift"]):
+        comp.change(gen.svg_placement, placement_in, c["svg_preview"], concurrency_id="preview", concurrency_limit=1,
+                    trigger_mode="always_last", show_progress="hidden",
+                    api_name="svg_placement" if comp is c["svg_files"] else False)
     c["char"].change(gen.candidates, [c["char"], c["state"]], c["cand"], api_name="candidates")
     c["use"].click(_named(gen.use_candidate, c), [c["char"], c["cand"], c["text"], c["state"]],
                    [c[k] for k in OUTPUTS] + [c["cand"]], api_name="use_candidate", concurrency_id="generate",

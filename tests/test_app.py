@@ -192,6 +192,46 @@ def test_svg_characters_can_be_given_per_file(app, client, serif_svgs, tmp_path)
     assert re.findall(r'class="dvf-cell dvf-ref" data-char="(.)"', out["grid"]) == list("ABab")
 
 
+def test_the_svg_placement_is_shown_corrected_and_used(app, client, serif_svgs, tiny_checkpoint, tiny_nearest,
+                                                        tmp_path):
+    """The SVG tab shows the uploaded glyphs on the canvas with the guides; the person's scale
+    and shift redraw them, a generation uses exactly that placement (its references come back
+    so placed), and the command line with --svg-scale/--svg-shift writes the same font."""
+    from model.cli.generate import main
+
+    url, studio, _ = app
+    files = [handle_file(p) for p in serif_svgs]
+    plain = client.predict(files, "", 1.0, 0.0, api_name="/svg_placement")
+    assert plain.count('class="reference"') == 4 and 'data-guide="x-height"' in plain
+    assert "A_.svg" in plain and "corrected by hand" not in plain
+    shown = client.predict(files, "", 1.3, 0.02, api_name="/svg_placement")
+    refs = studio.references_from_svg(serif_svgs, None, 1.3, 0.02)
+    assert f'd="{path_data(refs.outlines["A"])}"' in shown and f'd="{path_data(refs.outlines["A"])}"' not in plain
+    assert "scaled ×1.3 and moved up 0.02 em" in shown
+    broken = tmp_path / "A_.svg"
+    broken.write_text("<svg xmlns='http://www.w3.org/2000/svg'><path d='M0 0 L'/></svg>")
+    assert "⚠️" in client.predict([handle_file(str(broken))], "", 1.0, 0.0, api_name="/svg_placement")
+
+    out = _named(client.predict(files, "", False, 0, 2, "", False, 1.3, 0.02, api_name="/fewshot_svg"))
+    assert out["status"].startswith("Generated"), out["status"]
+    ckpt, smap = tiny_checkpoint
+    assert main(["few-shot", "--svg", *serif_svgs, "--svg-scale", "1.3", "--svg-shift", "0.02", "--samples", "2",
+                 "--no-refine", "--seed", "0", "--checkpoint", ckpt, "--style-map", smap, "--nearest", tiny_nearest,
+                 "--out", str(tmp_path / "cli")]) == 0
+    cli = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    with _zip(url, out) as z:
+        summary = json.loads(z.read("summary.json"))
+        for c in "ABab":
+            got = z.read(f"svg/{svg_filename(c)}")
+            assert got == (tmp_path / "cli" / "svg" / svg_filename(c)).read_bytes(), c
+            d = re.search(r'd="([^"]*)"', got.decode()).group(1)
+            assert np.abs(render([d], 128) - render([path_data(refs.outlines[c])], 128)).mean() < 2e-3, c
+        raw = {c: z.read(f"raw/{svg_filename(c)}") for c in CHARS}
+    assert summary["svg_placement"] == cli["svg_placement"] == {"scale": 1.3, "shift_em": 0.02}
+    assert summary["latent"] == cli["latent"]
+    assert raw == {c: (tmp_path / "cli" / "raw" / svg_filename(c)).read_bytes() for c in CHARS}
+
+
 def test_fewshot_from_a_font_file(app, client, dejavu_sans):
     url, studio, _ = app
     out = _named(client.predict(handle_file(dejavu_sans), ["A", "B", "a", "b"], False, 0, 4, "Ab",

@@ -176,6 +176,12 @@ CASES = [
     ("svg-too-many", "/fewshot_svg", lambda p: [_svgs(p["nine"]), "", *_settings()], ["at most 8"]),
     ("svg-none", "/fewshot_svg", lambda p: [[], "", *_settings()], ["upload 1 to 8"]),
     ("svg-wrong-type", "/fewshot_svg", lambda p: [_svgs([p["text"]]), "", *_settings()], ["invalid file type"]),
+    # the placement's hand correction: the sliders' ranges, then the library's own check
+    ("svg-scale-huge", "/fewshot_svg", lambda p: [_svgs(p["nine"][:2]), "", *_few(), 50.0, 0.0], ["maximum"]),
+    ("svg-shift-text", "/fewshot_svg", lambda p: [_svgs(p["nine"][:2]), "", *_few(), 1.0, "up"],
+     ["move up", "give a number"]),
+    ("placement-scale-zero", "/svg_placement", lambda p: [_svgs(p["nine"][:2]), "", 0.0, 0.0], ["minimum"]),
+    ("placement-laughs", "/svg_placement", lambda p: [_svgs([p["laughs"]]), "", 1.0, 0.0], ["entit"]),
     # empty inputs
     ("preview-empty-names", "/interp_preview", lambda p: ["", "", 0.5, ""], ["choose a font"]),
     ("strip-nothing", "/interp_strip", lambda p: [None, None, None], ["choose a font"]),
@@ -257,7 +263,9 @@ RAW = [
      json.dumps({"data": [_file("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"), ["A"], *_few()]}),
      ["cannot"]),
     ("server-path-fifo", "fewshot_font", json.dumps({"data": [_file("FIFO"), ["A"], *_few()]}), ["cannot"]),
-    ("server-path-svg", "fewshot_svg", json.dumps({"data": [[_file("/etc/passwd")], "", *_few()]}),
+    ("server-path-svg", "fewshot_svg", json.dumps({"data": [[_file("/etc/passwd")], "", *_few(), 1.0, 0.0]}),
+     ["cannot"]),
+    ("server-path-placement", "svg_placement", json.dumps({"data": [[_file("/etc/passwd")], "", 1.0, 0.0]}),
      ["cannot"]),
 ]
 

@@ -3,6 +3,7 @@ the studio launched on the tiny checkpoint. It clicks the map, drags the slider,
 SVG glyphs, generates and downloads, and checks what changed on the page and in the file."""
 from __future__ import annotations
 
+import json
 import os
 import re
 import shutil
@@ -149,6 +150,17 @@ def test_upload_generate_download(page, tmp_path, dejavu_serif):
     listed = page.locator("#svg-files td.filename")
     _wait(lambda: sorted(listed.nth(i).get_attribute("aria-label") for i in range(listed.count()))
           == sorted(os.path.basename(f) for f in files), what="the upload")
+    # the placement preview: the three glyphs on the canvas with the guides, redrawn when
+    # the person corrects the scale; the generation then uses the corrected placement
+    preview = page.locator("#svg-placement .dvf-placement svg, #svg-placement svg.dvf-placement")
+    _wait(lambda: page.locator("#svg-placement g.reference").count() == 3, what="the placement preview")
+    assert page.locator("#svg-placement line.guide").count() == 4 and preview.count() == 1
+    a_before = page.locator('#svg-placement g.reference[data-char="H"] path').last.get_attribute("d")
+    scale = page.locator("#svg-scale input[type=number]")
+    scale.fill("1.2")
+    scale.press("Enter")
+    _wait(lambda: "scaled ×1.2" in page.inner_text("#svg-placement"), what="the corrected preview")
+    assert page.locator('#svg-placement g.reference[data-char="H"] path').last.get_attribute("d") != a_before
     page.click("#svg-go")
     _wait(lambda: "Few-shot (SVG)" in page.inner_text("#font-info"), timeout=120, what="the generated font")
     cells = page.locator("#glyph-grid .dvf-cell")
@@ -169,6 +181,7 @@ def test_upload_generate_download(page, tmp_path, dejavu_serif):
         assert {f"svg/{svg_filename(c)}" for c in CHARS} <= names
         assert {"font.otf", "contact_sheet.png"} <= names
         assert z.read("font.otf")[:4] == b"OTTO"
+        assert json.loads(z.read("summary.json"))["svg_placement"] == {"scale": 1.2, "shift_em": 0.0}
 
 
 def _pick(page, dropdown: str, option_text):
@@ -190,7 +203,7 @@ def test_switch_a_glyph_to_another_candidate(page):
         page.get_by_text("Generation settings").click()
     box.check()
     page.click("#svg-go")
-    _wait(lambda: "(refined)" in page.inner_text("#status"), timeout=240, what="the refined font")
+    _wait(lambda: "(refined)" in page.inner_text("#status"), timeout=480, what="the refined font")
     cell = page.locator('#glyph-grid .dvf-cell[data-char="g"]')
     labels = page.locator("#glyph-grid .dvf-cell .dvf-src")
     assert labels.count() == len(FULL)

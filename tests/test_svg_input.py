@@ -603,3 +603,68 @@ def test_unrelated_units_fall_back_to_one_by_one_with_a_note(dejavu_sans):
     together = read_svg_glyphs([("A_.svg", a), ("o.svg", o_mm)])
     assert not any("unrelated units" in n for n in together.notes)
     assert any("same coordinate system" in n for n in together.notes)
+
+
+def _em_to_canvas_matrix(scale, up_em):
+    """The placement correction derived in em (x about the advance's middle, y above the
+    baseline) and taken back to the canvas: canvas → em, × scale, + up, → canvas."""
+    from fontTools.misc.transform import Transform
+
+    to_em = Transform(CANVAS_EM, 0, 0, -CANVAS_EM, -0.5 * CANVAS_EM, BASELINE * CANVAS_EM)
+    in_em = Transform(scale, 0, 0, scale, 0, up_em)
+    return to_em.inverse().transform(in_em).transform(to_em)
+
+
+@pytest.mark.parametrize("scale,up", [(1.25, -0.04), (0.8, 0.06)])
+def test_a_hand_correction_scales_about_the_baseline_and_moves_the_set(upm1000, scale, up):
+    face, ex = open_font(upm1000)[0], Exporter(upm1000)
+    chars = "Agb"
+    items = [(fname(c), ex.em_box(c)) for c in chars]
+    plain, got = read_svg_glyphs(items), read_svg_glyphs(items, scale=scale, shift_em=up)
+    m = _em_to_canvas_matrix(scale, up)
+    for c in chars:
+        pen = OutlinePen()
+        draw_outline(face.outline(c), TransformPen(pen, m))
+        want, have = render([path_data(pen.outline())], 256)[0], render([path_data(got.outlines[c])], 256)[0]
+        assert np.abs(want - have).mean() < 1e-3, c
+        assert got.advances[c] == pytest.approx(plain.advances[c] * scale, abs=1e-3)
+    assert got.notes[-1] == (f"placement corrected by hand: every glyph scaled ×{scale:g} and moved "
+                             f"{'up' if up > 0 else 'down'} {abs(up):g} em")
+    assert read_svg_glyphs(items, scale=1.0, shift_em=0.0) == plain  # no correction, nothing changed
+
+
+@pytest.mark.parametrize("scale,up,what", [(0.3, 0, "scale"), (2.5, 0, "scale"), (float("nan"), 0, "scale"),
+                                           (1, 0.5, "shift"), (1, "x", "shift")])
+def test_a_hand_correction_out_of_range_is_refused(scale, up, what):
+    with pytest.raises(GlyphError) as e:
+        read_svg_glyphs([("A_.svg", svg('<path d="M100 100H900V900H100Z"/>'))], scale=scale, shift_em=up)
+    assert e.value.reason == "options" and what in str(e.value)
+
+
+def test_the_placement_preview_stands_the_glyphs_on_its_baseline(upm1000):
+    """The preview a person corrects the placement by: the H drawn at its place, its foot on
+    the baseline guide; moved up 0.1 em, the ink goes up by as many pixels."""
+    import io
+
+    import cairosvg
+    from PIL import Image
+
+    from model.report.preview import PLACEMENT_GUIDES, placement_svg
+
+    ex = Exporter(upm1000)
+    size = 240
+    rows = {}
+    for up in (0.0, 0.1):
+        got = read_svg_glyphs([("H_.svg", ex.em_box("H")), ("o.svg", ex.em_box("o"))], shift_em=up)
+        doc = placement_svg(got.outlines, got.advances, "Ho", size=size)
+        assert [g for g in PLACEMENT_GUIDES if f'data-guide="{g[0]}"' in doc] == list(PLACEMENT_GUIDES)
+        assert doc.count('class="reference"') == 2 and doc.count('class="advance"') == 2
+        im = np.asarray(Image.open(io.BytesIO(cairosvg.svg2png(bytestring=doc.encode()))).convert("L"))
+        assert im.shape[0] == size
+        ink = np.nonzero((im < 60).any(axis=1))[0]
+        rows[up] = (ink.min(), ink.max())
+    font_h = open_font(upm1000)[0].outline("H")
+    top, bottom = outline_bounds(font_h)[1], outline_bounds(font_h)[3]
+    assert rows[0.0][1] == pytest.approx(BASELINE * size, abs=1.5)  # foot on the baseline
+    assert rows[0.0][0] == pytest.approx(top * size, abs=1.5) and bottom == pytest.approx(BASELINE, abs=1e-3)
+    assert rows[0.0][1] - rows[0.1][1] == pytest.approx(0.1 / CANVAS_EM * size, abs=1.5)

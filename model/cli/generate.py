@@ -4,7 +4,8 @@ from a seed (random sampling) to a whole alphabet — every character the checkp
 exported as installable fonts.
 
     python -m model.generate few-shot --font FILE [--chars ABab] --out DIR
-    python -m model.generate few-shot --svg A_.svg a.svg … [--chars Aa] --out DIR
+    python -m model.generate few-shot --svg A_.svg a.svg … [--chars Aa] [--svg-scale 1]
+                                      [--svg-shift 0] --out DIR
     python -m model.generate interpolate --a FONT --b FONT [--t 0.5] --out DIR
     python -m model.generate random [--seed N] [--temperature T] --out DIR
     common: [--checkpoint assets/deepvecfont.pt] [--style-map assets/style_map.npz]
@@ -33,6 +34,7 @@ from model import DEFAULT_CHECKPOINT, DEFAULT_NEAREST, DEFAULT_STYLE_MAP, cpu_th
 from model.outline.files import MAX_FONT_BYTES, regular_file
 from model.outline.glyph import GlyphError
 from model.outline.svg import DEFAULT_MAX_BYTES
+from model.outline.svg.placement import SCALE_RANGE, SHIFT_RANGE_EM, check_adjustment
 from model.synthesis.fitting import MAX_STEPS as MAX_FIT_STEPS, STEPS as FIT_STEPS
 from model.synthesis.latent import RANDOM_TEMPERATURE
 from model.synthesis.pipeline import design, make_font
@@ -70,6 +72,11 @@ def parser() -> argparse.ArgumentParser:
     f.add_argument("--font")
     f.add_argument("--svg", nargs="+")
     f.add_argument("--chars", default=None)
+    f.add_argument("--svg-scale", type=float, default=1.0, metavar="S",
+                   help=f"correct the SVG files' placement: × their size ({SCALE_RANGE[0]:g}–{SCALE_RANGE[1]:g})")
+    f.add_argument("--svg-shift", type=float, default=0.0, metavar="EM",
+                   help=f"correct the SVG files' placement: move them up by EM ({SHIFT_RANGE_EM[0]:g} to "
+                        f"{SHIFT_RANGE_EM[1]:g}; negative: down)")
     f.add_argument("--fit-steps", type=int, default=FIT_STEPS,
                    help=f"Adam steps fitting the code to the references (default {FIT_STEPS}; 0: the encoder's z = μ)")
     _common(f)
@@ -84,7 +91,7 @@ def parser() -> argparse.ArgumentParser:
     _common(r)
     # what one command does not ask for, the design does not use
     p.set_defaults(font=None, svg=None, chars=None, a=None, b=None, t=0.5, temperature=RANDOM_TEMPERATURE,
-                   fit_steps=FIT_STEPS)
+                   fit_steps=FIT_STEPS, svg_scale=1.0, svg_shift=0.0)
     return p
 
 
@@ -104,6 +111,9 @@ def check(a) -> None:
             regular_file(path, "--font", MAX_FONT_BYTES)
         for path in a.svg or []:
             regular_file(path, "--svg", DEFAULT_MAX_BYTES)
+        if (a.svg_scale, a.svg_shift) != (1.0, 0.0) and not a.svg:
+            raise GlyphError("options", "--svg-scale and --svg-shift correct the placement of --svg files")
+        check_adjustment(a.svg_scale, a.svg_shift)
     elif a.cmd == "interpolate":
         check_range(a.t, "--t", 0.0, 1.0)
     else:
@@ -120,7 +130,7 @@ def main(argv=None):
         torch.set_num_threads(cpu_threads())
         studio = Studio(a.checkpoint, a.style_map, nearest=a.nearest)
         d = design(studio, a.cmd, font=a.font, svg=a.svg, chars=a.chars, a=a.a, b=a.b, t=a.t, seed=a.seed,
-                   temperature=a.temperature, fit_steps=a.fit_steps)
+                   temperature=a.temperature, fit_steps=a.fit_steps, svg_scale=a.svg_scale, svg_shift=a.svg_shift)
         res = make_font(studio, d, samples=a.samples, refine=not a.no_refine, seed=a.seed,
                         temperature=a.seq_temperature, sources=[s.strip() for s in a.sources.split(",") if s.strip()],
                         k_nearest=a.k_nearest, compactness=a.compactness,

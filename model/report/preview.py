@@ -17,6 +17,8 @@ generation itself (``model.synthesis``) nor the page around it (``app/``):
 - ``bundle``: the download, a zip of the output-contract folder (written by
   ``model.synthesis.output`` through ``Studio.write``) plus the contact sheet.
 - ``thumb_png``: the style map's hover thumbnails.
+- ``placement_svg``: SVG references on the canvas with their advances and the guides
+  (baseline, x-height, cap height, descender), to check and correct a placement.
 The cost of one slider update is ``model.report.bench.bench_interpolate``.
 
 Everything is drawn on the canvas of ``docs/glyph-canvas.md`` (``viewBox="0 0 1 1"``, y
@@ -39,6 +41,7 @@ from PIL import Image
 
 from model.outline.charset import svg_filename
 from model.outline.glyph import CANVAS_EM, CURVE, TOP_EM, path_data
+from model.outline.svg.extents import CAP_EM, DESCENDER_EM, XHEIGHT_EM
 from model.synthesis.latent import interpolate, random_latent  # noqa: F401  (random_latent: for app/)
 
 # A periodic palette of ten colours that stay apart from each other on white and from the
@@ -160,6 +163,48 @@ def glyph_svg(outline, size: int = 160, fill: str = INK, guides: bool = True) ->
             else _empty_mark())
     return (f'<svg {SVG_NS} viewBox="0 0 1 1" width="{size}" height="{size}">'
             + (_guides() if guides else "") + body + "</svg>")
+
+
+# the heights a placement is judged by (em above the baseline), drawn as guides: where the
+# ink of a letter usually lies on the canvas (``model.outline.svg.extents``)
+# (the ascenders' 0.72 em is too near the cap height to draw apart)
+PLACEMENT_GUIDES = (("cap height", CAP_EM), ("x-height", XHEIGHT_EM), ("baseline", 0.0),
+                    ("descender", DESCENDER_EM))
+
+
+def _canvas_y(height_em: float) -> float:
+    return (TOP_EM - height_em) / CANVAS_EM
+
+
+def placement_svg(outlines: dict, advances: dict, order=None, size: int = 120) -> str:
+    """Reference glyphs as the model will read them: each on its own canvas (the square the
+    encoder sees; ink past its edge is cut), its advance marked, side by side under the
+    guides of ``PLACEMENT_GUIDES`` — how a person checks an SVG set's placement."""
+    order = [c for c in (order or outlines) if c in outlines]
+    label_w = 0.55  # canvas units left of the first glyph, for the guides' names
+    W = label_w + max(1, len(order)) * 1.0
+    parts = [f'<rect width="{_n(W)}" height="1" fill="white"/>']
+    for name, h in PLACEMENT_GUIDES:
+        y = _n(_canvas_y(h))
+        dash = "" if h == 0.0 else ' stroke-dasharray="0.02 0.015"'
+        parts.append(f'<line class="guide" data-guide="{_esc(name)}" x1="0" y1="{y}" x2="{_n(W)}" y2="{y}" '
+                     f'stroke="{"#8a93a6" if h == 0.0 else GUIDE}" stroke-width="0.006"{dash}/>'
+                     f'<text x="0.02" y="{_n(_canvas_y(h) - 0.012)}" font-size="0.05" fill="#6b7385" '
+                     f'font-family="sans-serif">{_esc(name)}</text>')
+    for i, c in enumerate(order):
+        x0 = label_w + i
+        adv = advances.get(c)
+        parts.append(f'<g class="reference" data-char="{_esc(c)}" transform="translate({_n(x0)} 0)">'
+                     f'<rect width="1" height="1" fill="none" stroke="{GUIDE}" stroke-width="0.004"/>')
+        if adv:
+            a = adv / CANVAS_EM
+            parts.append(f'<rect class="advance" x="{_n(0.5 - a / 2)}" y="0" width="{_n(a)}" height="1" '
+                         f'fill="{REFERENCE}" fill-opacity="0.05" stroke="{REFERENCE}" stroke-opacity="0.5" '
+                         f'stroke-width="0.004" stroke-dasharray="0.01 0.01"/>')
+        parts.append((f'<path d="{path_data(outlines[c])}" fill="{INK}" fill-rule="nonzero"/>'
+                      if outlines[c] else _empty_mark()) + "</g>")
+    return (f'<svg {SVG_NS} class="dvf-placement" viewBox="0 0 {_n(W)} 1" width="{_n(W * size)}" '
+            f'height="{size}">{"".join(parts)}</svg>')
 
 
 def image_png(coverage: np.ndarray, size: int | None = None) -> bytes:

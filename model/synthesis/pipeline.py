@@ -96,8 +96,10 @@ class Design:
 
 def design(studio, cmd: str, font: str | None = None, svg: list | None = None, chars: str | None = None,
            a: str | None = None, b: str | None = None, t: float = 0.5, seed: int = 0,
-           temperature: float = RANDOM_TEMPERATURE, fit_steps: int = FIT_STEPS) -> Design:
-    """The code of ``few-shot`` (``font`` or ``svg``, ``chars``), ``interpolate`` (``a``,
+           temperature: float = RANDOM_TEMPERATURE, fit_steps: int = FIT_STEPS, svg_scale: float = 1.0,
+           svg_shift: float = 0.0) -> Design:
+    """The code of ``few-shot`` (``font`` or ``svg``, ``chars``; ``svg_scale``, ``svg_shift``:
+    a person's correction of the SVG files' placement), ``interpolate`` (``a``,
     ``b``, ``t``) or ``random`` (``seed``, ``temperature``)."""
     refs, extra = None, {}
     t0 = time.perf_counter()
@@ -106,11 +108,14 @@ def design(studio, cmd: str, font: str | None = None, svg: list | None = None, c
             raise GlyphError("references", "give either --font FILE or --svg FILE …")
         if chars is not None and not chars.strip():
             raise GlyphError("references", "--chars is empty: name 1 to 8 reference characters, e.g. ABab")
-        refs = studio.references_from_font(font, chars or "ABab") if font else studio.references_from_svg(svg, chars)
+        refs = studio.references_from_font(font, chars or "ABab") if font else studio.references_from_svg(
+            svg, chars, svg_scale, svg_shift)
         z, before, after = studio.fitted(refs, check_int(fit_steps, "--fit-steps", 0, FIT_MAX))
         name = fontmeta.family_name(refs, refs.info or fontinfo.DEFAULT)
         extra = {"fit": {"steps": fit_steps, "reference_l1_at_mu": round(before, 5),
                          "reference_l1_fitted": round(after, 5)}}
+        if svg:
+            extra["svg_placement"] = {"scale": float(svg_scale), "shift_em": float(svg_shift)}
     elif cmd == "interpolate":
         check_range(t, "--t", 0.0, 1.0)
         z = interpolate(studio.latent_of(a), studio.latent_of(b), t)

@@ -109,13 +109,16 @@ def from_font(path: str, chars: str, face: int, max_commands: int, allowed: str 
                       source=f.metadata.get("full_name") or os.path.basename(path), info=f.info())
 
 
-def from_svg(files: list, chars: str | None, max_commands: int, allowed: str = FULL) -> References:
+def from_svg(files: list, chars: str | None, max_commands: int, allowed: str = FULL, scale: float = 1.0,
+             shift_em: float = 0.0) -> References:
     """``files``: paths, or (file name, bytes) pairs; ``chars``: the character of each file
-    (None: from the file names); ``allowed``: the checkpoint's set."""
+    (None: from the file names); ``allowed``: the checkpoint's set; ``scale``, ``shift_em``:
+    a person's correction of the placement (``model.outline.svg.placement.adjusted``)."""
     items = [(os.path.basename(p), read_bytes(p, "SVG file", DEFAULT_MAX_BYTES)) if isinstance(p, str) else p
              for p in files]
     check_count(len(items), "SVG files")
-    outlines, notes, advances = read_svg_glyphs(items, list(chars) if chars else None)
+    outlines, notes, advances = read_svg_glyphs(items, list(chars) if chars else None, scale=scale,
+                                                shift_em=shift_em)
     check_chars("".join(outlines), allowed)
     check_commands(outlines, max_commands)
     order = [c for c in allowed if c in outlines]

@@ -123,8 +123,9 @@ class Studio:
     def references_from_font(self, path: str, chars: str = "ABab", face: int = 0) -> References:
         return references.from_font(path, chars, face, self.cfg.max_commands, self.cfg.chars)
 
-    def references_from_svg(self, files: list, chars: str | None = None) -> References:
-        return references.from_svg(files, chars, self.cfg.max_commands, self.cfg.chars)
+    def references_from_svg(self, files: list, chars: str | None = None, scale: float = 1.0,
+                            shift_em: float = 0.0) -> References:
+        return references.from_svg(files, chars, self.cfg.max_commands, self.cfg.chars, scale, shift_em)
 
     # ---------------------------------------------------------------------- latent
 

@@ -25,6 +25,12 @@ the box width plus typical side bearings is assumed and reported. The notes say 
 reading was taken. A document whose viewBox is the project's own canvas (``0 0 1 1``) is
 kept exactly where it is drawn. ``legacy=True`` is the placement from before em boxes and
 shared units were read, kept for ``model.report.svg_placement``.
+
+A person who sees the placement (the app draws it with its guides: ``model.report.preview.
+placement_svg``) may correct it for the whole set: ``scale`` (× the glyphs' size, about their
+baseline and centre; the advances follow) and ``shift_em`` (the glyphs moved up by that much
+of the em, down if negative), applied after the placement above, within ``SCALE_RANGE`` and
+``SHIFT_RANGE_EM``; the notes say so.
 """
 from __future__ import annotations
 
@@ -39,6 +45,10 @@ from model.outline.svg.extents import side_bearing
 from model.outline.svg.frames import Placement, plan
 from model.outline.svg.geometry import outline_bounds, transform_outline
 from model.outline.svg.names import char_from_filename
+
+
+SCALE_RANGE = (0.5, 2.0)  # a hand correction of the placement's scale
+SHIFT_RANGE_EM = (-0.3, 0.3)  # and of its baseline
 
 
 class SvgGlyphs(NamedTuple):
@@ -61,6 +71,40 @@ def _place(svg: SvgOutline, char, p: Placement):
         cx = p.origin + advance * p.scale / 2
     t = Transform(k, 0, 0, k, 0.5 - cx * k, TOP_EM / CANVAS_EM - p.baseline * k)
     return canonicalize(transform_outline(svg.outline, t)), advance
+
+
+def check_adjustment(scale, shift_em) -> tuple[float, float]:
+    """The hand correction of a placement, checked: (scale, shift in em)."""
+    out = []
+    for value, what, (low, high) in ((scale, "the placement scale", SCALE_RANGE),
+                                     (shift_em, "the placement's shift (em)", SHIFT_RANGE_EM)):
+        try:
+            v = float(value)
+        except (TypeError, ValueError):
+            raise GlyphError("options", f"{what} must be a number, not {value!r}") from None
+        if not low <= v <= high:  # NaN fails too
+            raise GlyphError("options", f"{what} must be in [{low:g}, {high:g}], not {value}")
+        out.append(v)
+    return out[0], out[1]
+
+
+def adjusted(outline, scale: float, shift_em: float):
+    """``outline`` on the canvas scaled by ``scale`` about the canvas' centre line at the
+    baseline, then moved up by ``shift_em``."""
+    if scale == 1.0 and shift_em == 0.0:
+        return outline
+    base = TOP_EM / CANVAS_EM
+    t = Transform(scale, 0, 0, scale, 0.5 * (1 - scale), base * (1 - scale) - shift_em / CANVAS_EM)
+    return canonicalize(transform_outline(outline, t))
+
+
+def _adjustment_note(scale: float, shift_em: float) -> str | None:
+    parts = []
+    if scale != 1.0:
+        parts.append(f"scaled ×{scale:.3g}")
+    if shift_em:
+        parts.append(f"moved {'up' if shift_em > 0 else 'down'} {abs(shift_em):.3g} em")
+    return f"placement corrected by hand: every glyph {' and '.join(parts)}" if parts else None
 
 
 def _canvas_overflow(outline) -> str | None:
@@ -107,12 +151,15 @@ def _load_all(items: list, chars, max_bytes: int) -> tuple[list[SvgOutline], lis
 
 
 def read_svg_glyphs(items: Sequence, chars: Sequence[str | None] | None = None,
-                    max_bytes: int = DEFAULT_MAX_BYTES, *, legacy: bool = False) -> SvgGlyphs:
+                    max_bytes: int = DEFAULT_MAX_BYTES, *, legacy: bool = False, scale: float = 1.0,
+                    shift_em: float = 0.0) -> SvgGlyphs:
     """Reference glyphs from SVG files → canonical canvas outlines, notes and advances.
 
     ``items``: ``(name, source)`` pairs or bare paths; ``source`` is bytes (the file) or a
     path. ``chars``: the letter of each item (``None`` entries: from the file name).
-    ``legacy``: the placement from before em boxes and shared units were read."""
+    ``legacy``: the placement from before em boxes and shared units were read.
+    ``scale``, ``shift_em``: a person's correction of the placement (``adjusted``)."""
+    scale, shift_em = check_adjustment(scale, shift_em)
     items = list(items)
     if chars is not None and len(chars) != len(items):
         raise GlyphError("bad-argument", f"{len(items)} SVG files but {len(chars)} characters given")
@@ -132,6 +179,7 @@ def read_svg_glyphs(items: Sequence, chars: Sequence[str | None] | None = None,
         else:
             how, stated = placement[i].how, placement[i].advance is not None
             outline, advance = _place(svg, char, placement[i])
+        outline, advance = adjusted(outline, scale, shift_em), advance * scale
         if stated:
             note = f"{svg.name}: '{char}' {how}; advance {advance:.4g} em (the viewBox width)"
         else:
@@ -142,4 +190,7 @@ def read_svg_glyphs(items: Sequence, chars: Sequence[str | None] | None = None,
         notes.append(note)
         outlines[char] = outline
         advances[char] = round(advance, 4)
+    by_hand = _adjustment_note(scale, shift_em)
+    if by_hand:
+        notes.append(by_hand)
     return SvgGlyphs(outlines, notes, advances)
