@@ -2,7 +2,7 @@
 (``model.report.svg_placement``).
 
     python -m model.cli.svg_placement [--fonts FILE ...] [--no-dejavu] [--sets ABab all]
-        [--conventions em-box fontforge drawing artboard] [--size 256] [--json OUT]
+        [--conventions em-box fontforge drawing artboard] [--size 256] [--json OUT] [--model]
 
 Exports each font's letters as SVG files in each convention (a font editor's em box y
 down; FontForge's glyph export, y up under a flip; a drawing tool's box plus margin in the
@@ -39,6 +39,9 @@ def parser() -> argparse.ArgumentParser:
                    help="instead: generate whole fonts from A B a b given as the font file and as each convention's "
                         "SVGs (the shipped checkpoint), and compare the other letters' L1 at 256²")
     p.add_argument("--samples", type=int, default=20, help="with --few-shot: candidates per glyph")
+    p.add_argument("--model", action="store_true",
+                   help="'after' as the studio reads the files (the shipped checkpoint's nearest fonts set the "
+                        "letters of files without an advance across it)")
     return p
 
 
@@ -65,7 +68,11 @@ def main(argv=None) -> int:
             with open(args.json, "w") as f:
                 json.dump(result, f, indent=1)
         return 0
-    result = measure(fonts, sets, args.conventions, args.size)
+    studio = None
+    if args.model:
+        torch.set_num_threads(cpu_threads())
+        studio = Studio()
+    result = measure(fonts, sets, args.conventions, args.size, studio)
     print(format_report(result))
     if args.json:
         with open(args.json, "w") as f:

@@ -125,10 +125,12 @@ def _l1(im, n: int, block: int) -> list[float]:
     return [float(np.abs(im[i] - im[block * n + i]).mean()) for i in range(n)]
 
 
-def _score_set(face, export: FontExport, letters: str, convention: str, size: int) -> dict:
+def _score_set(face, export: FontExport, letters: str, convention: str, size: int, studio=None) -> dict:
+    """``studio``: "after" as the studio reads the files (the neighbours' placement across,
+    ``model.synthesis.neighbours``), not the SVG reader alone."""
     items = [(svg_filename(c), export.svg(c, convention)) for c in letters]
     before = read_svg_glyphs(items, legacy=True)
-    after = read_svg_glyphs(items)
+    after = read_svg_glyphs(items) if studio is None else studio.references_from_svg(items, letters)
     truth = [face.outline(c) for c in letters]
     paths = [path_data(o) for o in truth]
     paths += [path_data(before.outlines[c]) for c in letters] + [path_data(after.outlines[c]) for c in letters]
@@ -141,9 +143,11 @@ def _score_set(face, export: FontExport, letters: str, convention: str, size: in
             "kinds": kinds}
 
 
-def measure(fonts: list[str] | None = None, sets=("ABab", CHARS), conventions=CONVENTIONS, size: int = 256) -> dict:
+def measure(fonts: list[str] | None = None, sets=("ABab", CHARS), conventions=CONVENTIONS, size: int = 256,
+            studio=None) -> dict:
     """Mean L1 at ``size``² of each placed SVG reference against the font file's own canvas
-    rendering, per convention and letter set, before and after (see the module docstring)."""
+    rendering, per convention and letter set, before and after (see the module docstring);
+    with a ``studio``, "after" is the studio's reading (sets the model cannot read skipped)."""
     fonts = list(fonts) if fonts else dejavu_fonts()
     acc: dict[tuple, dict] = {}
     skipped, used = [], []
@@ -161,7 +165,11 @@ def measure(fonts: list[str] | None = None, sets=("ABab", CHARS), conventions=CO
                 skipped.append(f"{os.path.basename(path)}: set {_set_name(letters)} lacks {' '.join(missing)}")
                 continue
             for convention in conventions:
-                got = _score_set(face, export, letters, convention, size)
+                try:
+                    got = _score_set(face, export, letters, convention, size, studio)
+                except GlyphError as e:  # over the checkpoint's command limit, a set too large
+                    skipped.append(f"{os.path.basename(path)}: {convention} {_set_name(letters)} not read ({e})")
+                    continue
                 row = acc.setdefault((convention, _set_name(letters)), {k: [] for k in got})
                 for k, v in got.items():
                     row[k].extend(v)

@@ -38,6 +38,7 @@ class References:
     notes: list = field(default_factory=list)
     source: str = ""
     info: FontInfo | None = None  # the font file's metrics and style (None for SVG references)
+    guessed: list = field(default_factory=list)  # SVG files that state no advance: where they sit across is assumed
 
     def tensors(self, max_commands):
         return {c: encode(self.outlines[c], max_commands) for c in self.chars}
@@ -117,9 +118,9 @@ def from_svg(files: list, chars: str | None, max_commands: int, allowed: str = F
     items = [(os.path.basename(p), read_bytes(p, "SVG file", DEFAULT_MAX_BYTES)) if isinstance(p, str) else p
              for p in files]
     check_count(len(items), "SVG files")
-    outlines, notes, advances = read_svg_glyphs(items, list(chars) if chars else None, scale=scale,
-                                                shift_em=shift_em)
+    outlines, notes, advances, guessed = read_svg_glyphs(items, list(chars) if chars else None, scale=scale,
+                                                         shift_em=shift_em)
     check_chars("".join(outlines), allowed)
     check_commands(outlines, max_commands)
     order = [c for c in allowed if c in outlines]
-    return References(order, outlines, advances, notes, source="SVG references")
+    return References(order, outlines, advances, notes, source="SVG references", guessed=list(guessed))

@@ -7,7 +7,8 @@ turns references into codes and codes into images and outlines.
   ``FileNotFoundError``; a style map made for another latent size is ignored with a
   warning; a missing, unreadable or mismatched nearest-font asset leaves ``nearest`` None
   and says why in ``nearest_problem`` (the pool then runs without that source);
-- encoding: ``references_from_font`` / ``references_from_svg`` (``model.synthesis.references``),
+- encoding: ``references_from_font`` / ``references_from_svg`` (``model.synthesis.references``;
+  SVG files that state no advance are set across it by ``model.synthesis.neighbours``),
   ``posterior`` (the encoder's μ, log σ² for 1 to ``MAX_REFERENCES`` references),
   ``encode`` (z = μ), ``latent_of`` (a style-map name or a font file);
 - decoding: ``images`` (one synthesized 64² image per character of the checkpoint's set,
@@ -34,7 +35,7 @@ from model.data.style_map import StyleMap
 from model.nets.deepvecfont import load_checkpoint
 from model.outline.files import regular_file
 from model.outline.glyph import GlyphError, GlyphTensor, OutlinePen, canonicalize, draw, path_data, render
-from model.synthesis import fitting, output, pipeline, references, spacing
+from model.synthesis import fitting, neighbours, output, pipeline, references, spacing
 from model.synthesis.latent import RANDOM_TEMPERATURE  # noqa: F401  (app/ imports it from here)
 from model.synthesis.pool import COMPACTNESS, DEFAULT_SOURCES
 from model.synthesis.references import References
@@ -125,7 +126,8 @@ class Studio:
 
     def references_from_svg(self, files: list, chars: str | None = None, scale: float = 1.0,
                             shift_em: float = 0.0) -> References:
-        return references.from_svg(files, chars, self.cfg.max_commands, self.cfg.chars, scale, shift_em)
+        refs = references.from_svg(files, chars, self.cfg.max_commands, self.cfg.chars, scale, shift_em)
+        return neighbours.centre_by_neighbours(self, refs)  # the files that state no advance
 
     # ---------------------------------------------------------------------- latent
 

@@ -4,9 +4,10 @@ This package owns the way into the project for glyphs drawn outside a font: one 
 glyph, as Inkscape, Illustrator, Figma, a font editor or the project itself writes them.
 
 Public API (re-exported here; import from ``model.outline.svg``)
-- ``read_svg_glyphs(items, chars=None, max_bytes=DEFAULT_MAX_BYTES, *, legacy=False) ->
-  SvgGlyphs``: the whole job (``placement``): files → canonical canvas outlines, notes and
-  advances. Em-box exports (a font editor's: viewBox height = the em, width = the advance,
+- ``read_svg_glyphs(items, chars=None, max_bytes=DEFAULT_MAX_BYTES, *, legacy=False, scale=1,
+  shift_em=0) -> SvgGlyphs``: the whole job (``placement``): files → canonical canvas outlines,
+  notes, advances and the letters whose advance was assumed (``guessed``); ``scale`` and
+  ``shift_em`` are a person's correction of the placement. Em-box exports (a font editor's: viewBox height = the em, width = the advance,
   the baseline at y = 0 or where a y-flip puts it) are placed exactly with their advances;
   files sharing units get one fitted scale and baseline (``frames``); the rest one by one.
 - ``read_svg_outline(data, name="glyph.svg", max_bytes=DEFAULT_MAX_BYTES) -> SvgOutline``

@@ -37,7 +37,7 @@ notes saying what was read and what was assumed. The readings, tried in this ord
    letters on, between the 10th and 90th percentiles: an italic f's tail does not decide) —
    the viewBoxes are windows onto one drawing. When they do not (each file re-based to its own
    box, as artboard exports are), every file keeps its own baseline under the common scale.
-   Where the fitted em lies within 8 % of a usual unitsPerEm (1000, 2048, 2000, 1024, 4096:
+   Where the fitted em lies within 20 % of a usual unitsPerEm (1000, 2048, 2000, 1024, 4096:
    the likeliest by the corpus' frequencies and the fit's spread) the set was drawn in font
    units, as a drawing tool keeps them when a font editor's outlines are pasted or exported
    into it, and the em is taken to be that number (the notes say so). Letters whose implied
@@ -76,7 +76,14 @@ MAX_SCALE_SPREAD = 2.0
 # each; a set drawn in units whose fitted em lands near one was drawn in font units
 USUAL_UNITS_PER_EM = {1000: 3839, 2048: 487, 2000: 206, 1024: 64, 4096: 10}
 FIT_SPREAD = 0.05  # the spread (sd of the log) of an em fitted from four letters' typical extents
-USUAL_EM_TOLERANCE = 0.08
+# how far a fitted em may lie from a usual unitsPerEm and still be taken as it: the fit
+# assumes a cap height of 0.70 em: 95 % of the training fonts that state one (3,492 in the
+# style map's metrics) imply an em within 20 % (cap heights 0.58–0.84 em), 84 % within 8 %. On 14 fonts of
+# families never trained on, A B a b exported as a drawing tool does (font units): 8 % read
+# 0.0254 mean L1 at 256², 20 % 0.0165; DejaVu's 22 unchanged (0.0299). A set drawn at another
+# scale that lands within it is placed wrong by up to that much: the app's preview shows it,
+# and its scale control corrects it.
+USUAL_EM_TOLERANCE = 0.20
 
 
 @dataclass

@@ -55,6 +55,7 @@ class SvgGlyphs(NamedTuple):
     outlines: dict  # char -> canonical Outline on the canvas
     notes: list  # one-line remarks for a person
     advances: dict  # char -> assumed advance width, em
+    guessed: tuple = ()  # the chars whose file states no advance: centred on their box, advance assumed
 
 
 def _place(svg: SvgOutline, char, p: Placement):
@@ -167,7 +168,7 @@ def read_svg_glyphs(items: Sequence, chars: Sequence[str | None] | None = None,
     notes: list[str] = [n for svg in svgs for n in svg.notes]
     placement, found = plan(svgs, letters, legacy)
     notes.extend(found)
-    outlines, advances = {}, {}
+    outlines, advances, guessed = {}, {}, []
     for i, svg in enumerate(svgs):
         char = letters[i]
         if svg.on_canvas:
@@ -180,6 +181,8 @@ def read_svg_glyphs(items: Sequence, chars: Sequence[str | None] | None = None,
             how, stated = placement[i].how, placement[i].advance is not None
             outline, advance = _place(svg, char, placement[i])
         outline, advance = adjusted(outline, scale, shift_em), advance * scale
+        if not stated and not svg.on_canvas:
+            guessed.append(char)
         if stated:
             note = f"{svg.name}: '{char}' {how}; advance {advance:.4g} em (the viewBox width)"
         else:
@@ -193,4 +196,4 @@ def read_svg_glyphs(items: Sequence, chars: Sequence[str | None] | None = None,
     by_hand = _adjustment_note(scale, shift_em)
     if by_hand:
         notes.append(by_hand)
-    return SvgGlyphs(outlines, notes, advances)
+    return SvgGlyphs(outlines, notes, advances, tuple(guessed))
