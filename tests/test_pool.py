@@ -77,7 +77,8 @@ def test_outline_asset_decodes_the_dataset(dejavu_dataset, tiny_nearest):
 def test_pool_is_never_worse_than_the_best_single_source(studio, dejavu_serif):
     refs = studio.references_from_font(dejavu_serif, "ABab")
     z = studio.encode(refs)
-    kw = dict(samples=4, seed=0, compactness=0.0, keep_references=False)  # every glyph competes here
+    # every glyph competes here, by L1 alone (the letter check's own tests: tests/test_letter_check.py)
+    kw = dict(samples=4, seed=0, compactness=0.0, keep_references=False, check_letters=False)
     single = {}
     for s in ("model", "nearest", "trace"):
         res = studio.generate(z, refs, sources=[s], **kw)
@@ -91,8 +92,9 @@ def test_pool_is_never_worse_than_the_best_single_source(studio, dejavu_serif):
         # the margin rule may skip a source far behind at 64²: it never costs more than a hair
         assert x.l1 <= best + 2e-3, (c, x.source, x.l1, best)
         assert x.stage == "fine" and x.outline is pool.final[c]
-    assert np.mean([x.l1 for x in chosen.values()]) <= np.mean(
-        [min(v[c] for v in single.values() if c in v) for c in chosen]) + 1e-4
+    free = chosen
+    assert np.mean([x.l1 for x in free.values()]) <= np.mean(
+        [min(v[c] for v in single.values() if c in v) for c in free]) + 1e-4
     # more than one source reached the fine stage, and the summary names the winners
     assert len({x.source for c in pool.pool for x in pool.pool[c] if x.stage == "fine"}) >= 2
     assert {pool.scores[c]["source"] for c in chosen} <= {"model", "nearest", "trace"}

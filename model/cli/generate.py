@@ -9,7 +9,7 @@ exported as installable fonts.
     python -m model.generate interpolate --a FONT --b FONT [--t 0.5] --out DIR
     python -m model.generate random [--seed N] [--temperature T] --out DIR
     common: [--checkpoint assets/deepvecfont.pt] [--style-map assets/style_map.npz]
-            [--samples 20] [--no-refine] [--name FAMILY] [--seed N]
+            [--samples 20] [--no-refine] [--no-letter-check] [--name FAMILY] [--seed N]
             [--sources model,nearest,trace] [--k-nearest 1] [--compactness 0.005]
 
 FONT in ``interpolate`` is a font's name on the style map or a font file. Every command
@@ -51,6 +51,9 @@ def _common(sp):
     sp.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
     sp.add_argument("--samples", type=int, default=20, help="candidates per glyph (N_s)")
     sp.add_argument("--no-refine", action="store_true")
+    sp.add_argument("--no-letter-check", action="store_true",
+                    help="choose each glyph by L1 alone, not first among the candidates that keep their letter's "
+                         "structure (a Q's tail, an i's dot, a J in one piece)")
     sp.add_argument("--regenerate-references", action="store_true",
                     help="draw the reference glyphs with the model too, instead of keeping them as given")
     sp.add_argument("--name", default=None, help="family name of the OpenType font")
@@ -134,7 +137,7 @@ def main(argv=None):
         res = make_font(studio, d, samples=a.samples, refine=not a.no_refine, seed=a.seed,
                         temperature=a.seq_temperature, sources=[s.strip() for s in a.sources.split(",") if s.strip()],
                         k_nearest=a.k_nearest, compactness=a.compactness,
-                        keep_references=not a.regenerate_references)
+                        keep_references=not a.regenerate_references, check_letters=not a.no_letter_check)
         studio.write(res, a.out, a.name or d.name, d.extra)
     except (GlyphError, FileNotFoundError) as e:
         print(f"error: {' '.join(str(e).split())}", file=sys.stderr)

@@ -23,11 +23,11 @@ import subprocess
 import tempfile
 
 import numpy as np
-from scipy import ndimage
 
 from model.outline.glyph import draw_outline
 from model.outline.kerning import ProfilePen
 from model.report import ocr
+from model.synthesis import letter_check
 
 STEP = 0.004  # canvas units between resampled points (about 1 px at 256²)
 SPECK = 20  # pixels at 256²: smaller ink parts and holes are noise
@@ -94,15 +94,9 @@ def turning_error(glyphs: list, truth: list) -> float:
 
 
 def topology(image: np.ndarray) -> tuple:
-    """(ink parts, holes) of a coverage image (ink = 1), specks under ``SPECK`` pixels ignored."""
-    ink = image > 0.5
-    labels, n = ndimage.label(ink)
-    parts = int((np.bincount(labels.ravel())[1:] >= SPECK).sum()) if n else 0
-    bg, m = ndimage.label(~ink)
-    sizes = np.bincount(bg.ravel())
-    edge = set(np.unique(np.concatenate([bg[0], bg[-1], bg[:, 0], bg[:, -1]])))
-    holes = sum(1 for k in range(1, m + 1) if k not in edge and sizes[k] >= SPECK)
-    return parts, holes
+    """(ink parts, holes) of a 256² coverage image, specks under ``SPECK`` pixels ignored
+    (``model.synthesis.letter_check.topology``, which the selection uses at 128²)."""
+    return letter_check.topology(image, SPECK)
 
 
 def topology_mismatches(images: np.ndarray, truth: np.ndarray) -> int:

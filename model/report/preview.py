@@ -176,7 +176,7 @@ def _canvas_y(height_em: float) -> float:
     return (TOP_EM - height_em) / CANVAS_EM
 
 
-def placement_svg(outlines: dict, advances: dict, order=None, size: int = 120) -> str:
+def placement_svg(outlines: dict, advances: dict, order=None, size: int = 150) -> str:
     """Reference glyphs as the model will read them: each on its own canvas (the square the
     encoder sees; ink past its edge is cut), its advance marked, side by side under the
     guides of ``PLACEMENT_GUIDES`` — how a person checks an SVG set's placement."""
@@ -189,7 +189,7 @@ def placement_svg(outlines: dict, advances: dict, order=None, size: int = 120) -
         dash = "" if h == 0.0 else ' stroke-dasharray="0.02 0.015"'
         parts.append(f'<line class="guide" data-guide="{_esc(name)}" x1="0" y1="{y}" x2="{_n(W)}" y2="{y}" '
                      f'stroke="{"#8a93a6" if h == 0.0 else GUIDE}" stroke-width="0.006"{dash}/>'
-                     f'<text x="0.02" y="{_n(_canvas_y(h) - 0.012)}" font-size="0.05" fill="#6b7385" '
+                     f'<text x="0.02" y="{_n(_canvas_y(h) - 0.014)}" font-size="0.07" fill="#6b7385" '
                      f'font-family="sans-serif">{_esc(name)}</text>')
     for i, c in enumerate(order):
         x0 = label_w + i

@@ -14,6 +14,9 @@
   behind; skia-pathops removes overlaps; the best by the selection score wins among the fine
   candidates within the margin that draw at least ``MIN_INK`` of the synthesized image's
   ink (``COARSE``, ``FINE``: steps per size of ``model.synthesis.refine.refine_batch``).
+  At every stage a candidate that fails the letter check (``model.synthesis.letter_check``:
+  the structure its letter has in the nearest fonts, reading as itself) ranks after all
+  that pass, and the margin counts from the best that passes.
   ``tests/test_pool.py`` holds the margin rule to within 0.002 L1 of the best single source.
 - ``choose``: switch one glyph to another candidate of its pool (refined first).
 
@@ -38,11 +41,13 @@ from model.synthesis.limits import check_generation, check_int, check_range, che
 from model.synthesis.draws import checked_random_latent
 from model.synthesis.fitting import MAX_STEPS as FIT_MAX, STEPS as FIT_STEPS
 from model.synthesis.latent import RANDOM_TEMPERATURE, interpolate
+from model.synthesis.letter_check import LetterCheck
 from model.synthesis.references import References
 from model.synthesis.refine import refine_batch, remove_overlaps
 
 FINE_MARGIN = 1.5  # a source's best goes to the fine stage if within this × the glyph's best at 64²
 MIN_INK = 0.25  # a winner draws at least this share of the synthesized image's ink (where any can)
+FALLBACK_L1 = 0.12  # an intact fall-back (letter check) may be this far from the image (L1 at 256²), no more
 COARSE = dict(steps=(30,), sizes=(64,))
 FINE = dict(steps=(20, 10), sizes=(128, 256))
 
@@ -74,6 +79,7 @@ class Result:
     info: FontInfo = None  # metrics and style of the font files (``model.synthesis.fontmeta``)
     refs: References | None = None
     licences: dict = field(default_factory=dict)  # full name → licence of the fonts that lent candidates
+    check: LetterCheck = field(default_factory=LetterCheck)  # the letter check of this code's glyphs
 
     def slot(self, char: str) -> int:
         """The index of a character's images."""
@@ -143,14 +149,16 @@ def make_font(studio, d: Design, **options) -> Result:
 
 def generate(studio, z: np.ndarray, refs: References | None = None, samples: int = 20, refine: bool = True,
              seed: int = 0, temperature: float = 0.6, keep: int = 3, sources=P.DEFAULT_SOURCES, k_nearest: int = 1,
-             compactness: float = P.COMPACTNESS, progress=None, keep_references: bool = True) -> Result:
+             compactness: float = P.COMPACTNESS, progress=None, keep_references: bool = True,
+             check_letters: bool = True) -> Result:
     """The whole pipeline for one latent code: gather the candidate pool (``sources``:
     model samples, the ``k_nearest`` training fonts' glyphs aligned to the synthesized
     image, the synthesized image traced and simplified), score every candidate with
     cairo against the synthesized image, keep the ``keep`` best model samples, then
     refine (``refine=False`` stops before; ``refine_result`` can finish the same
     result later). The selection score is L1 to the synthesized image plus ``compactness`` ×
-    the share of commands over the letter's budget."""
+    the share of commands over the letter's budget; ``check_letters=False`` turns the letter
+    check off (L1 alone decides)."""
     check_generation(samples, temperature, k_nearest, compactness, seed)
     t0 = time.perf_counter()
     sources, notes = P.check_sources(sources, studio.nearest, studio.style_map, studio.nearest_problem)
@@ -174,13 +182,15 @@ def generate(studio, z: np.ndarray, refs: References | None = None, samples: int
     t2 = time.perf_counter()
     seconds["pool"] = t2 - t1
     P.score(pool, img64, budgets, compactness)
+    check = LetterCheck.build(studio, z, chars, img256) if check_letters else LetterCheck()
+    check.mark([(c, x) for c in pool for x in pool[c]])
     raw, choice = P.keep_best(pool, keep)
     seconds["score"] = time.perf_counter() - t2
     seconds["refine"] = 0.0
     seconds["total"] = time.perf_counter() - t0
     res = Result(np.asarray(z), img64, img256, raw, dict(raw), {}, refs.chars if refs else [],
                  {k: round(v, 3) for k, v in seconds.items()}, pool=pool, choice=choice, budgets=budgets,
-                 sources=list(sources), compactness=compactness, chars=chars)
+                 sources=list(sources), compactness=compactness, chars=chars, check=check)
     if refs and keep_references:
         keep_given(res, refs)
     res.advances = studio.advances(z, res.final, refs)
@@ -228,6 +238,7 @@ def coarse_stage(res: Result, items: list) -> None:
     for (c, cand), o, v in zip(items, coarse, after64):
         cand.outline, cand.stage, cand.l1 = o, "coarse", float(v)
         cand.score = cand.coarse_score = float(v) + P.compactness(command_count(o), res.budgets[c], res.compactness)
+    res.check.mark(items, "coarse")
 
 
 def fine_stage(res: Result, items: list) -> None:
@@ -244,32 +255,70 @@ def fine_stage(res: Result, items: list) -> None:
         x.outline, x.stage, x.ink = o, "fine", float(k)
         x.raw_l1, x.l1 = float(r), float(v)
         x.score = x.l1 + P.compactness(x.commands, res.budgets[c], res.compactness)
+    res.check.mark(items, "fine")
 
 
 def _survivors(res: Result, fine_all: bool) -> list:
     """Per glyph each source's best after 64², unless far behind the glyph's best."""
     survivors = []
     for c in res.chars:
-        best = [min(mine, key=lambda x: x.score) for s in res.sources
+        best = [min(mine, key=lambda x: (x.broken, x.score)) for s in res.sources
                 if (mine := [x for x in res.pool.get(c, []) if x.source == s])]
-        # a source whose best is far behind at 64² does not catch up at 256²: skip it
-        lead = min((x.score for x in best), default=0.0)
+        # a source whose best is far behind at 64² does not catch up at 256²: skip it (behind
+        # the best that passes the letter check, where one does)
+        lead = _lead(best)
         survivors += [(c, x) for x in best if fine_all or _in_margin(x, lead)]
     return survivors
+
+
+def _lead(cands) -> float:
+    """The best 64² score among candidates that pass the letter check (all, if none does)."""
+    cands = list(cands)
+    return min((x.coarse_score for x in ([x for x in cands if not x.broken] or cands)), default=0.0)
 
 
 def _pick(res: Result, c: str) -> None:
     """The winner of one glyph among its fine candidates within the margin."""
     if res.pool.get(c):
-        lead = min(x.coarse_score for x in res.pool[c])
-        fine = [i for i, x in enumerate(res.pool[c]) if x.stage == "fine" and _in_margin(x, lead)]
+        lead = _lead(x for x in res.pool[c] if x.stage in ("coarse", "fine"))
+        fine = [i for i, x in enumerate(res.pool[c]) if x.stage == "fine" and _in_margin(x, lead)] or \
+            [i for i, x in enumerate(res.pool[c]) if x.stage == "fine"]  # the check moved the lead: all fine
         want = MIN_INK * float(res.images64[res.slot(c)].sum())
         # a candidate refined to (nearly) nothing matches a faint image well: it must not win
         inked = [i for i in fine if res.pool[c][i].ink >= max(want, 1.0)] or \
             [i for i in fine if res.pool[c][i].ink >= 1.0]
-        res.choice[c] = min(inked or fine, key=lambda i: res.pool[c][i].score)
+        res.choice[c] = min(inked or fine, key=lambda i: (res.pool[c][i].broken, res.pool[c][i].score))
+        if res.pool[c][res.choice[c]].broken:
+            _intact_instead(res, c)
         res.final[c] = res.pool[c][res.choice[c]].outline
     res.scores[c] = P.score_entry(res, c)
+
+
+def _intact_instead(res: Result, c: str) -> None:
+    """Every refined candidate of ``c`` fails the letter check: the one that passed at the
+    latest stage (refinement pulled its tail or its dot into a faulty image) wins in the
+    outline it passed with — refined at 64², or a nearest font's own glyph as aligned —
+    scored at 256² like a fine candidate, unless its L1 to the image is over ``FALLBACK_L1``;
+    none: the choice stays."""
+    order = {"coarse": 0, "raw": 1}
+    # unrefined, only a designed outline will do (a raw sample or trace is no letter yet)
+    passed = [i for i, x in enumerate(res.pool[c]) if x.intact and x.intact[0] in order
+              and (x.intact[0] == "coarse" or x.source == "nearest")]
+    if not passed:
+        return
+    i = min(passed, key=lambda k: (order[res.pool[c][k].intact[0]], res.pool[c][k].coarse_score))
+    x = res.pool[c][i]
+    img = render([path_data(x.intact[1])], 256)[0]
+    l1 = float(np.abs(img - res.images256[res.slot(c)]).mean())
+    if l1 > FALLBACK_L1:
+        return  # so far from the image that it is another design's shape, not this one's
+    x.outline, x.broken, x.l1 = x.intact[1], False, l1
+    x.score = x.l1 + P.compactness(x.commands, res.budgets[c], res.compactness)
+    x.stage, x.ink = "fine", float(render([path_data(x.outline)], 64)[0].sum())
+    res.choice[c] = i
+    before = "refinement" if x.intact[0] == "raw" else "its 256² stage"
+    res.notes.append(f"letter check: '{c}' is {x.source} ({x.detail}) as it was before {before}: every refined "
+                     f"candidate had lost part of its structure (a tail, a dot, a stroke)")
 
 
 def refine_result(res: Result, progress=None, fine_all: bool = False) -> Result:

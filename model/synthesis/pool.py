@@ -10,7 +10,8 @@ The one owner of
 - the command budget per glyph (``budgets``);
 - the selection score: L1 to the synthesized image plus ``COMPACTNESS`` × (commands /
   budget − 1)⁺ (``compactness``); ``score`` gives every candidate its cheap score (cairo at
-  64²), ``keep_best`` keeps the ``keep`` best model samples and picks the raw winner;
+  64²), ``keep_best`` keeps the ``keep`` best model samples and picks the raw winner, a
+  candidate that fails the letter check (``Candidate.broken``) after all that pass;
 - how a candidate is written down (``candidate_row``, ``score_entry``), for the summary.
 
 ``Candidate`` is one outline of a glyph with its history through refinement; a pool is
@@ -59,6 +60,8 @@ class Candidate:
     score: float = float("nan")
     coarse_score: float = float("nan")  # score after the 64² stage
     ink: float = 0.0  # coverage sum at 64² of the fine outline
+    broken: bool = False  # fails the letter check at its stage (``model.synthesis.letter_check``)
+    intact: tuple = None  # (stage, outline): the latest stage at which it passed the check
 
     def __post_init__(self):
         if self.outline is None:
@@ -234,12 +237,13 @@ def keep_best(pool: dict, keep: int) -> tuple[dict, dict]:
     the raw winner's outline per glyph ([] where the pool is empty) and its index."""
     raw, choice = {}, {}
     for c in pool:
-        model = sorted((x for x in pool[c] if x.source == "model"), key=lambda x: x.raw_score)[:keep]
+        # a candidate that fails the letter check ranks after every one that passes
+        model = sorted((x for x in pool[c] if x.source == "model"), key=lambda x: (x.broken, x.raw_score))[:keep]
         pool[c] = model + [x for x in pool[c] if x.source != "model"]
         if not pool[c]:
             raw[c] = []  # nothing decodable: an empty glyph (reported in the summary)
             continue
-        choice[c] = min(range(len(pool[c])), key=lambda i: pool[c][i].raw_score)
+        choice[c] = min(range(len(pool[c])), key=lambda i: (pool[c][i].broken, pool[c][i].raw_score))
         raw[c] = pool[c][choice[c]].raw
     return raw, choice
 
@@ -266,4 +270,7 @@ def score_entry(res, c: str) -> dict:
     i = res.choice.get(c)
     if i is None:
         return {"source": None, "commands": 0}
-    return {**candidate_row(res.pool[c][i]), "budget": res.budgets.get(c)}
+    entry = {**candidate_row(res.pool[c][i]), "budget": res.budgets.get(c)}
+    if res.pool[c][i].broken:
+        entry["letter_check"] = "failed by every candidate"
+    return entry

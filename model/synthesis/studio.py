@@ -221,11 +221,11 @@ class Studio:
     def generate(self, z: np.ndarray, refs: References | None = None, samples: int = 20, refine: bool = True,
                  seed: int = 0, temperature: float = 0.6, keep: int = 3, sources=DEFAULT_SOURCES,
                  k_nearest: int = 1, compactness: float = COMPACTNESS, progress=None,
-                 keep_references: bool = True) -> pipeline.Result:
+                 keep_references: bool = True, check_letters: bool = True) -> pipeline.Result:
         """``model.synthesis.pipeline.generate`` with this studio."""
         return pipeline.generate(self, z, refs, samples=samples, refine=refine, seed=seed, temperature=temperature,
                                  keep=keep, sources=sources, k_nearest=k_nearest, compactness=compactness,
-                                 progress=progress, keep_references=keep_references)
+                                 progress=progress, keep_references=keep_references, check_letters=check_letters)
 
     def refine(self, res: pipeline.Result, progress=None, fine_all: bool = False) -> pipeline.Result:
         """``model.synthesis.pipeline.refine_result``: refine a result's pool, in place."""

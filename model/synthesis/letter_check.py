@@ -1,0 +1,141 @@
+"""A selection that cannot pick a broken letter: each candidate outline is checked for the
+contour structure its letter has in this style and, for letters that are another letter
+plus a stroke, for having that stroke; a candidate that fails may win its glyph only when
+every candidate fails at every stage (``model.synthesis.pipeline`` then falls back to the
+stage at which one passed: an unrefined candidate with its tail beats a refined one without).
+
+``LetterCheck.build(studio, z, chars, images256)`` gathers, once per font, from the ``K``
+training fonts nearest to the code (their outlines, from the nearest-font asset):
+- the structure expected of each character (``topology`` of a rendering: ink parts and
+  holes, specks ignored): the one at least ``AGREE`` of them share; none where they disagree
+  (a double-storey g beside single-storey ones says nothing). An i or j has two parts, a J
+  one, an O one hole, a B two;
+- for each letter of ``PAIRS`` (Q and O, G and C, R and P, E and F, h and n, j and i, y and
+  v), how much ink the stroke that tells it from its partner has: ``extra_ink``, the ink
+  outside the partner grown by ``REACH`` pixels, median over those fonts. A candidate with
+  less than ``PAIR_SHARE`` of that beyond this font's own partner (its synthesized image) is
+  the partner, not the letter: a Q without its tail is an O ("QUICK" read as "OUICK"), a G
+  without its spur a C. (On DejaVu Sans and Serif, Abhaya Libre, Bree Serif and Acme the
+  synthesized Q image itself has no ink beyond the O image, where the fonts' own Q have
+  0.008–0.025: refinement toward it removes a tail, hence the pipeline's fall-back.)
+The letter bank was tried as a reader here and dropped: on the training fonts' own glyphs it
+reads Q right 63 % of the time, l 64 %, I 69 % (``docs/measurements.md``).
+
+``check.broken(chars, outlines)`` → for each (char, outline) whether it fails.
+"""
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+from scipy import ndimage
+
+from model.outline.glyph import path_data, render
+
+K = 5  # nearest training fonts asked for a character's structure
+AGREE = 3  # how many of them must share it
+SIZE = 128  # rendering side for the structure
+SPECK = 6  # pixels at SIZE²: smaller ink parts and holes are noise (a 256² ``SPECK`` of 20, scaled)
+PAIRS = {"Q": "O", "G": "C", "R": "P", "E": "F", "h": "n", "j": "i", "y": "v"}  # letter: itself less a stroke
+PAIR_SHARE = 0.3  # less ink beyond its partner than this share of what the nearest fonts' have: the partner
+REACH = 3  # pixels at SIZE² the partner is grown by before the extra ink is counted
+
+
+def topology(image: np.ndarray, speck: int = SPECK) -> tuple:
+    """(ink parts, holes) of a coverage image (ink > 0.5), parts and holes under ``speck``
+    pixels ignored (scipy's ``ndimage.label``)."""
+    ink = image > 0.5
+    labels, n = ndimage.label(ink)
+    parts = int((np.bincount(labels.ravel())[1:] >= speck).sum()) if n else 0
+    bg, m = ndimage.label(~ink)
+    sizes = np.bincount(bg.ravel())
+    edge = set(np.unique(np.concatenate([bg[0], bg[-1], bg[:, 0], bg[:, -1]])).tolist())
+    holes = sum(1 for k in range(1, m + 1) if k not in edge and sizes[k] >= speck)
+    return parts, holes
+
+
+def _expected(studio, rows: list, chars: str) -> dict:
+    """char → the (parts, holes) most of the training fonts of ``rows`` share, where they do."""
+    near = studio.nearest
+    items = [(c, r) for c in chars if near.holds(c) for r in rows if near.has(r, c)]
+    if not items:
+        return {}
+    images = render([path_data(near.outline(r, c)) for c, r in items], SIZE)
+    seen: dict = {}
+    for (c, _), img in zip(items, images):
+        seen.setdefault(c, []).append(topology(img))
+    out = {}
+    for c, tops in seen.items():
+        shape, n = Counter(tops).most_common(1)[0]
+        if n >= AGREE:
+            out[c] = shape
+    return out
+
+
+def extra_ink(image: np.ndarray, partner: np.ndarray, reach: int = REACH) -> float:
+    """The mean ink of ``image`` outside ``partner`` grown by ``reach`` pixels: the stroke a
+    letter has beyond its partner (a Q's tail beyond its O), the partner's own size and
+    weight errors absorbed by the growth."""
+    grown = ndimage.maximum_filter(partner, size=2 * reach + 1)
+    return float(np.clip(image - grown, 0.0, 1.0).mean())
+
+
+def _pair_gaps(studio, rows: list, chars: str) -> dict:
+    """letter → the median extra ink of it over its partner in the fonts of ``rows``."""
+    near, out = studio.nearest, {}
+    for c, partner in PAIRS.items():
+        if c not in chars or partner not in chars or not (near.holds(c) and near.holds(partner)):
+            continue
+        both = [r for r in rows if near.has(r, c) and near.has(r, partner)]
+        if len(both) < AGREE:
+            continue
+        ims = render([path_data(near.outline(r, x)) for r in both for x in (c, partner)], SIZE)
+        out[c] = float(np.median([extra_ink(a, b) for a, b in zip(ims[0::2], ims[1::2])]))
+    return out
+
+
+def _small(images256: np.ndarray) -> np.ndarray:
+    x = torch.from_numpy(np.asarray(images256, np.float32))[:, None]
+    return torch.nn.functional.avg_pool2d(x, x.shape[-1] // SIZE)[:, 0].numpy()
+
+
+@dataclass
+class LetterCheck:
+    expected: dict = field(default_factory=dict)  # char → (parts, holes)
+    gaps: dict = field(default_factory=dict)  # letter → its partner's distance in the nearest fonts
+    partners: dict = field(default_factory=dict)  # letter → its partner's synthesized image at SIZE²
+
+    @classmethod
+    def build(cls, studio, z, chars: str, images256: np.ndarray) -> "LetterCheck":
+        sm, near = studio.style_map, studio.nearest
+        if sm is None or near is None:
+            return cls()
+        rows = [int(sm.meta[int(i)]["row"]) for i in sm.nearest(z, K)[0]]
+        gaps = _pair_gaps(studio, rows, chars)
+        partners = dict(zip(gaps, _small(images256[[chars.index(PAIRS[c]) for c in gaps]]))) if gaps else {}
+        return cls(_expected(studio, rows, chars), gaps, partners)
+
+    def broken(self, chars: list, outlines: list) -> list:
+        """For each (char, outline): whether it fails the structure or is its partner."""
+        todo = [i for i, c in enumerate(chars) if c in self.expected or c in self.gaps]
+        out = [False] * len(chars)
+        if not todo:
+            return out
+        for i, img in zip(todo, render([path_data(outlines[i]) for i in todo], SIZE)):
+            c = chars[i]
+            wrong = c in self.expected and topology(img) != self.expected[c]
+            if c in self.gaps and not wrong:
+                wrong = extra_ink(img, self.partners[c]) < PAIR_SHARE * self.gaps[c]
+            out[i] = bool(wrong)
+        return out
+
+    def mark(self, items: list, stage: str = "raw") -> None:
+        """Set ``broken`` on (char, Candidate) pairs from their outline at ``stage`` (raw: the
+        outline as pooled; else the refined one), and keep the latest outline that passed."""
+        outs = [x.raw if stage == "raw" else x.outline for _, x in items]
+        for (_, x), o, bad in zip(items, outs, self.broken([c for c, _ in items], outs)):
+            x.broken = bad
+            if not bad:
+                x.intact = (stage, o)

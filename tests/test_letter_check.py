@@ -1,0 +1,97 @@
+"""The letter check of the selection (``model.synthesis.letter_check``), with the shipped
+checkpoint, style map and nearest-font asset: an O offered as Q loses to a Q-shaped
+candidate however well it scores, a J in two pieces loses to one J, a structure shared by
+the nearest fonts is what is expected, and a glyph whose refined candidates all broke gets
+the one that was intact before refinement."""
+import numpy as np
+import pytest
+
+from model.outline.fonts import open_font
+from model.outline.glyph import path_data, render
+from model.synthesis import pipeline
+from model.synthesis import pool as P
+from model.synthesis.letter_check import LetterCheck, topology
+from model.synthesis.studio import Studio
+
+SANS = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"
+
+
+@pytest.fixture(scope="module")
+def setup():
+    studio = Studio()
+    face = open_font(SANS)[0]
+    z = studio.encode(studio.references_from_font(SANS, "ABab"))
+    _, img256 = studio.images(z)
+    return studio, face, LetterCheck.build(studio, z, studio.chars, img256)
+
+
+def _cut(outline, y0, y1):
+    """The outline with the band y0 < y < y1 (canvas units) cut out: two pieces of one."""
+    import pathops
+
+    from model.outline.glyph import OutlinePen, canonicalize, draw_outline
+
+    shape = pathops.Path()
+    draw_outline(outline, shape.getPen())
+    band = pathops.Path()
+    pen = band.getPen()
+    pen.moveTo((-1, y0)), pen.lineTo((2, y0)), pen.lineTo((2, y1)), pen.lineTo((-1, y1)), pen.closePath()
+    out = pathops.op(shape, band, pathops.PathOp.DIFFERENCE)
+    result = OutlinePen()
+    out.draw(result)
+    return canonicalize(result.outline())
+
+
+def test_an_o_offered_as_q_loses_to_a_q(setup):
+    studio, face, check = setup
+    assert check.gaps["Q"] > 0.005  # the nearest fonts' Q have ink beyond their O: the tail
+    o, q = face.outline("O"), face.outline("Q")
+    assert check.broken(["Q", "Q"], [o, q]) == [True, False]
+    pool = {"Q": [P.Candidate("nearest", "an O", o, raw_score=0.01), P.Candidate("model", "sample 1", q, raw_score=0.05)]}
+    check.mark([("Q", x) for x in pool["Q"]])
+    raw, choice = P.keep_best(pool, keep=3)
+    assert pool["Q"][choice["Q"]].detail == "sample 1" and raw["Q"] == q
+    # where every candidate fails, the best score still wins (the glyph is never left empty)
+    pool = {"Q": [P.Candidate("nearest", "an O", o, raw_score=0.01), P.Candidate("trace", "O too", o, raw_score=0.02)]}
+    check.mark([("Q", x) for x in pool["Q"]])
+    assert P.keep_best(pool, keep=3)[1]["Q"] == 0
+
+
+def test_a_j_in_two_pieces_is_broken(setup):
+    studio, face, check = setup
+    j = face.outline("J")
+    assert check.expected["J"] == (1, 0)  # the nearest fonts agree: one piece, no hole
+    two = _cut(j, 0.45, 0.47)
+    assert topology(render([path_data(two)], 128)[0]) == (2, 0)
+    assert check.broken(["J", "J"], [two, j]) == [True, False]
+
+
+def test_expected_structures_are_the_nearest_fonts_majority(setup):
+    studio, face, check = setup
+    for c, want in {"O": (1, 1), "B": (1, 2), "i": (2, 0), "o": (1, 1)}.items():
+        assert check.expected.get(c) == want, c
+    # a studio without the asset and the bank expects nothing and fails nothing
+    bare = Studio(nearest=None, letter_bank=None)
+    z = bare.encode(bare.references_from_font(SANS, "ABab"))
+    none = LetterCheck.build(bare, z, bare.chars, bare.images(z)[1])
+    assert none.expected == {} and none.gaps == {}
+    assert none.broken(["Q"], [face.outline("O")]) == [False]
+
+
+def test_a_glyph_whose_refined_candidates_all_broke_takes_the_intact_one(setup):
+    """A real result whose J candidates are replaced by: a split J that scores best, and a whole
+    J that refinement then splits. The pick takes the whole J as it was before refinement."""
+    studio, face, check = setup
+    refs = studio.references_from_font(SANS, "ABab")
+    res = studio.generate(studio.encode(refs), refs, samples=2, refine=False, seed=0)
+    j, two = face.outline("J"), _cut(face.outline("J"), 0.45, 0.47)
+    res.pool["J"] = [P.Candidate("trace", "split", two), P.Candidate("nearest", "whole", j)]
+    res.check.mark([("J", x) for x in res.pool["J"]])
+    assert [x.broken for x in res.pool["J"]] == [True, False] and res.pool["J"][1].intact == ("raw", j)
+    for x in res.pool["J"]:  # as refinement would leave them: both split, the split one better
+        x.outline, x.stage, x.coarse_score, x.score, x.l1, x.ink = two, "fine", 0.05, 0.05, 0.05, 100.0
+    res.check.mark([("J", x) for x in res.pool["J"]], "fine")
+    assert [x.broken for x in res.pool["J"]] == [True, True]
+    pipeline._pick(res, "J")
+    assert res.pool["J"][res.choice["J"]].detail == "whole" and res.final["J"] == j
+    assert any("letter check: 'J'" in n for n in res.notes)
