@@ -34,7 +34,7 @@ from model import DEFAULT_CHECKPOINT, DEFAULT_NEAREST, DEFAULT_STYLE_MAP, cpu_th
 from model.outline.files import MAX_FONT_BYTES, regular_file
 from model.outline.glyph import GlyphError
 from model.outline.svg import DEFAULT_MAX_BYTES
-from model.outline.svg.placement import SCALE_RANGE, SHIFT_RANGE_EM, check_adjustment
+from model.outline.svg.placement import SCALE_RANGE, SHIFT_RANGE_EM
 from model.synthesis.fitting import MAX_STEPS as MAX_FIT_STEPS, STEPS as FIT_STEPS
 from model.synthesis.latent import RANDOM_TEMPERATURE
 from model.synthesis.pipeline import design, make_font
@@ -116,7 +116,8 @@ def check(a) -> None:
             regular_file(path, "--svg", DEFAULT_MAX_BYTES)
         if (a.svg_scale, a.svg_shift) != (1.0, 0.0) and not a.svg:
             raise GlyphError("options", "--svg-scale and --svg-shift correct the placement of --svg files")
-        check_adjustment(a.svg_scale, a.svg_shift)
+        check_range(a.svg_scale, "--svg-scale", *SCALE_RANGE)
+        check_range(a.svg_shift, "--svg-shift", *SHIFT_RANGE_EM)
     elif a.cmd == "interpolate":
         check_range(a.t, "--t", 0.0, 1.0)
     else:

@@ -15,8 +15,9 @@
   candidates within the margin that draw at least ``MIN_INK`` of the synthesized image's
   ink (``COARSE``, ``FINE``: steps per size of ``model.synthesis.refine.refine_batch``).
   At every stage a candidate that fails the letter check (``model.synthesis.letter_check``:
-  the structure its letter has in the nearest fonts, reading as itself) ranks after all
-  that pass, and the margin counts from the best that passes.
+  the parts and holes its letter has in the nearest fonts, the stroke that tells a Q from
+  an O) ranks after all that pass, and the margin counts from the best that passes; where
+  every refined candidate fails, the one intact before (``_intact_instead``) wins.
   ``tests/test_pool.py`` holds the margin rule to within 0.002 L1 of the best single source.
 - ``choose``: switch one glyph to another candidate of its pool (refined first).
 
