@@ -309,11 +309,12 @@ def _intact_instead(res: Result, c: str) -> None:
         return
     i = min(passed, key=lambda k: (order[res.pool[c][k].intact[0]], res.pool[c][k].coarse_score))
     x = res.pool[c][i]
-    img = render([path_data(x.intact[1])], 256)[0]
-    l1 = float(np.abs(img - res.images256[res.slot(c)]).mean())
+    img, raw = render([path_data(x.intact[1]), path_data(x.raw)], 256)
+    target = res.images256[res.slot(c)]
+    l1 = float(np.abs(img - target).mean())
     if l1 > FALLBACK_L1:
         return  # so far from the image that it is another design's shape, not this one's
-    x.outline, x.broken, x.l1 = x.intact[1], False, l1
+    x.outline, x.broken, x.l1, x.raw_l1 = x.intact[1], False, l1, float(np.abs(raw - target).mean())
     x.score = x.l1 + P.compactness(x.commands, res.budgets[c], res.compactness)
     x.stage, x.ink = "fine", float(render([path_data(x.outline)], 64)[0].sum())
     res.choice[c] = i
