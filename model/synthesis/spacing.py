@@ -11,6 +11,8 @@ always win for their characters.
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from fontTools.pens.boundsPen import BoundsPen
 
@@ -40,7 +42,8 @@ def advances(style_map, z, outlines: dict, refs, chars: str = LETTERS) -> dict:
     mapped = chars[:style_map.advance.shape[1]] if style_map is not None else ""
     if mapped:
         idx, _ = style_map.nearest(z, NEIGHBOURS)
-        with np.errstate(all="ignore"):
+        with warnings.catch_warnings():  # numpy warns of a column none of them has: NaN is the answer
+            warnings.simplefilter("ignore", RuntimeWarning)
             adv = np.nanmedian(style_map.advance[idx], axis=0)  # (columns,); NaN: none of them has it
         scale = 1.0
         known = [c for c in (refs.advances if refs else {}) if c in mapped and np.isfinite(adv[chars.index(c)])]
