@@ -95,3 +95,15 @@ def test_a_glyph_whose_refined_candidates_all_broke_takes_the_intact_one(setup):
     pipeline._pick(res, "J")
     assert res.pool["J"][res.choice["J"]].detail == "whole" and res.final["J"] == j
     assert any("letter check: 'J'" in n for n in res.notes)
+
+
+def test_fonts_far_from_every_training_font_are_not_checked(setup):
+    """A random draw sits 8–9 latent units from its nearest training fonts: their structure
+    is not this design's, so nothing is expected of it (and nothing fails)."""
+    studio, face, _ = setup
+    from model.synthesis.draws import checked_random_latent
+
+    z, _ = checked_random_latent(studio, 5, 0.8, studio.letter_bank)
+    assert float(np.median(studio.style_map.nearest(z, 5)[1])) > 5.0
+    far = LetterCheck.build(studio, z, studio.chars, studio.images(z)[1])
+    assert far.expected == {} and far.gaps == {}

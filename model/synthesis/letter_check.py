@@ -5,7 +5,8 @@ every candidate fails at every stage (``model.synthesis.pipeline`` then falls ba
 stage at which one passed: an unrefined candidate with its tail beats a refined one without).
 
 ``LetterCheck.build(studio, z, chars, images256)`` gathers, once per font, from the ``K``
-training fonts nearest to the code (their outlines, from the nearest-font asset):
+training fonts nearest to the code (their outlines, from the nearest-font asset; nothing
+when they are not near, ``NEAR``: a random draw's nearest fonts are other designs):
 - the structure expected of each character (``topology`` of a rendering: ink parts and
   holes, specks ignored): the one at least ``AGREE`` of them share; none where they disagree
   (a double-storey g beside single-storey ones says nothing). An i or j has two parts, a J
@@ -35,6 +36,11 @@ from scipy import ndimage
 from model.outline.glyph import path_data, render
 
 K = 5  # nearest training fonts asked for a character's structure
+# ... and only where they are near: the median latent distance of the K. Few-shot codes of
+# fonts not trained on lie 1.0–3.2 from theirs, random draws at T = 0.8 8–9.3; with the check
+# on random draws, tesseract read seeds 0–15 worse (mean CER 0.5 % → 1.2 %), the far fonts'
+# glyphs standing in for well-drawn traces
+NEAR = 5.0
 AGREE = 3  # how many of them must share it
 SIZE = 128  # rendering side for the structure
 SPECK = 6  # pixels at SIZE²: smaller ink parts and holes are noise (a 256² ``SPECK`` of 20, scaled)
@@ -112,7 +118,10 @@ class LetterCheck:
         sm, near = studio.style_map, studio.nearest
         if sm is None or near is None:
             return cls()
-        rows = [int(sm.meta[int(i)]["row"]) for i in sm.nearest(z, K)[0]]
+        idx, dist = sm.nearest(z, K)
+        if float(np.median(dist)) > NEAR:
+            return cls()  # fonts this far away say nothing of this style's structure
+        rows = [int(sm.meta[int(i)]["row"]) for i in idx]
         gaps = _pair_gaps(studio, rows, chars)
         partners = dict(zip(gaps, _small(images256[[chars.index(PAIRS[c]) for c in gaps]]))) if gaps else {}
         return cls(_expected(studio, rows, chars), gaps, partners)
