@@ -62,15 +62,19 @@ def topology(image: np.ndarray, speck: int = SPECK) -> tuple:
     return parts, holes
 
 
-def _expected(studio, rows: list, chars: str) -> dict:
-    """char → the (parts, holes) most of the training fonts of ``rows`` share, where they do."""
+def _renders(studio, rows: list, chars: str) -> dict:
+    """(char, row) → the SIZE² rendering of that glyph of the training font of ``row``, for
+    every character the nearest-font asset holds and the font has (rendered once per font)."""
     near = studio.nearest
     items = [(c, r) for c in chars if near.holds(c) for r in rows if near.has(r, c)]
-    if not items:
-        return {}
-    images = render([path_data(near.outline(r, c)) for c, r in items], SIZE)
+    images = render([path_data(near.outline(r, c)) for c, r in items], SIZE) if items else []
+    return dict(zip(items, images))
+
+
+def _expected(renders: dict) -> dict:
+    """char → the (parts, holes) most of the rendered fonts share, where at least AGREE do."""
     seen: dict = {}
-    for (c, _), img in zip(items, images):
+    for (c, _), img in renders.items():
         seen.setdefault(c, []).append(topology(img))
     out = {}
     for c, tops in seen.items():
@@ -80,25 +84,24 @@ def _expected(studio, rows: list, chars: str) -> dict:
     return out
 
 
-def extra_ink(image: np.ndarray, partner: np.ndarray, reach: int = REACH) -> float:
-    """The mean ink of ``image`` outside ``partner`` grown by ``reach`` pixels: the stroke a
-    letter has beyond its partner (a Q's tail beyond its O), the partner's own size and
-    weight errors absorbed by the growth."""
-    grown = ndimage.maximum_filter(partner, size=2 * reach + 1)
+def grow(partner: np.ndarray, reach: int = REACH) -> np.ndarray:
+    """``partner`` grown by ``reach`` pixels (its size and weight errors absorbed)."""
+    return ndimage.maximum_filter(partner, size=2 * reach + 1)
+
+
+def extra_ink(image: np.ndarray, grown: np.ndarray) -> float:
+    """The mean ink of ``image`` outside ``grown`` (a partner passed through ``grow``): the
+    stroke a letter has beyond its partner (a Q's tail beyond its O)."""
     return float(np.clip(image - grown, 0.0, 1.0).mean())
 
 
-def _pair_gaps(studio, rows: list, chars: str) -> dict:
-    """letter → the median extra ink of it over its partner in the fonts of ``rows``."""
-    near, out = studio.nearest, {}
+def _pair_gaps(renders: dict, rows: list, chars: str) -> dict:
+    """letter → the median extra ink of it over its partner in the rendered fonts."""
+    out = {}
     for c, partner in PAIRS.items():
-        if c not in chars or partner not in chars or not (near.holds(c) and near.holds(partner)):
-            continue
-        both = [r for r in rows if near.has(r, c) and near.has(r, partner)]
-        if len(both) < AGREE:
-            continue
-        ims = render([path_data(near.outline(r, x)) for r in both for x in (c, partner)], SIZE)
-        out[c] = float(np.median([extra_ink(a, b) for a, b in zip(ims[0::2], ims[1::2])]))
+        both = [r for r in rows if (c, r) in renders and (partner, r) in renders]
+        if c in chars and partner in chars and len(both) >= AGREE:
+            out[c] = float(np.median([extra_ink(renders[c, r], grow(renders[partner, r])) for r in both]))
     return out
 
 
@@ -111,7 +114,7 @@ def _small(images256: np.ndarray) -> np.ndarray:
 class LetterCheck:
     expected: dict = field(default_factory=dict)  # char → (parts, holes)
     gaps: dict = field(default_factory=dict)  # letter → its partner's distance in the nearest fonts
-    partners: dict = field(default_factory=dict)  # letter → its partner's synthesized image at SIZE²
+    partners: dict = field(default_factory=dict)  # letter → its partner's synthesized image at SIZE², grown
 
     @classmethod
     def build(cls, studio, z, chars: str, images256: np.ndarray) -> "LetterCheck":
@@ -122,9 +125,11 @@ class LetterCheck:
         if float(np.median(dist)) > NEAR:
             return cls()  # fonts this far away say nothing of this style's structure
         rows = [int(sm.meta[int(i)]["row"]) for i in idx]
-        gaps = _pair_gaps(studio, rows, chars)
-        partners = dict(zip(gaps, _small(images256[[chars.index(PAIRS[c]) for c in gaps]]))) if gaps else {}
-        return cls(_expected(studio, rows, chars), gaps, partners)
+        renders = _renders(studio, rows, chars)
+        gaps = _pair_gaps(renders, rows, chars)
+        partners = {c: grow(img) for c, img in zip(gaps, _small(images256[[chars.index(PAIRS[c]) for c in gaps]]))} \
+            if gaps else {}
+        return cls(_expected(renders), gaps, partners)
 
     def broken(self, chars: list, outlines: list) -> list:
         """For each (char, outline): whether it fails the structure or is its partner."""
