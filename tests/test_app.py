@@ -83,6 +83,17 @@ def _fetch(url: str, server_path: str) -> bytes:
         return r.read()
 
 
+_NUMBER = re.compile(rb"-?\d+(?:\.\d+)?(?:e-?\d+)?")
+
+
+def _same_drawing(a: bytes, b: bytes, label: str) -> None:
+    """Two SVG files hold the same commands with coordinates equal to within 1e-4 em."""
+    assert _NUMBER.sub(b"#", a) == _NUMBER.sub(b"#", b), label
+    x = np.array([float(v) for v in _NUMBER.findall(a)])
+    y = np.array([float(v) for v in _NUMBER.findall(b)])
+    assert np.allclose(x, y, rtol=0, atol=1e-4), (label, np.abs(x - y).max())
+
+
 def _zip(url, out) -> zipfile.ZipFile:
     return zipfile.ZipFile(io.BytesIO(_fetch(url, out["download"])))
 
@@ -229,7 +240,8 @@ def test_the_svg_placement_is_shown_corrected_and_used(app, client, serif_svgs, 
         raw = {c: z.read(f"raw/{svg_filename(c)}") for c in CHARS}
     assert summary["svg_placement"] == cli["svg_placement"] == {"scale": 1.3, "shift_em": 0.02}
     assert summary["latent"] == cli["latent"]
-    assert raw == {c: (tmp_path / "cli" / "raw" / svg_filename(c)).read_bytes() for c in CHARS}
+    for c in CHARS:  # the same drawing; the last printed digit may differ (the server's torch threads)
+        _same_drawing(raw[c], (tmp_path / "cli" / "raw" / svg_filename(c)).read_bytes(), c)
 
 
 def test_fewshot_from_a_font_file(app, client, dejavu_sans):
