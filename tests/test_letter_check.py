@@ -57,6 +57,34 @@ def test_an_o_offered_as_q_loses_to_a_q(setup):
     assert P.keep_best(pool, keep=3)[1]["Q"] == 0
 
 
+def test_checking_only_what_can_be_kept_keeps_what_checking_all_keeps(setup):
+    """``mark_raw`` checks a glyph's lower model samples only where one of its best ``keep``
+    fails: the kept samples and the raw winner are those of checking every candidate."""
+    studio, face, check = setup
+    o, q = face.outline("O"), face.outline("Q")
+
+    def pool():  # Q: the best two samples are O-shaped, the third a Q; B: all fine
+        return {"Q": [P.Candidate("model", f"sample {i}", o if i < 2 else q, raw_score=0.01 * (i + 1))
+                      for i in range(5)] + [P.Candidate("nearest", "an O", o, raw_score=0.001)],
+                "B": [P.Candidate("model", f"sample {i}", face.outline("B"), raw_score=0.01 * (i + 1))
+                      for i in range(5)]}
+
+    every, lazy = pool(), pool()
+    check.mark([(c, x) for c in every for x in every[c]])
+    calls = []
+    original = check.broken
+    check.broken = lambda chars, outlines: calls.append(len(chars)) or original(chars, outlines)
+    try:
+        pipeline.mark_raw(check, lazy, keep=2)
+    finally:
+        del check.broken
+    assert sum(calls) == 2 + 1 + 2 + 3  # Q's best two and its nearest glyph, B's best two; then Q's other three
+    want, got = P.keep_best(every, 2), P.keep_best(lazy, 2)
+    assert [x.detail for x in every["Q"]] == [x.detail for x in lazy["Q"]] == ["sample 2", "sample 3", "an O"]
+    assert want[1] == got[1] and lazy["Q"][got[1]["Q"]].detail == "sample 2"
+    assert [x.detail for x in lazy["B"]] == ["sample 0", "sample 1"]
+
+
 def test_a_j_in_two_pieces_is_broken(setup):
     studio, face, check = setup
     j = face.outline("J")
@@ -107,3 +135,32 @@ def test_fonts_far_from_every_training_font_are_not_checked(setup):
     assert float(np.median(studio.style_map.nearest(z, 5)[1])) > 5.0
     far = LetterCheck.build(studio, z, studio.chars, studio.images(z)[1])
     assert far.expected == {} and far.gaps == {}
+
+
+def _wiggled(outline, amp: float, seed: int = 0):
+    """The outline with its curve handles jittered by ``amp`` canvas units: lumps."""
+    from model.outline.glyph import CURVE
+
+    rng = np.random.default_rng(seed)
+    jit = lambda q: (q[0] + rng.normal(0, amp), q[1] + rng.normal(0, amp))  # noqa: E731
+    return [(start, [(k, jit(c1), jit(c2), p) if k == CURVE else (k, c1, c2, p) for k, c1, c2, p in segs])
+            for start, segs in outline]
+
+
+def test_a_lumpy_candidate_loses_to_a_clean_one_that_draws_nearly_as_close(setup):
+    """The nearest fonts' turning of each letter is known; an o whose curves wiggle turns more
+    and, though its L1 is a little lower, loses the pick to the clean o."""
+    studio, face, check = setup
+    assert len(check.turning) >= 60 and abs(check.turning["o"] - 12.57) < 1.0  # a ring turns 4π
+    clean, lumpy = face.outline("o"), _wiggled(face.outline("o"), 0.01)
+    gap = check.lumpiness("o", lumpy) - check.lumpiness("o", clean)
+    assert check.lumpiness("o", clean) < 0.02 and gap > 0.1
+    refs = studio.references_from_font(SANS, "ABab")
+    res = studio.generate(studio.encode(refs), refs, samples=2, refine=False, seed=0)
+    res.pool["o"] = [P.Candidate("trace", "lumpy", lumpy), P.Candidate("nearest", "clean", clean)]
+    # the lumpy one draws closer to the image by half of what its lumps cost
+    for x, l1 in zip(res.pool["o"], (0.01, 0.01 + 0.5 * pipeline.TURN_WEIGHT * gap)):
+        x.outline, x.stage, x.l1, x.coarse_score, x.ink = x.raw, "fine", l1, l1, 100.0
+        x.score = pipeline.fine_score(res, "o", x)
+    pipeline._pick(res, "o")
+    assert res.pool["o"][res.choice["o"]].detail == "clean"

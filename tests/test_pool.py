@@ -10,6 +10,7 @@ import pytest
 
 from model.outline.charset import FULL, LETTERS
 from model.outline.glyph import CHARS, CURVE, LINE, GlyphTensor, command_count, decode, path_data, render
+from model.synthesis import pipeline
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -102,7 +103,13 @@ def test_pool_is_never_worse_than_the_best_single_source(studio, dejavu_serif):
 
 def test_choose_switches_a_glyph_to_another_candidate(studio, dejavu_serif, tmp_path):
     refs = studio.references_from_font(dejavu_serif, "ABab")
-    res = studio.generate(studio.encode(refs), refs, samples=3, seed=1)
+    res = studio.generate(studio.encode(refs), refs, samples=3, seed=1, refine=False)
+    best = {ch: min((x for x in cands if x.source == "model"), key=lambda x: (x.broken, x.raw_score))
+            for ch, cands in res.pool.items() if ch not in res.kept and any(x.source == "model" for x in cands)}
+    pipeline.refine_result(res)
+    for ch, x in best.items():  # refinement took each glyph's best model sample (letter check, raw score), only it
+        assert [id(y) for y in res.pool[ch] if y.source == "model" and y.stage != "raw"] == [id(x)], ch
+    assert sum(y.stage == "raw" for cands in res.pool.values() for y in cands) > 50  # the others wait for ``choose``
     c = "g"
     other = next(i for i, x in enumerate(res.pool[c]) if i != res.choice[c] and x.stage != "fine")
     studio.choose(res, c, other)

@@ -7,8 +7,10 @@
     python -m model.bench raster [--threads N]
         ms per glyph forward+backward of the differentiable rasterizer at 64² and 256², one
         glyph and 52 batched, eager and compiled, next to cairosvg's forward per glyph.
-    python -m model.bench generate [--checkpoint …] [--font FILE] [--samples 20]
-        encode / decode / score / refine / total seconds for one 52-glyph font.
+    python -m model.bench generate [--checkpoint …] [--font FILE | --random SEED] [--samples 20]
+        encode / decode / pool / score / refine / total seconds for one font (every glyph of
+        the checkpoint): few-shot from A B a b of FILE, or the random draw of SEED (its
+        draws and their check counted as encode).
     python -m model.bench interpolate [--word WORD] [--threads 1]
         milliseconds per interpolation-slider update (the app's live preview path).
     python -m model.bench percep [--data DIR]
@@ -42,6 +44,8 @@ def parser() -> argparse.ArgumentParser:
     g.add_argument("--checkpoint", default=DEFAULT_CHECKPOINT)
     g.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
     g.add_argument("--font", default=os.path.join(bench.DEJAVU_DIR, "DejaVuSerif.ttf"))
+    g.add_argument("--random", type=int, default=None, metavar="SEED",
+                   help="time the random font of this seed instead of a few-shot font")
     g.add_argument("--samples", type=int, default=20)
     g.add_argument("--repeats", type=int, default=1)
     g.add_argument("--sources", nargs="+", default=["model", "model,nearest,trace"],
@@ -65,7 +69,7 @@ def main(argv=None):
         out = {}
         for src in a.sources:
             r = out[src] = bench.bench_generate(a.checkpoint, a.style_map, a.font, a.samples, a.repeats,
-                                                src.split(","))
+                                                src.split(","), a.random)
             print(bench.generate_line(src, r))
         print(json.dumps(out))
     elif a.cmd == "percep":

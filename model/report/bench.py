@@ -106,14 +106,18 @@ def bench_percep(data: str, steps: int, preset: str = "small") -> dict:
 
 
 def bench_generate(checkpoint: str, style_map: str, font: str, samples: int, repeats: int = 1,
-                   sources=("model", "nearest", "trace")) -> dict:
-    """Seconds per stage for a whole 52-glyph few-shot font (A B a b from ``font``) with a
-    candidate pool of ``sources``."""
+                   sources=("model", "nearest", "trace"), random_seed: int | None = None) -> dict:
+    """Seconds per stage for a whole font (every glyph of the checkpoint) with a candidate pool
+    of ``sources``: few-shot from A B a b of ``font``, or the random draw of ``random_seed``
+    (its draws and their legibility check are the encode stage)."""
     torch.set_num_threads(cpu_threads())
     studio = Studio(checkpoint, style_map)
     runs = []
     for i in range(repeats + 1):  # the first run warms up
-        d = design(studio, "few-shot", font=font, chars="ABab")
+        if random_seed is None:
+            d = design(studio, "few-shot", font=font, chars="ABab")
+        else:
+            d = design(studio, "random", seed=random_seed)
         res = make_font(studio, d, samples=samples, refine=True, seed=i, sources=sources)
         if i:
             runs.append(dict(res.seconds))

@@ -19,6 +19,10 @@ when they are not near, ``NEAR``: a random draw's nearest fonts are other design
   without its spur a C. (On DejaVu Sans and Serif, Abhaya Libre, Bree Serif and Acme the
   synthesized Q image itself has no ink beyond the O image, where the fonts' own Q have
   0.008–0.025: refinement toward it removes a tail, hence the pipeline's fall-back.)
+- how much each character's outline turns in those fonts (``model.outline.turning``, median
+  of at least ``AGREE``): ``lumpiness`` of a candidate is |log| of its turning over that, which
+  the pipeline's fine score charges (``pipeline.TURN_WEIGHT``): lumpy traces turn more, traces
+  that melted serifs less.
 The letter bank was tried as a reader here and dropped: on the training fonts' own glyphs it
 reads Q right 63 % of the time, l 64 %, I 69 % (``docs/measurements.md``).
 
@@ -34,6 +38,7 @@ import torch
 from scipy import ndimage
 
 from model.outline.glyph import path_data, render
+from model.outline.turning import turning
 
 K = 5  # nearest training fonts asked for a character's structure
 # ... and only where they are near: the median latent distance of the K. Few-shot codes of
@@ -62,13 +67,18 @@ def topology(image: np.ndarray, speck: int = SPECK) -> tuple:
     return parts, holes
 
 
-def _renders(studio, rows: list, chars: str) -> dict:
+def _renders(studio, rows: list, chars: str) -> tuple:
     """(char, row) → the SIZE² rendering of that glyph of the training font of ``row``, for
-    every character the nearest-font asset holds and the font has (rendered once per font)."""
+    every character the nearest-font asset holds and the font has (rendered once per font),
+    and char → the median ``turning`` of those glyphs."""
     near = studio.nearest
     items = [(c, r) for c in chars if near.holds(c) for r in rows if near.has(r, c)]
-    images = render([path_data(near.outline(r, c)) for c, r in items], SIZE) if items else []
-    return dict(zip(items, images))
+    outlines = [near.outline(r, c) for c, r in items]
+    images = render([path_data(o) for o in outlines], SIZE) if items else []
+    turns: dict = {}
+    for (c, _), o in zip(items, outlines):
+        turns.setdefault(c, []).append(turning(o))
+    return dict(zip(items, images)), {c: float(np.median(t)) for c, t in turns.items() if len(t) >= AGREE}
 
 
 def _expected(renders: dict) -> dict:
@@ -115,6 +125,7 @@ class LetterCheck:
     expected: dict = field(default_factory=dict)  # char → (parts, holes)
     gaps: dict = field(default_factory=dict)  # letter → its partner's distance in the nearest fonts
     partners: dict = field(default_factory=dict)  # letter → its partner's synthesized image at SIZE², grown
+    turning: dict = field(default_factory=dict)  # char → the nearest fonts' median turning of it
 
     @classmethod
     def build(cls, studio, z, chars: str, images256: np.ndarray) -> "LetterCheck":
@@ -125,11 +136,18 @@ class LetterCheck:
         if float(np.median(dist)) > NEAR:
             return cls()  # fonts this far away say nothing of this style's structure
         rows = [int(sm.meta[int(i)]["row"]) for i in idx]
-        renders = _renders(studio, rows, chars)
+        renders, turns = _renders(studio, rows, chars)
         gaps = _pair_gaps(renders, rows, chars)
         partners = {c: grow(img) for c, img in zip(gaps, _small(images256[[chars.index(PAIRS[c]) for c in gaps]]))} \
             if gaps else {}
-        return cls(_expected(renders), gaps, partners)
+        return cls(_expected(renders), gaps, partners, turns)
+
+    def lumpiness(self, char: str, outline) -> float:
+        """|log| of how much more (or less) the outline turns than the nearest fonts' same
+        letter (``model.outline.turning``); 0 where they say nothing."""
+        want = self.turning.get(char)
+        have = turning(outline) if want else 0.0
+        return abs(float(np.log(have / want))) if want and have > 0 else 0.0
 
     def broken(self, chars: list, outlines: list) -> list:
         """For each (char, outline): whether it fails the structure or is its partner."""

@@ -8,12 +8,17 @@
 - ``generate``: the candidate pool of ``model.synthesis.pool`` for the synthesized images
   (``Studio.images``, ``Studio.candidates``), scored, the best model samples kept, then
   ``refine_result`` unless asked not to.
-- ``refine_result``: coarse to fine, only survivors go fine. Every candidate is refined at 64²
-  (30 steps); per glyph each source's best goes on to 128² and 256² (20 + 10 steps,
-  ``fine_stage``) unless its 64² score is more than ``FINE_MARGIN`` × the glyph's best
-  behind; skia-pathops removes overlaps; the best by the selection score wins among the fine
-  candidates within the margin that draw at least ``MIN_INK`` of the synthesized image's
-  ink (``COARSE``, ``FINE``: steps per size of ``model.synthesis.refine.refine_batch``).
+- ``refine_result``: coarse to fine, only survivors go fine. A glyph's candidates are refined
+  at 64² (20 steps), of its model samples only the best (``REFINED_SAMPLES``; the others stay
+  in the pool for ``choose``: refining all 3 kept cost 28 % more time for 0.2 % lower L1 on 6
+  unseen fonts; 30 steps at 64² and a margin of 1.5 cost 15–30 % more for no lower L1 on 3
+  of them and 2 random draws, ``docs/measurements.md``); per glyph each source's best goes on
+  to 128² and 256² (20 + 10 steps, ``fine_stage``) unless its 64² score is more than
+  ``FINE_MARGIN`` × the glyph's best behind; skia-pathops removes overlaps; the best by the
+  fine score (``fine_score``: the selection score plus ``TURN_WEIGHT`` × how far its turning
+  is from the nearest fonts' letter) wins among the fine candidates within the margin that
+  draw at least ``MIN_INK`` of the synthesized image's ink (``COARSE``, ``FINE``: steps per
+  size of ``model.synthesis.refine.refine_batch``, which keeps smooth nodes smooth).
   At every stage a candidate that fails the letter check (``model.synthesis.letter_check``:
   the parts and holes its letter has in the nearest fonts, the stroke that tells a Q from
   an O) ranks after all that pass, and the margin counts from the best that passes; where
@@ -46,10 +51,12 @@ from model.synthesis.letter_check import LetterCheck
 from model.synthesis.references import References
 from model.synthesis.refine import refine_batch, remove_overlaps
 
-FINE_MARGIN = 1.5  # a source's best goes to the fine stage if within this × the glyph's best at 64²
+REFINED_SAMPLES = 1  # model samples per glyph refinement takes (of the ``keep`` in the pool)
+FINE_MARGIN = 1.25  # a source's best goes to the fine stage if within this × the glyph's best at 64²
 MIN_INK = 0.25  # a winner draws at least this share of the synthesized image's ink (where any can)
+TURN_WEIGHT = 0.05  # score per unit of |log| turning beyond or short of the nearest fonts' letter
 FALLBACK_L1 = 0.12  # an intact fall-back (letter check) may be this far from the image (L1 at 256²), no more
-COARSE = dict(steps=(30,), sizes=(64,))
+COARSE = dict(steps=(20,), sizes=(64,))
 FINE = dict(steps=(20, 10), sizes=(128, 256))
 
 
@@ -184,7 +191,7 @@ def generate(studio, z: np.ndarray, refs: References | None = None, samples: int
     seconds["pool"] = t2 - t1
     P.score(pool, img64, budgets, compactness)
     check = LetterCheck.build(studio, z, chars, img256) if check_letters else LetterCheck()
-    check.mark([(c, x) for c in pool for x in pool[c]])
+    mark_raw(check, pool, keep)
     raw, choice = P.keep_best(pool, keep)
     seconds["score"] = time.perf_counter() - t2
     seconds["refine"] = 0.0
@@ -207,6 +214,22 @@ def generate(studio, z: np.ndarray, refs: References | None = None, samples: int
         refine_result(res, progress)
     res.notes += fontmeta.provenance(res)["notes"]
     return res
+
+
+def mark_raw(check: LetterCheck, pool: dict, keep: int) -> None:
+    """Letter-check the raw candidates ``keep_best`` can keep, as if every one were checked:
+    the other sources' and each glyph's ``keep`` best model samples by raw score, and the rest
+    of a glyph's samples only where one of those fails (``keep_best`` then reaches further
+    down). Checking all 20 samples of each of 75 glyphs made the score stage 4.9 s, this 3.5 s
+    (``python -m model.bench generate``, idle machine)."""
+    first, ranked = [], {}
+    for c, cands in pool.items():
+        ranked[c] = sorted((x for x in cands if x.source == "model"), key=lambda x: x.raw_score)
+        first += [(c, x) for x in cands if x.source != "model"] + [(c, x) for x in ranked[c][:keep]]
+    check.mark(first)
+    rest = [(c, x) for c, xs in ranked.items() if any(x.broken for x in xs[:keep]) for x in xs[keep:]]
+    if rest:
+        check.mark(rest)
 
 
 def keep_given(res: Result, refs: References) -> None:
@@ -255,8 +278,16 @@ def fine_stage(res: Result, items: list) -> None:
     for (c, x), o, v, r, k in zip(items, fine, after, raw_l1, inks):
         x.outline, x.stage, x.ink = o, "fine", float(k)
         x.raw_l1, x.l1 = float(r), float(v)
-        x.score = x.l1 + P.compactness(x.commands, res.budgets[c], res.compactness)
+        x.score = fine_score(res, c, x)
     res.check.mark(items, "fine")
+
+
+def fine_score(res: Result, c: str, x) -> float:
+    """A fine candidate's selection score: L1 at 256², the compactness penalty and
+    ``TURN_WEIGHT`` × how far its turning is from the nearest fonts' same letter (where the
+    letter check knows them)."""
+    return x.l1 + P.compactness(x.commands, res.budgets[c], res.compactness) + \
+        TURN_WEIGHT * res.check.lumpiness(c, x.outline)
 
 
 def _survivors(res: Result, fine_all: bool) -> list:
@@ -264,7 +295,7 @@ def _survivors(res: Result, fine_all: bool) -> list:
     survivors = []
     for c in res.chars:
         best = [min(mine, key=lambda x: (x.broken, x.score)) for s in res.sources
-                if (mine := [x for x in res.pool.get(c, []) if x.source == s])]
+                if (mine := [x for x in res.pool.get(c, []) if x.source == s and x.stage != "raw"])]
         # a source whose best is far behind at 64² does not catch up at 256²: skip it (behind
         # the best that passes the letter check, where one does)
         lead = _lead(best)
@@ -315,12 +346,21 @@ def _intact_instead(res: Result, c: str) -> None:
     if l1 > FALLBACK_L1:
         return  # so far from the image that it is another design's shape, not this one's
     x.outline, x.broken, x.l1, x.raw_l1 = x.intact[1], False, l1, float(np.abs(raw - target).mean())
-    x.score = x.l1 + P.compactness(x.commands, res.budgets[c], res.compactness)
+    x.score = fine_score(res, c, x)
     x.stage, x.ink = "fine", float(render([path_data(x.outline)], 64)[0].sum())
     res.choice[c] = i
     before = "refinement" if x.intact[0] == "raw" else "its 256² stage"
     res.notes.append(f"letter check: '{c}' is {x.source} ({x.detail}) as it was before {before}: every refined "
                      f"candidate had lost part of its structure (a tail, a dot, a stroke)")
+
+
+def _to_refine(cands: list) -> list:
+    """The candidates refinement takes: all but the model samples after the best
+    ``REFINED_SAMPLES`` of the glyph (by the letter check, then raw score); those stay in the
+    pool, refined when chosen (``choose``)."""
+    model = sorted((x for x in cands if x.source == "model"), key=lambda x: (x.broken, x.raw_score))
+    later = set(map(id, model[REFINED_SAMPLES:]))
+    return [x for x in cands if id(x) not in later]
 
 
 def refine_result(res: Result, progress=None, fine_all: bool = False) -> Result:
@@ -329,7 +369,7 @@ def refine_result(res: Result, progress=None, fine_all: bool = False) -> Result:
     ``fine_all`` takes every source's best to the fine stage (the evaluation measures
     each source alone that way); the choice still follows the margin rule."""
     t2 = time.perf_counter()
-    flat = [(c, cand) for c in res.chars if c not in res.kept for cand in res.pool.get(c, [])]
+    flat = [(c, cand) for c in res.chars if c not in res.kept for cand in _to_refine(res.pool.get(c, []))]
     if flat:
         coarse_stage(res, flat)
         if progress:

@@ -5,8 +5,10 @@ close, and curve handles); lines are cubics whose handles sit at thirds of the l
 they stay straight. The command types are fixed. Adam moves the points to lower the L1
 between the differentiable rendering (``model.synthesis.raster``) and the target image, with a small
 penalty against points drifting from where they started and against handles collapsing
-onto their end points. Coarse to fine: most steps at a low resolution, the last ones at the
-target's. Afterwards skia-pathops removes self-intersections and overlaps, keeping the fill.
+onto their end points; after every step the smooth nodes' handles are put back on their
+common tangent, an extremum's on its axis (``model.synthesis.structure``). Coarse to fine:
+most steps at a low resolution, the last ones at the target's. Afterwards skia-pathops
+removes self-intersections and overlaps, keeping the fill.
 
 The step counts and sizes a caller asks for are the pipeline's (``model.synthesis.pipeline``);
 the learning rate and penalty weights are ``refine_batch``'s defaults. ``merge_ends`` tidies
@@ -14,6 +16,7 @@ the decoder's sampled contours before they enter the pool.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,6 +25,7 @@ import torch
 
 from model.outline.glyph import CURVE, LINE, OutlinePen, canonicalize, command_count, draw_outline
 from model.synthesis import raster
+from model.synthesis.structure import Projection, Structure, angle
 
 
 @dataclass
@@ -111,8 +115,10 @@ def _samples(size: int) -> int:
 
 
 def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), sizes=(64, 128, 256),
-                 lr: float = 0.004, drift: float = 0.5, handle: float = 0.05):
+                 lr: float = 0.004, drift: float = 0.5, handle: float = 0.05, keep_structure: bool = True):
     """Refine several outlines at once against their target images (B, H, W) in [0, 1].
+    ``keep_structure``: each outline's smooth nodes stay smooth and its extrema stay on their
+    axis (``model.synthesis.structure``: the handles are projected back after every step).
 
     Returns (refined outlines, final L1 per outline at the last size, L1 before)."""
     pars = [parametrise(o) for o in outlines]
@@ -128,6 +134,9 @@ def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), size
         seg_idx[b, p.n_segments:] = 0
         seg_mask[b, :p.n_segments] = True
     is_line = seg_idx[..., 1] < 0
+    project = Projection([Structure.of(p) for p in pars], P) if keep_structure else None
+    if project is not None:
+        project(pts0)  # nearly smooth (rounded font units, a sample) becomes exactly smooth
     pts = pts0.clone().requires_grad_(True)
     opt = torch.optim.Adam([pts], lr=lr)
 
@@ -161,6 +170,8 @@ def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), size
             opt.zero_grad()
             loss.backward()
             opt.step()
+            if project is not None:
+                project(pts)
     with torch.no_grad():
         last = raster.rasterize(segments(), seg_mask, sizes[-1], samples=_samples(sizes[-1]))
         final = (last - target_at(sizes[-1])).abs().mean((1, 2))
@@ -186,3 +197,25 @@ def remove_overlaps(outline, max_growth: float = 1.5):
         return result
     except Exception:
         return outline
+
+
+def smooth_nodes(before, after=None) -> list:
+    """For every smooth node of outline ``before`` (as ``Structure.of`` finds them): (degrees
+    between its two tangents, its tangent's angle to the node's axis or None where it is no
+    extremum), measured in ``after`` — the same outline refined (the same commands), by default
+    ``before`` itself. What the tests hold refinement to."""
+    par = parametrise(before)
+    s = Structure.of(par)
+    pts = par.points if after is None else parametrise(after).points
+    out = []
+    for p, hi, ho, axis in s.curves:
+        t_in, t_out = pts[p] - pts[hi], pts[ho] - pts[p]
+        t = t_in / max(np.linalg.norm(t_in), 1e-9) + t_out / max(np.linalg.norm(t_out), 1e-9)
+        off = None
+        if axis:
+            a = math.degrees(math.atan2(abs(t[1]), abs(t[0])))
+            off = a if axis == 1 else 90.0 - a
+        out.append((angle(t_in, t_out), off))
+    for p, h, q in s.lines:
+        out.append((angle(pts[p] - pts[h], pts[q] - pts[p]), None))
+    return out
