@@ -88,7 +88,7 @@ def test_checking_only_what_can_be_kept_keeps_what_checking_all_keeps(setup):
 def test_a_j_in_two_pieces_is_broken(setup):
     studio, face, check = setup
     j = face.outline("J")
-    assert check.expected["J"] == (1, 0)  # the nearest fonts agree: one piece, no hole
+    assert check.expected["J"] == {(1, 0)}  # the nearest fonts agree: one piece, no hole
     two = _cut(j, 0.45, 0.47)
     assert topology(render([path_data(two)], 128)[0]) == (2, 0)
     assert check.broken(["J", "J"], [two, j]) == [True, False]
@@ -97,13 +97,25 @@ def test_a_j_in_two_pieces_is_broken(setup):
 def test_expected_structures_are_the_nearest_fonts_majority(setup):
     studio, face, check = setup
     for c, want in {"O": (1, 1), "B": (1, 2), "i": (2, 0), "o": (1, 1)}.items():
-        assert check.expected.get(c) == want, c
+        assert check.expected.get(c) == {want}, c
     # a studio without the asset and the bank expects nothing and fails nothing
     bare = Studio(nearest=None, letter_bank=None)
     z = bare.encode(bare.references_from_font(SANS, "ABab"))
     none = LetterCheck.build(bare, z, bare.chars, bare.images(z)[1])
     assert none.expected == {} and none.gaps == {}
     assert none.broken(["Q"], [face.outline("O")]) == [False]
+
+
+def test_structures_two_of_the_nearest_fonts_share_are_allowed_once_three_agree(setup):
+    """Q drawn as B (tail closing a second counter) by three fonts and as O by two: both are
+    Q; a g drawn one way by four and another by one: only the four's; a 2–2–1 split: nothing."""
+    from model.synthesis.letter_check import SIZE, _expected
+
+    studio, face, check = setup
+    look = dict(zip("OBil", render([path_data(face.outline(c)) for c in "OBil"], SIZE)))
+    fonts = {"Q": "BBBOO", "g": "OOOOB", "x": "OOBBi"}
+    renders = {(c, row): look[shape] for c, shapes in fonts.items() for row, shape in enumerate(shapes)}
+    assert _expected(renders) == {"Q": {(1, 2), (1, 1)}, "g": {(1, 1)}}
 
 
 def test_a_glyph_whose_refined_candidates_all_broke_takes_the_intact_one(setup):

@@ -7,9 +7,10 @@ stage at which one passed: an unrefined candidate with its tail beats a refined 
 ``LetterCheck.build(studio, z, chars, images256)`` gathers, once per font, from the ``K``
 training fonts nearest to the code (their outlines, from the nearest-font asset; nothing
 when they are not near, ``NEAR``: a random draw's nearest fonts are other designs):
-- the structure expected of each character (``topology`` of a rendering: ink parts and
-  holes, specks ignored): the one at least ``AGREE`` of them share; none where they disagree
-  (a double-storey g beside single-storey ones says nothing). An i or j has two parts, a J
+- the structures allowed for each character (``topology`` of a rendering: ink parts and
+  holes, specks ignored): where at least ``AGREE`` of them share one, each shared by at least
+  ``ALSO``; none where they disagree (a double-storey g beside single-storey ones says
+  nothing). An i or j has two parts, a J
   one, an O one hole, a B two;
 - for each letter of ``PAIRS`` (Q and O, G and C, R and P, E and F, h and n, j and i, y and
   v), how much ink the stroke that tells it from its partner has: ``extra_ink``, the ink
@@ -46,7 +47,9 @@ K = 5  # nearest training fonts asked for a character's structure
 # on random draws, tesseract read seeds 0–15 worse (mean CER 0.5 % → 1.2 %), the far fonts'
 # glyphs standing in for well-drawn traces
 NEAR = 5.0
-AGREE = 3  # how many of them must share it
+AGREE = 3  # how many of them must share a structure before any is expected
+ALSO = 2  # then every structure this many of them share is allowed (Accanthis Italic's nearest
+# fonts: Q (1, 2) three times, (1, 1) twice — and the font's own Q is (1, 1))
 SIZE = 128  # rendering side for the structure
 SPECK = 6  # pixels at SIZE²: smaller ink parts and holes are noise (a 256² ``SPECK`` of 20, scaled)
 PAIRS = {"Q": "O", "G": "C", "R": "P", "E": "F", "h": "n", "j": "i", "y": "v"}  # letter: itself less a stroke
@@ -82,15 +85,17 @@ def _renders(studio, rows: list, chars: str) -> tuple:
 
 
 def _expected(renders: dict) -> dict:
-    """char → the (parts, holes) most of the rendered fonts share, where at least AGREE do."""
+    """char → the set of (parts, holes) a candidate may have: where at least AGREE of the
+    rendered fonts share one, every structure at least ``ALSO`` of them have (a Q whose tail
+    closes a second counter and one whose tail does not are both Q)."""
     seen: dict = {}
     for (c, _), img in renders.items():
         seen.setdefault(c, []).append(topology(img))
     out = {}
     for c, tops in seen.items():
-        shape, n = Counter(tops).most_common(1)[0]
-        if n >= AGREE:
-            out[c] = shape
+        counts = Counter(tops)
+        if counts.most_common(1)[0][1] >= AGREE:
+            out[c] = {shape for shape, n in counts.items() if n >= ALSO}
     return out
 
 
@@ -157,7 +162,7 @@ class LetterCheck:
             return out
         for i, img in zip(todo, render([path_data(outlines[i]) for i in todo], SIZE)):
             c = chars[i]
-            wrong = c in self.expected and topology(img) != self.expected[c]
+            wrong = c in self.expected and topology(img) not in self.expected[c]
             if c in self.gaps and not wrong:
                 wrong = extra_ink(img, self.partners[c]) < PAIR_SHARE * self.gaps[c]
             out[i] = bool(wrong)
