@@ -1,9 +1,9 @@
 """What a type designer sees in generated outlines, beyond L1 (issue "outlines a type
 designer keeps"):
 
-- ``turning(outline)``: the total absolute turning of a glyph's outline — each contour
-  flattened (``model.outline.kerning.ProfilePen``'s edges), resampled every ``STEP`` of the
-  canvas along its length, the |angle change| summed; ``turning_error`` compares two designs
+- ``turning(outline)`` (``model.outline.turning``): the total absolute turning of a glyph's
+  outline — each contour flattened, resampled every ``STEP`` of the canvas along its length,
+  the |angle change| summed; ``turning_error`` compares two designs
   of the same letters as the mean |log ratio| per letter (lumpy traces turn more);
 - ``topology(image)``: ink parts and holes of a 256² rendering (ink > 0.5, specks under
   ``SPECK`` pixels ignored; scipy's ``ndimage.label``), and ``topology_mismatches`` between two
@@ -24,7 +24,7 @@ import tempfile
 
 import numpy as np
 
-from model.outline.turning import STEP, turning  # noqa: F401  (re-exported: the measures' home)
+from model.outline.turning import turning
 from model.report import ocr
 from model.synthesis import letter_check
 

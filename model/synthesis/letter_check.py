@@ -127,7 +127,7 @@ def _small(images256: np.ndarray) -> np.ndarray:
 
 @dataclass
 class LetterCheck:
-    expected: dict = field(default_factory=dict)  # char → (parts, holes)
+    expected: dict = field(default_factory=dict)  # char → the set of (parts, holes) allowed
     gaps: dict = field(default_factory=dict)  # letter → its partner's distance in the nearest fonts
     partners: dict = field(default_factory=dict)  # letter → its partner's synthesized image at SIZE², grown
     turning: dict = field(default_factory=dict)  # char → the nearest fonts' median turning of it

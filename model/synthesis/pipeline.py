@@ -356,9 +356,9 @@ def _intact_instead(res: Result, c: str) -> None:
 
 def _to_refine(cands: list) -> list:
     """The candidates refinement takes: all but the model samples after the best
-    ``REFINED_SAMPLES`` of the glyph (by the letter check, then raw score); those stay in the
+    ``REFINED_SAMPLES`` of the glyph (``pool.sample_rank``, as ``keep_best`` ranks); those stay in the
     pool, refined when chosen (``choose``)."""
-    model = sorted((x for x in cands if x.source == "model"), key=lambda x: (x.broken, x.raw_score))
+    model = sorted((x for x in cands if x.source == "model"), key=P.sample_rank)
     later = set(map(id, model[REFINED_SAMPLES:]))
     return [x for x in cands if id(x) not in later]
 

@@ -232,13 +232,19 @@ def score(pool: dict, img64: np.ndarray, budget: dict, weight: float) -> None:
             cand.raw_score = float(v) + compactness(cand.commands, budget[c], weight)
 
 
+def sample_rank(x: Candidate) -> tuple:
+    """How model samples rank before refinement: those that pass the letter check first, then
+    by raw score."""
+    return x.broken, x.raw_score
+
+
 def keep_best(pool: dict, keep: int) -> tuple[dict, dict]:
     """Keep the ``keep`` best-scoring model samples per glyph (in place) → (raw, choice):
     the raw winner's outline per glyph ([] where the pool is empty) and its index."""
     raw, choice = {}, {}
     for c in pool:
         # a candidate that fails the letter check ranks after every one that passes
-        model = sorted((x for x in pool[c] if x.source == "model"), key=lambda x: (x.broken, x.raw_score))[:keep]
+        model = sorted((x for x in pool[c] if x.source == "model"), key=sample_rank)[:keep]
         pool[c] = model + [x for x in pool[c] if x.source != "model"]
         if not pool[c]:
             raw[c] = []  # nothing decodable: an empty glyph (reported in the summary)

@@ -16,7 +16,6 @@ the decoder's sampled contours before they enter the pool.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,7 +24,7 @@ import torch
 
 from model.outline.glyph import CURVE, LINE, OutlinePen, canonicalize, command_count, draw_outline
 from model.synthesis import raster
-from model.synthesis.structure import Projection, Structure, angle
+from model.synthesis.structure import Projection, Structure, angle, off_axis, tangent
 
 
 @dataclass
@@ -210,12 +209,7 @@ def smooth_nodes(before, after=None) -> list:
     out = []
     for p, hi, ho, axis in s.curves:
         t_in, t_out = pts[p] - pts[hi], pts[ho] - pts[p]
-        t = t_in / max(np.linalg.norm(t_in), 1e-9) + t_out / max(np.linalg.norm(t_out), 1e-9)
-        off = None
-        if axis:
-            a = math.degrees(math.atan2(abs(t[1]), abs(t[0])))
-            off = a if axis == 1 else 90.0 - a
-        out.append((angle(t_in, t_out), off))
+        out.append((angle(t_in, t_out), off_axis(tangent(t_in, t_out), axis) if axis else None))
     for p, h, q in s.lines:
         out.append((angle(pts[p] - pts[h], pts[q] - pts[p]), None))
     return out

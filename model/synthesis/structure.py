@@ -36,10 +36,20 @@ def angle(u, v) -> float:
     return math.degrees(math.acos(max(-1.0, min(1.0, c))))
 
 
+def tangent(t_in, t_out) -> np.ndarray:
+    """A node's common tangent: the sum of its two unit tangents."""
+    return t_in / max(np.linalg.norm(t_in), _TINY) + t_out / max(np.linalg.norm(t_out), _TINY)
+
+
+def off_axis(t, axis: int) -> float:
+    """Degrees between a tangent and the horizontal (``axis`` 1) or the vertical (2)."""
+    a = math.degrees(math.atan2(abs(t[1]), abs(t[0])))
+    return a if axis == 1 else 90.0 - a
+
+
 def _axis(t) -> int:
     """0: no axis, 1: horizontal, 2: vertical, for a tangent within AXIS_DEG of one."""
-    a = math.degrees(math.atan2(abs(t[1]), abs(t[0])))
-    return 1 if a <= AXIS_DEG else 2 if a >= 90.0 - AXIS_DEG else 0
+    return 1 if off_axis(t, 1) <= AXIS_DEG else 2 if off_axis(t, 2) <= AXIS_DEG else 0
 
 
 @dataclass
@@ -63,8 +73,7 @@ class Structure:
                 if a[1] >= 0 and b[1] >= 0:  # curve → curve
                     t_in, t_out = pts[p] - pts[a[2]], pts[b[1]] - pts[p]
                     if angle(t_in, t_out) <= SMOOTH_DEG:
-                        t = t_in / max(np.linalg.norm(t_in), _TINY) + t_out / max(np.linalg.norm(t_out), _TINY)
-                        curves.append((p, int(a[2]), int(b[1]), _axis(t)))
+                        curves.append((p, int(a[2]), int(b[1]), _axis(tangent(t_in, t_out))))
                 elif a[1] >= 0:  # curve → line: the curve's last handle before the line
                     if angle(pts[p] - pts[a[2]], pts[b[3]] - pts[p]) <= SMOOTH_DEG:
                         lines.append((p, int(a[2]), int(b[3])))
