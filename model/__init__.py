@@ -13,6 +13,7 @@ DEFAULT_CHECKPOINT = os.path.join(ASSETS, "deepvecfont.pt")
 DEFAULT_STYLE_MAP = os.path.join(ASSETS, "style_map.npz")
 DEFAULT_NEAREST = os.path.join(ASSETS, "nearest_outlines.npz")
 DEFAULT_LETTER_BANK = os.path.join(ASSETS, "letter_bank.npz")
+DEFAULT_ANALOGY = os.path.join(ASSETS, "analogy.pt")
 EXAMPLES_DIR = os.path.join(ASSETS, "examples")
 
 

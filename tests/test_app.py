@@ -19,6 +19,7 @@ from PIL import Image
 from model.outline.fonts import open_font
 from model.outline.glyph import CHARS, path_data, render, svg_document, svg_filename
 from model.report.preview import interpolate
+from model.synthesis import retrieval
 
 gradio_client = pytest.importorskip("gradio_client")
 Client, handle_file = gradio_client.Client, gradio_client.handle_file
@@ -249,12 +250,14 @@ def test_fewshot_from_a_font_file(app, client, dejavu_sans):
     out = _named(client.predict(handle_file(dejavu_sans), ["A", "B", "a", "b"], False, 0, 4, "Ab",
                                 api_name="/fewshot_font"))
     assert out["status"].startswith("Generated"), out["status"]
-    # the code is fitted to the references (model.synthesis.fitting), so it is near, not on,
-    # the map's own point for DejaVu Sans: the page names the 3 nearest training fonts
-    names = re.findall(r"\*\*([^*]+)\*\* \((\d+\.\d+)\)", out["info"].split("nearest training fonts:**")[1])
+    # the page names the 3 training fonts whose A B a b are closest to the references, with
+    # their distance (model.synthesis.retrieval): DejaVu Sans itself first
+    names = re.findall(r"\*\*([^*]+)\*\* \((\d+\.\d+)\)", out["info"].split("closest existing fonts**")[1])
     assert len(names) == 3 and all(n in studio.style_map.names() for n, _ in names)
-    fitted = studio.code(studio.references_from_font(dejavu_sans, "ABab"))
-    assert [n for n, _ in names] == [studio.style_map.meta[i]["full_name"] for i in studio.style_map.nearest(fitted, 3)[0]]
+    refs = studio.references_from_font(dejavu_sans, "ABab")
+    rank = retrieval.by_references(studio.nearest, studio.style_map, refs, studio.encode(refs))
+    assert [n for n, _ in names] == [n for n, _ in rank.named(studio.style_map, 3)]
+    assert names[0][0] == "DejaVu Sans" and float(names[0][1]) < 0.001
     with _zip(url, out) as z:
         assert json.loads(z.read("summary.json"))["references"] == list("ABab")
 

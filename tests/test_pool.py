@@ -176,7 +176,11 @@ def test_evaluation_reports_each_source_and_the_pool(tiny_checkpoint, tiny_neare
     r = evaluate(dejavu_dataset, "train", 1, ckpt, smap, samples=2, k_nearest=1, progress=False, nearest=tiny_nearest)
     t = r["table"]
     assert r["sources"] == ["model", "nearest", "trace"]
-    assert {"raw", "model", "nearest", "trace", "pool", "retrieval", "vtracer", "image"} <= set(t)
+    assert {"raw", "model", "nearest", "trace", "pool", "retrieval", "retrieved", "vtracer", "synthesized",
+            "image"} <= set(t)
+    # the product's own retrieval finds the font itself too; the groups (by source) repeat the table
+    assert t["retrieved"]["l1"] < 0.003
+    assert r["groups"]["other sources"]["pool"]["l1"] == t["pool"]["l1"] and r["group_sizes"]["other sources"] == 1
     assert sum(t[s]["wins"] for s in r["sources"]) == pytest.approx(1.0)
     # on a training font its own outlines are the most similar font's: retrieval is exact
     assert t["retrieval"]["l1"] == 0.0 and t["retrieval"]["iou"] == 1.0

@@ -3,6 +3,7 @@
     python -m model.evaluate --data DIR [--split test] [--n 100] [--out docs/eval.md]
         [--checkpoint assets/deepvecfont.pt] [--style-map assets/style_map.npz] [--samples 20]
         [--k-nearest 1] [--prior-only [--ocr-seeds 64] [--temperature 0.8] [--pairs A|B ...]]
+    python -m model.evaluate --fonts FILE [FILE ...] [--out docs/unseen.md]
 
 Writes ``--out`` (Markdown) and the numbers beside it (``.json``) and prints the Markdown;
 ``--prior-only`` prints only how letter-like random codes are, as JSON and Markdown, and, with
@@ -13,12 +14,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 import torch
 
 from model import DEFAULT_CHECKPOINT, DEFAULT_LETTER_BANK, DEFAULT_STYLE_MAP, cpu_threads
 from model.data.letter_bank import LetterBank
+from model.report import unseen
 from model.report.evaluate import evaluate, prior_markdown, prior_report, write_report
 from model.report.random_fonts import interpolation_report, markdown, random_font_report
 from model.synthesis.latent import RANDOM_TEMPERATURE
@@ -27,7 +30,7 @@ from model.synthesis.studio import Studio
 
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m model.evaluate")
-    p.add_argument("--data", required=True, help="the dataset; with --prior-only, \"none\" skips its part (the letter reader, the test fonts)")
+    p.add_argument("--data", help="the dataset; with --prior-only, \"none\" skips its part (the letter reader, the test fonts)")
     p.add_argument("--split", default="test")
     p.add_argument("--n", type=int, default=100)
     p.add_argument("--out", default="docs/eval.md")
@@ -41,12 +44,20 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--temperature", type=float, default=RANDOM_TEMPERATURE)
     p.add_argument("--pairs", nargs="*", default=[], help="style-map font pairs 'A|B' to interpolate")
     p.add_argument("--letter-bank", default=DEFAULT_LETTER_BANK)
+    p.add_argument("--fonts", nargs="+", help="font files of families the corpus never held: the product against "
+                                              "the most similar existing font (model.report.unseen); --out default "
+                                              "docs/unseen.md")
     return p
 
 
 def main(argv=None):
-    a = parser().parse_args(argv)
+    p = parser()
+    a = p.parse_args(argv)
     torch.set_num_threads(cpu_threads())
+    if a.fonts:
+        return _unseen(a)
+    if not a.data:
+        p.error("--data is required (or --fonts FILE ...)")
     if a.prior_only:
         rep = prior_report(a.data, a.checkpoint) if a.data != "none" else None
         if rep:
@@ -62,6 +73,19 @@ def main(argv=None):
         return 0
     r = evaluate(a.data, a.split, a.n, a.checkpoint, a.style_map, a.samples, a.k_nearest)
     print(write_report(r, a.out, a.checkpoint, a.data, a.split))
+    return 0
+
+
+def _unseen(a) -> int:
+    studio = Studio(a.checkpoint, a.style_map)
+    rep = unseen.evaluate_fonts(studio, a.fonts, a.samples)
+    out = a.out if a.out != "docs/eval.md" else "docs/unseen.md"
+    md = unseen.markdown(rep, "python -m model.evaluate --fonts " + " ".join(os.path.relpath(f) for f in a.fonts))
+    with open(out, "w") as f:
+        f.write(md)
+    with open(os.path.splitext(out)[0] + ".json", "w") as f:
+        json.dump(rep, f, indent=1)
+    print(md)
     return 0
 
 

@@ -87,11 +87,11 @@ class StyleMap:
                    arrays["advance"].astype(np.float32), json.loads(str(arrays["meta"])),
                    arrays.get("thumbs"), LatentDensity.from_arrays(arrays), arrays.get("metrics"))
 
-    def font_info(self, z: np.ndarray, k: int = 5):
-        """The metrics and style the ``k`` fonts nearest to ``z`` share (``fontinfo.median``), or
-        None for a map without metrics."""
+    def font_info(self, z: np.ndarray, k: int = 5, idx=None):
+        """The metrics and style the ``k`` fonts nearest to ``z`` (or the fonts ``idx``) share
+        (``fontinfo.median``), or None for a map without metrics."""
         if self.metrics is None or self.metrics.shape[1] != len(fontinfo.ROW_FIELDS):
             return None
-        idx, _ = self.nearest(z, k)
+        idx = self.nearest(z, k)[0] if idx is None else idx
         names = ", ".join(self.meta[i]["full_name"] for i in idx)
         return fontinfo.median(self.metrics[idx], f"the {len(idx)} nearest training fonts' metrics ({names})")

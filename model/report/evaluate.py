@@ -11,9 +11,13 @@ and IoU (ink > 0.5) against the ground truth, and commands per glyph, for
   nearest training fonts, §4.9's "refining the most similar fonts"; ``trace``: the
   synthesized image traced and simplified), and the pool, with the share of glyphs each
   source wins in the pool (``model.synthesis.pipeline``);
-- retrieval: the training font whose A B a b look most like the references, as it is;
+- retrieval: the training font whose A B a b look most like the references (their 64² L1,
+  searched over the whole training split), as it is; ``retrieved``: the font the product's own
+  retrieval (``model.synthesis.retrieval``: the shortlist nearest in code, ranked by the
+  references) puts first, as it is;
 - vtracer: the synthesized 256² image traced, as it is;
-- image: the synthesized (super-resolved) image itself, for reference;
+- image: the target the candidates were judged against (``model.synthesis.target``), and
+  synthesized: DeepVecFont's own (super-resolved) image, for reference;
 the outline measures of ``model.report.outline_quality`` (turning error, topology, the
 references' L1, FontForge's validate on font.otf, tesseract beside the source font), the
 validation losses (image L1, MDN, command CE) for N_r = 1, 2, 4, 8 references
@@ -77,7 +81,7 @@ class _Tally:
         self.methods, self.sources = methods, sources
         self.l1 = {m: [] for m in methods}
         self.ious = {m: [] for m in methods}
-        self.cmds = {m: [] for m in ("gt", *methods[:-1])}
+        self.cmds = {m: [] for m in ("gt", *methods)}
         self.wins, self.twins = [], []
         self.seconds, self.fine_counts, self.codes, self.logvars = [], [], [], []
 
@@ -94,7 +98,7 @@ class _Tally:
         table = {m: {"l1": float(np.mean(sel(self.l1[m]))), "iou": float(np.mean(sel(self.ious[m])))}
                  for m in self.methods}
         for m in self.cmds:
-            if m in table:
+            if m in table and self.cmds[m]:  # images (synthesized, target) have no commands
                 table[m]["commands"] = float(np.mean(sel(self.cmds[m])))
         total = max(1, sum(w[s] for w, k in zip(self.wins, keep) if k for s in self.sources))
         for s in self.sources:
@@ -148,6 +152,24 @@ def _retrieve(split, train, train_refs: np.ndarray, row: int, tally: _Tally) -> 
     best = int(np.argmin(dist))
     tally.twins.append(bool(dist[best] < TWIN_L1))
     return font_outlines(train, best)
+
+
+def _retrieved(studio, res) -> list:
+    """The closest font of the product's retrieval, as it is ([] where it lacks a glyph)."""
+    if res.retrieval is None or studio.nearest is None:
+        return [[] for _ in OTHERS]
+    row = int(studio.style_map.meta[int(res.retrieval.order[0])]["row"])
+    return [studio.nearest.outline(row, c) if studio.nearest.has(row, c) else [] for c in OTHERS]
+
+
+def _groups(entry: dict, advances: np.ndarray) -> list:
+    """The report groups a test font belongs to: its source (Debian / Google Fonts) and
+    whether it is monospace (its 52 letters' advances within 1 % of one another)."""
+    out = [{"fontsource": "Google Fonts", "debian": "Debian"}.get(entry.get("source"), "other sources")]
+    adv = np.asarray(advances, np.float64)[:len(CHARS)]
+    if adv.size and np.all(np.isfinite(adv)) and adv.min() > 0 and adv.max() - adv.min() <= 0.01 * adv.max():
+        out.append("monospace")
+    return out
 
 
 def _quality(studio, res, split, row: int, gt: dict, outs: dict, gt_img: np.ndarray) -> dict:
@@ -213,8 +235,8 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
     train_refs = np.stack([np.asarray(train.get("images", r))[REF_INDEX]
                            for r in range(len(train))]).astype(np.float32) / 255
     sources = [s for s in SOURCES if s != "nearest" or studio.nearest is not None]
-    tally = _Tally(("raw", *sources, "pool", "retrieval", "vtracer", "image"), sources)
-    quality = []
+    tally = _Tally(("raw", *sources, "pool", "retrieval", "retrieved", "vtracer", "synthesized", "image"), sources)
+    quality, groups = [], []
     for row in tqdm(rows, desc="evaluating", disable=not progress, file=sys.stderr):
         gt, res = _generate_font(studio, split, int(row), tally, samples, k_nearest)
         gt_img = render([path_data(gt[c]) for c in OTHERS], 256)
@@ -223,20 +245,25 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
         outs.update({s: [_best_of(res, c, s) for c in OTHERS] for s in sources})
         outs["pool"] = [res.final.get(c) or [] for c in OTHERS]
         outs["retrieval"] = [retr[c] for c in OTHERS]
+        outs["retrieved"] = _retrieved(studio, res)
         outs["vtracer"] = [trace(res.images256[i]) for i in oi]
         for m, glyphs in outs.items():
             tally.add(m, render([path_data(g) for g in glyphs], 256), gt_img, glyphs)
         tally.add("image", res.images256[oi], gt_img)
+        tally.add("synthesized", (res.synthesized[1] if res.synthesized else res.images256)[oi], gt_img)
+        groups.append(_groups(split.fonts[int(row)], split.get("advance", int(row))))
         tally.cmds["gt"].append([command_count(gt[c]) for c in OTHERS])
         quality.append(_quality(studio, res, split, int(row), gt, outs, gt_img))
     table = tally.table([True] * len(rows))
     clean = [not t for t in tally.twins]
     table_clean = tally.table(clean) if any(clean) else None
+    by_group = {g: tally.table([g in gs for gs in groups]) for g in sorted({g for gs in groups for g in gs})}
     nr = validation_by_refs(studio, split, rows)
     codes = np.stack(tally.codes)
     prior = prior_legibility(studio, train, {"test fonts' μ": codes})
     spread = posterior_spread(codes, np.stack(tally.logvars)) if len(tally.codes) > 1 else None
     return {"prior": prior, "spread": spread, "fonts": int(len(rows)), "table": table, "table_no_twin": table_clean,
+            "groups": by_group, "group_sizes": {g: sum(g in gs for gs in groups) for g in by_group},
             "twins": int(sum(tally.twins)), "gt_commands": float(np.mean(np.concatenate(tally.cmds["gt"]))),
             "by_refs": nr, "seconds_per_font": float(np.mean(tally.seconds)), "samples": samples,
             "k_nearest": k_nearest, "sources": sources,
@@ -383,8 +410,10 @@ def to_markdown(r: dict, checkpoint: str, data: str, split: str) -> str:
     names = {"raw": "raw model sample (w/o R)", "model": "model samples refined (w/ R, the paper)",
              "nearest": f"nearest fonts refined (k = {r['k_nearest']}, §4.9)",
              "trace": "traced image, simplified, refined", "pool": "**pool** (the default)",
-             "retrieval": "retrieval (most similar font, as it is)", "vtracer": "vtracer on the synthesized image, as it is",
-             "image": "synthesized image (SR 256²)"}
+             "retrieval": "retrieval (most similar font by A B a b, whole split, as it is)",
+             "retrieved": "the product's retrieval (shortlist by code, ranked by A B a b), as it is",
+             "vtracer": "vtracer on the target image, as it is",
+             "synthesized": "synthesized image (SR 256²)", "image": "target image (synthesized + retrieved, 256²)"}
     lines = [
         "# Evaluation", "",
         f"- date: {datetime.date.today().isoformat()}",
@@ -399,7 +428,9 @@ def to_markdown(r: dict, checkpoint: str, data: str, split: str) -> str:
     ]
     def rows_of(t):
         out = []
-        for m in ("raw", *r["sources"], "pool", "retrieval", "vtracer", "image"):
+        for m in ("raw", *r["sources"], "pool", "retrieval", "retrieved", "vtracer", "synthesized", "image"):
+            if m not in t:
+                continue
             c = f"{t[m]['commands']:.1f}" if "commands" in t[m] else "–"
             w = f"{100 * t[m]['wins']:.0f}%" if "wins" in t[m] else ""
             out.append(f"| {names[m]} | {t[m]['l1']:.4f} | {t[m]['iou']:.3f} | {c} | {w} |")
@@ -414,6 +445,10 @@ def to_markdown(r: dict, checkpoint: str, data: str, split: str) -> str:
                   f"({r['fonts'] - r['twins']} fonts):", "",
                   "| method | L1 ↓ | IoU ↑ | commands per glyph | pool wins |", "|---|---|---|---|---|"]
         lines += rows_of(r["table_no_twin"])
+    for g, tg in (r.get("groups") or {}).items():
+        lines += ["", f"{g} fonts ({r['group_sizes'][g]}):", "",
+                  "| method | L1 ↓ | IoU ↑ | commands per glyph | pool wins |", "|---|---|---|---|---|"]
+        lines += rows_of(tg)
     lines += ["", "Validation losses by number of references (Table 3), z = μ:", "",
               "| N_r | references | image L1 | MDN | command CE |", "|---|---|---|---|---|"]
     for k, v in r["by_refs"].items():

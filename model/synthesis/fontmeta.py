@@ -33,11 +33,12 @@ OFL_URL = "https://openfontlicense.org"
 LICENCE_NOTE = "licence: "  # how a licence notice starts among a result's notes
 
 
-def font_info(style_map, z, refs) -> FontInfo:
+def font_info(style_map, z, refs, ranking=None) -> FontInfo:
     """The metrics and style of the module docstring, for a code and its references."""
     if refs is not None and getattr(refs, "info", None) is not None:
         return refs.info
-    info = style_map.font_info(z, NEIGHBOURS) if style_map is not None else None
+    idx = ranking.nearest(NEIGHBOURS)[0] if ranking is not None else None
+    info = style_map.font_info(z, NEIGHBOURS, idx) if style_map is not None else None
     return info or replace(fontinfo.DEFAULT, notes=[])
 
 

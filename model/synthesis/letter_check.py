@@ -4,8 +4,9 @@ plus a stroke, for having that stroke; a candidate that fails may win its glyph 
 every candidate fails at every stage (``model.synthesis.pipeline`` then falls back to the
 stage at which one passed: an unrefined candidate with its tail beats a refined one without).
 
-``LetterCheck.build(studio, z, chars, images256)`` gathers, once per font, from the ``K``
-training fonts nearest to the code (their outlines, from the nearest-font asset; nothing
+``LetterCheck.build(studio, z, chars, images256, ranking)`` gathers, once per font, from the
+``K`` training fonts closest to the design (``ranking``, ``model.synthesis.retrieval``: by the
+references where there are any; else nearest to the code; their outlines, from the nearest-font asset; nothing
 when they are not near, ``NEAR``: a random draw's nearest fonts are other designs):
 - the structures allowed for each character (``topology`` of a rendering: ink parts and
   holes, specks ignored): where at least ``AGREE`` of them share one, each shared by at least
@@ -38,8 +39,9 @@ import numpy as np
 import torch
 from scipy import ndimage
 
-from model.outline.glyph import path_data, render
+from model.outline.glyph import render_outlines
 from model.outline.turning import turning
+from model.synthesis import retrieval
 
 K = 5  # nearest training fonts asked for a character's structure
 # ... and only where they are near: the median latent distance of the K. Few-shot codes of
@@ -77,7 +79,7 @@ def _renders(studio, rows: list, chars: str) -> tuple:
     near = studio.nearest
     items = [(c, r) for c in chars if near.holds(c) for r in rows if near.has(r, c)]
     outlines = [near.outline(r, c) for c, r in items]
-    images = render([path_data(o) for o in outlines], SIZE) if items else []
+    images = render_outlines(outlines, SIZE) if items else []
     turns: dict = {}
     for (c, _), o in zip(items, outlines):
         turns.setdefault(c, []).append(turning(o))
@@ -133,11 +135,12 @@ class LetterCheck:
     turning: dict = field(default_factory=dict)  # char → the nearest fonts' median turning of it
 
     @classmethod
-    def build(cls, studio, z, chars: str, images256: np.ndarray) -> "LetterCheck":
+    def build(cls, studio, z, chars: str, images256: np.ndarray, ranking=None) -> "LetterCheck":
         sm, near = studio.style_map, studio.nearest
         if sm is None or near is None:
             return cls()
-        idx, dist = sm.nearest(z, K)
+        idx, _ = retrieval.nearest(sm, z, K, ranking)
+        dist = np.linalg.norm(sm.latents[idx] - np.asarray(z, np.float32)[None], axis=1)
         if float(np.median(dist)) > NEAR:
             return cls()  # fonts this far away say nothing of this style's structure
         rows = [int(sm.meta[int(i)]["row"]) for i in idx]
@@ -160,7 +163,7 @@ class LetterCheck:
         out = [False] * len(chars)
         if not todo:
             return out
-        for i, img in zip(todo, render([path_data(outlines[i]) for i in todo], SIZE)):
+        for i, img in zip(todo, render_outlines([outlines[i] for i in todo], SIZE)):
             c = chars[i]
             wrong = c in self.expected and topology(img) not in self.expected[c]
             if c in self.gaps and not wrong:

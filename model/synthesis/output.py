@@ -10,7 +10,10 @@ per character of the result's ``chars`` — the checkpoint's set — under
   ``references``; ``seconds`` per stage; ``checkpoint``
   (relative to the repository where it lies inside it); ``font``, ``family``;
 - ``commands`` per glyph, ``empty`` (glyphs drawn as nothing), ``advances_em``,
-  ``latent`` (the code, 5 decimals), ``nearest_fonts`` (the style map's 3 nearest);
+  ``latent`` (the code, 5 decimals), ``nearest_fonts`` (the 3 closest training fonts;
+  ``nearest_by``: "references" — distance the references' L1 at 64² to the same letters of
+  that font — or "code" — distance in latent space), ``target`` (what the images the
+  candidates were judged against are made of: [{source, weight}], ``model.synthesis.target``);
 - ``scores``: per glyph the winning candidate's source, its L1 to the synthesized image
   before and after refinement and its command count (``model.synthesis.pool.score_entry``);
 - ``sources`` and ``pool``: every candidate of every glyph, the chosen one marked;
@@ -125,6 +128,8 @@ def _write_into(res, out: str, checkpoint: str, name: str, extra: dict | None) -
         "checkpoint": _checkpoint_name(checkpoint), "font": "font.otf", "family": name,
         "commands": {c: command_count(res.final.get(c) or []) for c in chars},
         "scores": res.scores, "nearest_fonts": [{"name": n, "distance": round(d, 4)} for n, d in res.nearest],
+        "nearest_by": res.retrieval.by if res.retrieval is not None else None,
+        "target": [{"source": n, "weight": round(w, 4)} for n, w in res.target],
         "advances_em": {c: round(v, 4) for c, v in advances.items()},
         "fonts": dict(FILES), "metrics": _metrics(data, squeezed), "provenance": prov,
         "empty": [c for c in chars if not res.final.get(c)],

@@ -40,9 +40,10 @@ import torch
 from model.outline import fontinfo
 from model.outline.charset import LETTERS
 from model.outline.fontinfo import FontInfo
-from model.outline.glyph import GlyphError, command_count, path_data, render
+from model.outline.glyph import GlyphError, command_count, path_data, render, render_outlines
 from model.synthesis import fontmeta
 from model.synthesis import pool as P
+from model.synthesis import retrieval, target
 from model.synthesis.limits import check_generation, check_int, check_range, check_temperature
 from model.synthesis.draws import checked_random_latent
 from model.synthesis.fitting import MAX_STEPS as FIT_MAX, STEPS as FIT_STEPS
@@ -50,6 +51,7 @@ from model.synthesis.latent import RANDOM_TEMPERATURE, interpolate
 from model.synthesis.letter_check import LetterCheck
 from model.synthesis.references import References
 from model.synthesis.refine import refine_batch, remove_overlaps
+from model.synthesis.retrieval import Retrieval
 
 REFINED_SAMPLES = 1  # model samples per glyph refinement takes (of the ``keep`` in the pool)
 FINE_MARGIN = 1.25  # a source's best goes to the fine stage if within this × the glyph's best at 64²
@@ -66,8 +68,8 @@ class Result:
     those of ``chars`` (the checkpoint's set), in the order of the images."""
 
     z: np.ndarray
-    images64: np.ndarray  # (len(chars), 64, 64) synthesized
-    images256: np.ndarray  # (len(chars), 256, 256) super-resolved
+    images64: np.ndarray  # (len(chars), 64, 64) the target: synthesized, or more (``target``)
+    images256: np.ndarray  # (len(chars), 256, 256) super-resolved (and, with references, blended)
     raw: dict  # char → outline (best-scoring candidate, unrefined)
     final: dict  # char → outline (refined, or raw with --no-refine)
     advances: dict  # char → em
@@ -88,6 +90,9 @@ class Result:
     refs: References | None = None
     licences: dict = field(default_factory=dict)  # full name → licence of the fonts that lent candidates
     check: LetterCheck = field(default_factory=LetterCheck)  # the letter check of this code's glyphs
+    retrieval: Retrieval | None = None  # the training fonts closest to the design (``model.synthesis.retrieval``)
+    target: list = field(default_factory=list)  # [(source, weight)] of the images (``model.synthesis.target``)
+    synthesized: tuple = ()  # (64², 256²): DeepVecFont's own images, where ``images*`` are a target made of more
 
     def slot(self, char: str) -> int:
         """The index of a character's images."""
@@ -158,7 +163,7 @@ def make_font(studio, d: Design, **options) -> Result:
 def generate(studio, z: np.ndarray, refs: References | None = None, samples: int = 20, refine: bool = True,
              seed: int = 0, temperature: float = 0.6, keep: int = 3, sources=P.DEFAULT_SOURCES, k_nearest: int = 1,
              compactness: float = P.COMPACTNESS, progress=None, keep_references: bool = True,
-             check_letters: bool = True) -> Result:
+             check_letters: bool = True, blend: bool = True) -> Result:
     """The whole pipeline for one latent code: gather the candidate pool (``sources``:
     model samples, the ``k_nearest`` training fonts' glyphs aligned to the synthesized
     image, the synthesized image traced and simplified), score every candidate with
@@ -166,21 +171,31 @@ def generate(studio, z: np.ndarray, refs: References | None = None, samples: int
     refine (``refine=False`` stops before; ``refine_result`` can finish the same
     result later). The selection score is L1 to the synthesized image plus ``compactness`` ×
     the share of commands over the letter's budget; ``check_letters=False`` turns the letter
-    check off (L1 alone decides)."""
+    check off (L1 alone decides). With references the images candidates are judged against are
+    the synthesized ones blended with the retrieved fonts' glyphs (``model.synthesis.target``;
+    ``blend=False``: the synthesized images alone)."""
     check_generation(samples, temperature, k_nearest, compactness, seed)
     t0 = time.perf_counter()
     sources, notes = P.check_sources(sources, studio.nearest, studio.style_map, studio.nearest_problem)
     seconds = {"encode": 0.0}
-    img64, img256 = studio.images(z)
+    synth64, synth256 = img64, img256 = studio.images(z)
     chars = studio.chars
-    budgets = P.budgets(studio.nearest, studio.style_map, z, refs, chars)
+    tr = time.perf_counter()
+    mu = studio.encode(refs) if refs else None
+    ranking = retrieval.retrieve(studio, mu if refs else z, refs)
+    tgt = _target(studio, ranking, refs, z, img64, img256) if refs and blend else target.Target(img64, img256)
+    img64, img256 = tgt.images64, tgt.images256
+    seconds["retrieve"] = time.perf_counter() - tr
+    budgets = P.budgets(studio.nearest, studio.style_map, z, refs, chars, ranking)
     pool = {c: [] for c in chars}
     if "model" in sources:
         P.add_model(pool, studio.candidates(z, samples, temperature, seed))
     t1 = time.perf_counter()
-    seconds["decode"] = t1 - t0
+    seconds["decode"] = t1 - t0 - seconds["retrieve"]
     if "nearest" in sources:
-        lacking = P.add_nearest(pool, studio.nearest, studio.style_map, z, k_nearest, img256)
+        lacking = P.add_nearest(pool, studio.nearest, studio.style_map, z, k_nearest, img256, ranking)
+        if ranking is not None and ranking.by == "references":
+            P.add_retrieved(pool, studio.nearest, studio.style_map, ranking, k_nearest)
         if lacking:
             others = ", ".join(s for s in sources if s != "nearest") or "nothing"
             notes.append(f"nearest-font candidates: the nearest training fonts have no {' '.join(lacking)}; "
@@ -190,7 +205,7 @@ def generate(studio, z: np.ndarray, refs: References | None = None, samples: int
     t2 = time.perf_counter()
     seconds["pool"] = t2 - t1
     P.score(pool, img64, budgets, compactness)
-    check = LetterCheck.build(studio, z, chars, img256) if check_letters else LetterCheck()
+    check = LetterCheck.build(studio, z, chars, img256, ranking) if check_letters else LetterCheck()
     mark_raw(check, pool, keep)
     raw, choice = P.keep_best(pool, keep)
     seconds["score"] = time.perf_counter() - t2
@@ -201,12 +216,12 @@ def generate(studio, z: np.ndarray, refs: References | None = None, samples: int
                  sources=list(sources), compactness=compactness, chars=chars, check=check)
     if refs and keep_references:
         keep_given(res, refs)
-    res.advances = studio.advances(z, res.final, refs)
-    res.info, res.refs = fontmeta.font_info(studio.style_map, z, refs), refs
+    res.retrieval, res.target, res.synthesized = ranking, tgt.weights, (synth64, synth256)
+    res.advances = studio.advances(z, res.final, refs, ranking)
+    res.info, res.refs = fontmeta.font_info(studio.style_map, z, refs, ranking), refs
     res.licences = fontmeta.licences(studio.style_map, pool)
-    if studio.style_map is not None:
-        idx, d = studio.style_map.nearest(z, 3)
-        res.nearest = [(studio.style_map.meta[i]["full_name"], float(dd)) for i, dd in zip(idx, d)]
+    if ranking is not None:
+        res.nearest = ranking.named(studio.style_map, 3)
     res.notes = (list(refs.notes) if refs else []) + notes
     for c in chars:
         res.scores[c] = P.score_entry(res, c)
@@ -214,6 +229,19 @@ def generate(studio, z: np.ndarray, refs: References | None = None, samples: int
         refine_result(res, progress)
     res.notes += fontmeta.provenance(res)["notes"]
     return res
+
+
+def _target(studio, ranking, refs, z, img64, img256) -> target.Target:
+    """The images a few-shot font's candidates are judged against: the retrieval-conditioned
+    synthesis net's where the studio has one, else the blend (``model.synthesis.target``). The
+    synthesized images' distance is the references' L1 at the code they were drawn from (the
+    fitted one: on 60 test fonts the blend's 64² L1 0.0254 with it, 0.0267 with the distance at
+    μ; retrieval 0.0324, the synthesized images 0.0282)."""
+    far = studio.reference_l1(z, refs)
+    if studio.analogy is not None:
+        return target.synthesize(studio.analogy, studio.nearest, studio.style_map, ranking, refs, studio.chars,
+                                 img64, img256, far, retrieval.reference_images(refs))
+    return target.blend(studio.nearest, studio.style_map, ranking, studio.chars, img64, img256, far)
 
 
 def mark_raw(check: LetterCheck, pool: dict, keep: int) -> None:
@@ -255,10 +283,25 @@ def _in_margin(cand, lead: float) -> bool:
     return cand.coarse_score <= FINE_MARGIN * lead + 0.002
 
 
+def _frozen_l1(res: Result, items: list, size: int) -> list:
+    """L1 of (char, candidate) pairs' raw outlines to their images at 64² or 256²."""
+    if not items:
+        return []
+    images = res.images64 if size == 64 else res.images256
+    drawn = render_outlines([x.raw for _, x in items], size)
+    return list(np.abs(drawn - images[[res.slot(c) for c, _ in items]]).mean((1, 2)))
+
+
 def coarse_stage(res: Result, items: list) -> None:
-    """The 64² stage for (char, candidate) pairs, in place."""
-    t64 = torch.from_numpy(res.images256[[res.slot(c) for c, _ in items]])
-    coarse, after64, _ = refine_batch([cand.raw for _, cand in items], t64, **COARSE)
+    """The 64² stage for (char, candidate) pairs, in place (frozen ones judged as they are)."""
+    free = [(c, x) for c, x in items if not x.frozen]
+    frozen = [(c, x) for c, x in items if x.frozen]
+    coarse, after64 = [], []
+    if free:
+        t64 = torch.from_numpy(res.images256[[res.slot(c) for c, _ in free]])
+        coarse, after64, _ = refine_batch([cand.raw for _, cand in free], t64, **COARSE)
+    coarse, after64 = list(coarse) + [x.raw for _, x in frozen], list(after64) + _frozen_l1(res, frozen, 64)
+    items = free + frozen
     for (c, cand), o, v in zip(items, coarse, after64):
         cand.outline, cand.stage, cand.l1 = o, "coarse", float(v)
         cand.score = cand.coarse_score = float(v) + P.compactness(command_count(o), res.budgets[c], res.compactness)
@@ -267,14 +310,20 @@ def coarse_stage(res: Result, items: list) -> None:
 
 def fine_stage(res: Result, items: list) -> None:
     """The fine stage (128², 256²) and overlap removal for (char, candidate) pairs, in place."""
+    frozen = [(c, x) for c, x in items if x.frozen]
+    items = [(c, x) for c, x in items if not x.frozen] + frozen
     if not items:
         return
     t256 = torch.from_numpy(res.images256[[res.slot(c) for c, _ in items]])
-    raw_l1 = (torch.from_numpy(render([path_data(x.raw) for _, x in items], 256)) - t256).abs().mean((1, 2))
-    start = [x.outline if x.stage == "coarse" else x.raw for _, x in items]
-    fine, after, _ = refine_batch(start, t256, **FINE)
-    fine = [remove_overlaps(o) for o in fine]
-    inks = render([path_data(o) for o in fine], 64).sum((1, 2))
+    raw_l1 = (torch.from_numpy(render_outlines([x.raw for _, x in items], 256)) - t256).abs().mean((1, 2))
+    free = items[:len(items) - len(frozen)]
+    fine, after = [], []
+    if free:
+        start = [x.outline if x.stage == "coarse" else x.raw for _, x in free]
+        fine, after, _ = refine_batch(start, t256[:len(free)], **FINE)
+        fine = [remove_overlaps(o) for o in fine]
+    fine, after = list(fine) + [x.raw for _, x in frozen], list(after) + list(raw_l1[len(free):])
+    inks = render_outlines(fine, 64).sum((1, 2))
     for (c, x), o, v, r, k in zip(items, fine, after, raw_l1, inks):
         x.outline, x.stage, x.ink = o, "fine", float(k)
         x.raw_l1, x.l1 = float(r), float(v)
@@ -341,11 +390,11 @@ def _intact_instead(res: Result, c: str) -> None:
     i = min(passed, key=lambda k: (order[res.pool[c][k].intact[0]], res.pool[c][k].coarse_score))
     x = res.pool[c][i]
     img, raw = render([path_data(x.intact[1]), path_data(x.raw)], 256)
-    target = res.images256[res.slot(c)]
-    l1 = float(np.abs(img - target).mean())
+    goal = res.images256[res.slot(c)]
+    l1 = float(np.abs(img - goal).mean())
     if l1 > FALLBACK_L1:
         return  # so far from the image that it is another design's shape, not this one's
-    x.outline, x.broken, x.l1, x.raw_l1 = x.intact[1], False, l1, float(np.abs(raw - target).mean())
+    x.outline, x.broken, x.l1, x.raw_l1 = x.intact[1], False, l1, float(np.abs(raw - goal).mean())
     x.score = fine_score(res, c, x)
     x.stage, x.ink = "fine", float(render([path_data(x.outline)], 64)[0].sum())
     res.choice[c] = i
@@ -394,7 +443,7 @@ def choose(res: Result, char: str, index: int) -> Result:
     if not 0 <= index < len(cands):
         raise GlyphError("candidate", f"'{char}' has {len(cands)} candidates; there is no number {index + 1}")
     if cands[index].stage != "fine":
-        if cands[index].stage == "raw":
+        if cands[index].stage == "raw" and not cands[index].frozen:
             t64 = torch.from_numpy(res.images256[[res.slot(char)]])
             (o,), _, _ = refine_batch([cands[index].raw], t64, **COARSE)
             cands[index].outline, cands[index].stage = o, "coarse"

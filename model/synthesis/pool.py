@@ -29,7 +29,8 @@ from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.transformPen import TransformPen
 
 from model.outline.charset import LETTERS
-from model.outline.glyph import GlyphError, OutlinePen, canonicalize, command_count, draw_outline, path_data, render
+from model.outline.glyph import GlyphError, OutlinePen, canonicalize, command_count, draw_outline, render_outlines
+from model.synthesis import retrieval
 from model.synthesis.trace import simplify, trace
 
 SOURCES = ("model", "nearest", "trace")
@@ -60,6 +61,7 @@ class Candidate:
     score: float = float("nan")
     coarse_score: float = float("nan")  # score after the 64² stage
     ink: float = 0.0  # coverage sum at 64² of the fine outline
+    frozen: bool = False  # judged as it is, never refined (a retrieved font's own glyph)
     broken: bool = False  # fails the letter check at its stage (``model.synthesis.letter_check``)
     intact: tuple = None  # (stage, outline): the latest stage at which it passed the check
 
@@ -72,7 +74,8 @@ class Candidate:
         return command_count(self.outline)
 
     def label(self) -> str:
-        return {"model": f"model {self.detail}", "nearest": f"nearest font {self.detail}",
+        return {"model": f"model {self.detail}",
+                "nearest": f"nearest font {self.detail}" + (", as it is" if self.frozen else ""),
                 "trace": f"traced image ({self.detail})",
                 "reference": f"your reference ({self.detail})"}.get(self.source, self.source)
 
@@ -121,7 +124,7 @@ def _typical(nearest, c: str) -> float:
     return TYPICAL_COMMANDS.get(c, TYPICAL_LETTER)
 
 
-def _measured(nearest, style_map, z: np.ndarray, refs, chars: str) -> dict:
+def _measured(nearest, style_map, z: np.ndarray, refs, chars: str, ranking=None) -> dict:
     """The budgets ``budgets`` measures (see there) → {char: count} for those it can."""
     held = [c for c in chars if nearest is not None and nearest.holds(c)]
     if refs and refs.outlines and nearest is not None:
@@ -130,7 +133,7 @@ def _measured(nearest, style_map, z: np.ndarray, refs, chars: str) -> dict:
         counts = nearest.char_commands * ratio
         return {c: counts[nearest.slot[c]] for c in held}
     if nearest is not None and style_map is not None:
-        idx, _ = style_map.nearest(z, 5)
+        idx, _ = retrieval.nearest(style_map, z, 5, ranking)
         rows = [style_map.meta[i]["row"] for i in idx]
         out = {}
         for c in held:
@@ -144,7 +147,7 @@ def _measured(nearest, style_map, z: np.ndarray, refs, chars: str) -> dict:
     return {c: DEFAULT_BUDGET for c in chars if c in LETTERS}
 
 
-def budgets(nearest, style_map, z: np.ndarray, refs, chars: str = LETTERS) -> dict:
+def budgets(nearest, style_map, z: np.ndarray, refs, chars: str = LETTERS, ranking=None) -> dict:
     """Typical command count per glyph of ``chars`` for this design (at least 5).
 
     Where the outline asset holds a character: the corpus' mean for it scaled by how the
@@ -157,7 +160,7 @@ def budgets(nearest, style_map, z: np.ndarray, refs, chars: str = LETTERS) -> di
     character (``TYPICAL_COMMANDS``, measured on data/corpus75) scaled the way this design's
     letters compare with the corpus: × (the letters' budgets summed / their typical counts
     summed). So an ornate design gets an ornate '&', and a period stays small."""
-    counts = _measured(nearest, style_map, z, refs, chars)
+    counts = _measured(nearest, style_map, z, refs, chars, ranking)
     letters = [c for c in counts if c in LETTERS]
     scale = float(sum(counts[c] for c in letters) / sum(_typical(nearest, c) for c in letters)) if letters else 1.0
     for c in chars:
@@ -194,10 +197,11 @@ def add_model(pool: dict, samples: list) -> None:
         pool[c] += [Candidate("model", f"sample {k + 1}", o) for k, o in enumerate(cs)]
 
 
-def add_nearest(pool: dict, nearest, style_map, z: np.ndarray, k: int, img256: np.ndarray) -> list:
-    """The ``k`` nearest training fonts' glyphs, each aligned to its synthesized image →
-    the characters none of them has a glyph for (those get no nearest-font candidate)."""
-    idx, _ = style_map.nearest(z, k)
+def add_nearest(pool: dict, nearest, style_map, z: np.ndarray, k: int, img256: np.ndarray, ranking=None) -> list:
+    """The ``k`` nearest training fonts' glyphs (of ``ranking``, a ``retrieval.Retrieval``,
+    where given), each aligned to its synthesized image → the characters none of them has a
+    glyph for (those get no nearest-font candidate)."""
+    idx, _ = retrieval.nearest(style_map, z, k, ranking)
     offered = set()
     for i in idx:
         row, name = style_map.meta[i]["row"], style_map.meta[i]["full_name"]
@@ -206,6 +210,18 @@ def add_nearest(pool: dict, nearest, style_map, z: np.ndarray, k: int, img256: n
                 pool[c].append(Candidate("nearest", name, align(nearest.outline(row, c), img256[j])))
                 offered.add(c)
     return [c for c in pool if c not in offered]
+
+
+def add_retrieved(pool: dict, nearest, style_map, ranking, k: int) -> None:
+    """The glyphs of the ``k`` fonts closest to the references (``ranking``), as they are:
+    placed where the font places them, never refined (``Candidate.frozen``), so a font that
+    draws the references almost exactly can lend its own glyphs unchanged."""
+    idx, _ = ranking.nearest(k)
+    for i in idx:
+        row, name = style_map.meta[int(i)]["row"], style_map.meta[int(i)]["full_name"]
+        for c in pool:
+            if nearest.has(row, c):
+                pool[c].append(Candidate("nearest", name, nearest.outline(row, c), frozen=True))
 
 
 def add_trace(pool: dict, img256: np.ndarray, budget: dict) -> None:
@@ -226,7 +242,7 @@ def score(pool: dict, img64: np.ndarray, budget: dict, weight: float) -> None:
     slot = {c: j for j, c in enumerate(pool)}
     flat = [(c, cand) for c in pool for cand in pool[c]]
     if flat:
-        rendered = render([path_data(cand.raw) for _, cand in flat], 64)
+        rendered = render_outlines([cand.raw for _, cand in flat], 64)
         l1 = np.abs(rendered - img64[[slot[c] for c, _ in flat]]).mean((1, 2))
         for (c, cand), v in zip(flat, l1):
             cand.raw_score = float(v) + compactness(cand.commands, budget[c], weight)
@@ -264,6 +280,8 @@ def _r(v):
 def candidate_row(x: Candidate, stage: bool = False) -> dict:
     """A candidate as the summary records it (with its stage where ``stage``)."""
     row = {"source": x.source, "detail": x.detail}
+    if x.frozen:
+        row["as_is"] = True  # a retrieved font's own glyph, never refined
     if stage:
         row["stage"] = x.stage
     row.update({"raw_l1": _r(x.raw_l1), "refined_l1": _r(x.l1) if x.stage == "fine" else None,

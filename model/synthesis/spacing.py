@@ -18,6 +18,7 @@ from fontTools.pens.boundsPen import BoundsPen
 
 from model.outline.charset import LETTERS
 from model.outline.glyph import CANVAS_EM, draw_outline
+from model.synthesis import retrieval
 
 NEIGHBOURS = 5  # training fonts whose advances are pooled
 MARGIN_EM = 0.08  # both sides together, without a style map
@@ -36,12 +37,12 @@ def ink_advance(outline) -> float:
     return 2 * half + MARGIN_EM
 
 
-def advances(style_map, z, outlines: dict, refs, chars: str = LETTERS) -> dict:
+def advances(style_map, z, outlines: dict, refs, chars: str = LETTERS, ranking=None) -> dict:
     """char → advance in em for every character of ``chars`` (see the module docstring)."""
     out = {}
     mapped = chars[:style_map.advance.shape[1]] if style_map is not None else ""
     if mapped:
-        idx, _ = style_map.nearest(z, NEIGHBOURS)
+        idx, _ = retrieval.nearest(style_map, z, NEIGHBOURS, ranking)
         with warnings.catch_warnings():  # numpy warns of a column none of them has: NaN is the answer
             warnings.simplefilter("ignore", RuntimeWarning)
             adv = np.nanmedian(style_map.advance[idx], axis=0)  # (columns,); NaN: none of them has it

@@ -28,13 +28,15 @@ import os
 import numpy as np
 import torch
 
-from model import DEFAULT_CHECKPOINT, DEFAULT_LETTER_BANK, DEFAULT_NEAREST, DEFAULT_STYLE_MAP
+from model import DEFAULT_ANALOGY, DEFAULT_CHECKPOINT, DEFAULT_LETTER_BANK, DEFAULT_NEAREST, DEFAULT_STYLE_MAP
 from model.data.letter_bank import LetterBank
 from model.data.nearest import NearestOutlines
 from model.data.style_map import StyleMap
+from model.nets import analogy
 from model.nets.deepvecfont import load_checkpoint
 from model.outline.files import regular_file
-from model.outline.glyph import GlyphError, GlyphTensor, OutlinePen, canonicalize, draw, path_data, render
+from model.outline.glyph import (GlyphError, GlyphTensor, OutlinePen, canonicalize, draw, path_data, render,
+                                 render_outlines)
 from model.synthesis import fitting, neighbours, output, pipeline, references, spacing
 from model.synthesis.latent import RANDOM_TEMPERATURE  # noqa: F401  (app/ imports it from here)
 from model.synthesis.pool import COMPACTNESS, DEFAULT_SOURCES
@@ -80,7 +82,7 @@ class Studio:
 
     def __init__(self, checkpoint: str = DEFAULT_CHECKPOINT, style_map: str | None = DEFAULT_STYLE_MAP,
                  device: str = "cpu", nearest: str | None = DEFAULT_NEAREST,
-                 letter_bank: str | None = DEFAULT_LETTER_BANK):
+                 letter_bank: str | None = DEFAULT_LETTER_BANK, analogy_net: str | None = DEFAULT_ANALOGY):
         if not os.path.exists(checkpoint):
             raise FileNotFoundError(f"no checkpoint at {checkpoint}")
         self.checkpoint = checkpoint
@@ -98,6 +100,23 @@ class Studio:
         # the reader that checks random draws (model.synthesis.draws); without it the check
         # still refuses empty and noisy draws
         self.letter_bank = LetterBank.load(letter_bank) if letter_bank and os.path.isfile(letter_bank) else None
+        self.analogy, self.analogy_problem = self._load_analogy(analogy_net)
+
+    def _load_analogy(self, path: str | None) -> tuple:
+        """The retrieval-conditioned synthesis net (``model.nets.analogy``) → (net or None, why
+        it is None or None); without it the target is the blend (``model.synthesis.target``)."""
+        if not path or not os.path.exists(path):
+            return None, f"{path or 'the synthesis net'} is missing"
+        try:
+            regular_file(path, "synthesis net")
+            net, _ = analogy.load(path)
+        except GlyphError as e:
+            return None, str(e)
+        except Exception as e:  # a damaged file fails in torch's unpickler (weights only) or in load_state_dict
+            return None, f"{path} is unreadable ({type(e).__name__})"
+        if net.cfg.chars != self.chars:
+            return None, f"{path} was trained for other characters than this checkpoint's"
+        return net, None
 
     @property
     def chars(self) -> str:
@@ -163,6 +182,16 @@ class Studio:
             torch.tensor([[tensors[c].length for c in refs.chars]]),
             torch.ones(1, R, dtype=torch.bool))
         return mu[0].numpy(), logvar[0].numpy()
+
+    @torch.no_grad()
+    def reference_l1(self, z: np.ndarray, refs: References) -> float:
+        """How well the decoder at ``z`` redraws the references: mean L1 at the model's image
+        size (64²) of its images of the reference characters to the references as given."""
+        tensors = refs.tensors(self.cfg.max_commands)
+        given = render_outlines([tensors[c] for c in refs.chars], self.cfg.image_size)
+        idx = torch.tensor([self.chars.index(c) for c in refs.chars])
+        drawn = self.model.decode_image(_codes(z, len(idx)), idx).numpy()
+        return float(np.abs(drawn - given).mean())
 
     def latent_of(self, font: str) -> np.ndarray:
         """A font's code: a style-map name, or a font file encoded from A B a b."""
@@ -235,9 +264,10 @@ class Studio:
         """``model.synthesis.pipeline.choose``: switch one glyph to another candidate."""
         return pipeline.choose(res, char, index)
 
-    def advances(self, z, outlines: dict, refs: References | None) -> dict:
-        """Advance widths in em of every character of ``chars`` (``model.synthesis.spacing``)."""
-        return spacing.advances(self.style_map, z, outlines, refs, self.chars)
+    def advances(self, z, outlines: dict, refs: References | None, ranking=None) -> dict:
+        """Advance widths in em of every character of ``chars`` (``model.synthesis.spacing``;
+        the fonts of ``ranking``, a ``model.synthesis.retrieval.Retrieval``, where given)."""
+        return spacing.advances(self.style_map, z, outlines, refs, self.chars, ranking)
 
     def write(self, res: pipeline.Result, out: str, name: str = "DeepVecFont Generated",
               extra: dict | None = None) -> dict:

@@ -1,0 +1,106 @@
+"""Which training fonts a design is closest to: by its references where there are any, by its
+code where there are none (issue "closer to the target style than the most similar existing
+font", item 1).
+
+``Retrieval`` is a ranking of the style map's fonts, closest first, with the distance that
+ranked them and what that distance is (``by``: "references" or "code"). It is made once per
+generation and answers every "k nearest fonts" question of the pipeline: the nearest-font
+candidates and the retrieved glyphs of the pool, the command budgets, the advance widths and
+metrics, the letter check's structures, and the names in summary.json and the app.
+
+``by_references``: the user's references, placed on the canvas as they were given, against
+the same characters of training fonts (their outlines from the nearest-font asset) as mean L1
+at 64² (``SIZE``). Rendering every training font's references for every request costs too
+much (4,403 fonts × 4 letters: ~6 s), so the ``SHORTLIST`` fonts nearest in code (the
+encoder's μ of the same references) are rendered and ranked; a font that lacks one of the
+reference characters counts that glyph as drawn empty. A font whose own A B a b are the
+references ranks first with distance 0 (its code is the references' code).
+
+``by_code``: the style map's latent distance (interpolation and random fonts).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from model.outline.glyph import render_outlines
+
+SIZE = 64  # the resolution references are compared at
+SHORTLIST = 128  # fonts nearest in code that are ranked by their references
+TWIN = 0.01  # references this close to a training font's are that font's design (model.data.twins)
+
+
+@dataclass
+class Retrieval:
+    """Style-map indices, closest first, and their distances."""
+
+    order: np.ndarray  # (n,) int
+    distance: np.ndarray  # (n,) float: references' L1 at 64², or latent distance
+    by: str  # "references" | "code"
+
+    def nearest(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """The ``k`` closest fonts: (style-map indices, distances)."""
+        return self.order[:k], self.distance[:k]
+
+    def named(self, style_map, k: int = 3) -> list:
+        """[(full name, distance)] of the ``k`` closest fonts."""
+        return [(style_map.meta[int(i)]["full_name"], float(d)) for i, d in zip(*self.nearest(k))]
+
+    @property
+    def twin(self) -> bool:
+        """Whether the closest font draws the references themselves (a twin design)."""
+        return self.by == "references" and len(self.distance) > 0 and float(self.distance[0]) < TWIN
+
+
+def by_code(style_map, z: np.ndarray, k: int = SHORTLIST) -> Retrieval:
+    """The ``k`` fonts nearest in code."""
+    idx, d = style_map.nearest(z, k)
+    return Retrieval(np.asarray(idx, int), np.asarray(d, np.float64), "code")
+
+
+def reference_images(refs, size: int = SIZE) -> np.ndarray:
+    """The references as placed on the canvas, (R, size, size)."""
+    return render_outlines([refs.outlines[c] for c in refs.chars], size)
+
+
+def reference_distances(nearest, style_map, idx, chars: list, images: np.ndarray) -> np.ndarray:
+    """Mean L1 at the images' size of each font's glyphs of ``chars`` to ``images`` (one per
+    character); a glyph a font lacks counts as an empty drawing."""
+    size = images.shape[-1]
+    rows = [int(style_map.meta[int(i)]["row"]) for i in idx]
+    todo = [(f, j) for f, row in enumerate(rows) for j, c in enumerate(chars) if nearest.has(row, c)]
+    drawn = np.zeros((len(rows), len(chars), size, size), np.float32)
+    if todo:
+        rendered = render_outlines([nearest.outline(rows[f], chars[j]) for f, j in todo], size)
+        for (f, j), img in zip(todo, rendered):
+            drawn[f, j] = img
+    return np.abs(drawn - images[None]).mean((1, 2, 3))
+
+
+def by_references(nearest, style_map, refs, z: np.ndarray, shortlist: int = SHORTLIST) -> Retrieval:
+    """The ``shortlist`` fonts nearest in code, ranked by their references (module text);
+    by code alone where the nearest-font asset does not hold the reference characters."""
+    chars = [c for c in refs.chars if nearest.holds(c)]
+    if not chars:
+        return by_code(style_map, z, shortlist)
+    idx, _ = style_map.nearest(z, shortlist)
+    images = reference_images(refs, SIZE)[[refs.chars.index(c) for c in chars]]
+    d = reference_distances(nearest, style_map, idx, chars, images)
+    order = np.argsort(d, kind="stable")
+    return Retrieval(np.asarray(idx, int)[order], d[order].astype(np.float64), "references")
+
+
+def retrieve(studio, z: np.ndarray, refs=None) -> Retrieval | None:
+    """The ranking a generation uses: by references where there are any and the assets allow,
+    else by code; None without a style map."""
+    if studio.style_map is None:
+        return None
+    if refs is not None and refs.outlines and studio.nearest is not None:
+        return by_references(studio.nearest, studio.style_map, refs, z)
+    return by_code(studio.style_map, z)
+
+
+def nearest(style_map, z: np.ndarray, k: int, ranking: Retrieval | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The ``k`` closest fonts of ``ranking`` where there is one, else the ``k`` nearest in code."""
+    return ranking.nearest(k) if ranking is not None else style_map.nearest(z, k)

@@ -1,0 +1,134 @@
+"""Retrieval by the references, the target blend, the retrieval-conditioned synthesis net and
+its training data (issue "closer to the target style than the most similar existing font")."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from model.data.dataset import load_split
+from model.nets.analogy import AnalogyConfig, AnalogyNet
+from model.outline.charset import LETTERS
+from model.outline.fonts import open_font
+from model.outline.glyph import path_data, render, render_outlines
+from model.synthesis import fontmeta, retrieval, target
+from model.synthesis.pipeline import design, make_font
+from model.synthesis.references import References
+from model.synthesis.studio import Studio
+from model.training.analogy import _family, _retrieve_train
+
+
+@pytest.fixture(scope="module")
+def studio():
+    return Studio()
+
+
+def _font_refs(studio, i: int, chars: str = "ABab") -> References:
+    """A training font's own glyphs (the nearest-font asset's canvas outlines) as references."""
+    row = int(studio.style_map.meta[i]["row"])
+    return References(list(chars), {c: studio.nearest.outline(row, c) for c in chars},
+                      {c: 0.6 for c in chars})
+
+
+def test_render_outlines_draws_as_cairosvg_does(studio):
+    outlines = [studio.nearest.outline(r, c) for r in (0, 500, 2000) for c in "AgQ&"]
+    for size in (64, 256):
+        fast = render_outlines(outlines, size)
+        assert np.abs(fast - render([path_data(o) for o in outlines], size)).max() < 1e-5
+        assert fast.sum() > 100  # ink, not a blank sheet
+
+
+@pytest.mark.parametrize("i", [3, 1000, 2500, 4000])
+def test_a_training_font_given_its_own_references_ranks_first(studio, i):
+    refs = _font_refs(studio, i)
+    rank = retrieval.by_references(studio.nearest, studio.style_map, refs, studio.encode(refs))
+    assert rank.by == "references"
+    first = studio.style_map.meta[int(rank.order[0])]["full_name"]
+    own = studio.style_map.meta[i]["full_name"]
+    # the font itself, or a font that draws the same A B a b (a twin under another name)
+    assert first == own or rank.distance[0] < 1e-4
+    assert rank.distance[0] < 1e-4 and rank.twin
+    assert np.all(np.diff(rank.distance) >= 0)  # closest first
+    # another font's references put it further away
+    other = retrieval.reference_distances(studio.nearest, studio.style_map, [i], list("ABab"),
+                                          retrieval.reference_images(_font_refs(studio, (i + 7) % 4000)))
+    assert other[0] > 0.005
+
+
+def test_fonts_without_the_reference_glyphs_rank_behind(studio):
+    refs = _font_refs(studio, 10)
+    images = retrieval.reference_images(refs)
+    d = retrieval.reference_distances(studio.nearest, studio.style_map, [10, 11], list("ABab"), images)
+    blank = float(images.mean())  # a font drawing nothing scores the references' own ink
+    assert d[0] < 1e-4 < blank
+    assert retrieval.reference_distances(studio.nearest, studio.style_map, [10], list("ABab"), images * 0)[0] \
+        == pytest.approx(float(render_outlines([refs.outlines[c] for c in "ABab"], 64).mean()), abs=1e-6)
+
+
+def test_the_blend_follows_the_reference_distances(studio):
+    refs = _font_refs(studio, 1200)
+    rank = retrieval.by_references(studio.nearest, studio.style_map, refs, studio.encode(refs))
+    img64, img256 = studio.images(studio.encode(refs))
+    tgt = target.blend(studio.nearest, studio.style_map, rank, studio.chars, img64, img256, synth_distance=0.03)
+    # the twin (distance 0) carries the weight: the target is its own glyph, not the image
+    assert tgt.weights[1][1] > 0.99
+    row = int(studio.style_map.meta[int(rank.order[0])]["row"])
+    j = studio.chars.index("g")
+    own = render_outlines([studio.nearest.outline(row, "g")], 256)[0]
+    assert np.abs(tgt.images256[j] - own).mean() < 0.002 < np.abs(img256[j] - own).mean()
+    # equal distances: an even mix
+    w = target.weights(0.02, [0.02, 0.02])
+    assert np.allclose(w, 1 / 3)
+    assert target.weights(0.01, [0.04])[0] > 0.999
+
+
+def test_the_net_at_initialisation_returns_the_retrieved_glyph(studio):
+    net = AnalogyNet(AnalogyConfig(chars=studio.chars, k=2))
+    rows = [int(studio.style_map.meta[i]["row"]) for i in (40, 41, 42)]
+    glyphs = torch.from_numpy(render_outlines([studio.nearest.outline(r, "R") for r in rows], 64))
+    S, R = glyphs[:1], glyphs[1:][None]
+    pairs = torch.rand(1, 4, 3, 64, 64)
+    style = net.style(pairs, torch.ones(1, 4, dtype=torch.bool))
+    char = torch.tensor([studio.chars.index("R")])
+    # the closest retrieved font is far closer than the synthesized image: its glyph comes back
+    out = net(S, R, torch.ones(1, 2), torch.tensor([[0.05, 0.0, 0.04]]), style, char)
+    assert torch.abs(out[0] - R[0, 0]).max() < 1e-3
+    assert torch.abs(out[0] - S[0]).mean() > 0.01
+    # a glyph the closest font lacks is taken from the next
+    out = net(S, R, torch.tensor([[0.0, 1.0]]), torch.tensor([[0.05, 0.0, 0.04]]), style, char)
+    assert torch.abs(out[0] - R[0, 1]).mean() < 0.01
+
+
+def test_training_retrieval_never_returns_the_fonts_own_family(dejavu_dataset):
+    split = load_split(dejavu_dataset, "train", None)
+    truth = np.stack([np.asarray(split.get("images", r)) for r in range(len(split))])
+    families = [_family(f) for f in split.fonts]
+    assert len(set(families)) < len(families)  # some family has several fonts: the test can fail
+    latents = truth[:, :4].reshape(len(truth), -1)[:, ::97].astype(np.float32) / 255  # codes near by looks
+    rows, dist = _retrieve_train(latents, truth, families, [0, 1, 26, 27], k=2, shortlist=len(truth) - 1)
+    for f in range(len(truth)):
+        assert all(families[r] != families[f] for r in rows[f])
+        assert np.all(np.diff(dist[f]) >= 0)
+
+
+def test_a_twins_glyphs_win_when_the_references_are_the_twins(studio, dejavu_serif):
+    """DejaVu Serif is a training font: given its A B a b, the pool's winners are its own
+    glyphs as they are, and the font comes back as DejaVu Serif draws it."""
+    d = design(studio, "few-shot", font=dejavu_serif, chars="ABab")
+    res = make_font(studio, d, samples=4)
+    assert res.retrieval.by == "references" and res.retrieval.twin
+    assert res.nearest[0][0] == "DejaVu Serif"
+    others = [c for c in LETTERS if c not in "ABab"]
+    won = [c for c in others if res.pool[c][res.choice[c]].detail == "DejaVu Serif" and res.pool[c][res.choice[c]].frozen]
+    assert len(won) >= 0.9 * len(others), sorted(set(others) - set(won))
+    own = open_font(dejavu_serif)[0]
+    truth = render_outlines([own.outline(c) for c in others], 256)
+    made = render_outlines([res.final[c] for c in others], 256)
+    assert float(np.abs(made - truth).mean()) < 0.002
+    # the target the candidates were judged against is DejaVu Serif's drawing (and that of
+    # the corpus' other fonts that draw the same A B a b), not the synthesized image
+    assert res.target[0][0] == "synthesized" and res.target[0][1] < 0.01
+    assert res.target[1][0] == "DejaVu Serif" and res.target[1][1] > 0.2
+    # and the font names where its glyphs come from, with DejaVu Serif's licence
+    borrowed = {b["font"]: b for b in fontmeta.provenance(res)["borrowed"]}
+    assert set(won) <= set(borrowed["DejaVu Serif"]["chars"]) and "Bitstream" in borrowed["DejaVu Serif"]["license"]
