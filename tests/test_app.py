@@ -16,6 +16,7 @@ import pytest
 from fontTools.ttLib import TTFont
 from PIL import Image
 
+from conftest import build_cff_font
 from model.outline.fonts import open_font
 from model.outline.glyph import CHARS, path_data, render, svg_document, svg_filename
 from model.report.preview import interpolate
@@ -262,18 +263,21 @@ def test_fewshot_from_a_font_file(app, client, dejavu_sans):
         assert json.loads(z.read("summary.json"))["references"] == list("ABab")
 
 
-def test_the_regenerate_checkbox_draws_the_references_anew(app, client, dejavu_sans):
+def test_the_regenerate_checkbox_draws_the_references_anew(app, client, dejavu_sans, tmp_path):
     """By default the uploaded font's A B a b come back as given (source "reference", the
-    font's own outlines in the zip); ticked, "regenerate" makes them generated glyphs."""
+    font's own outlines in the zip); ticked, "regenerate" makes them generated glyphs. (A
+    slanted DejaVu Sans: a design no training font draws, so a generated glyph is not the
+    given one; DejaVu Sans itself is a training font, whose own a would come back.)"""
     url, studio, _ = app
-    kept = _named(client.predict(handle_file(dejavu_sans), ["A", "B", "a", "b"], False, 0, 2, "", False,
+    font = build_cff_font(str(tmp_path / "Slanted.otf"), dejavu_sans, family="Slanted Sans", slant=0.25)
+    kept = _named(client.predict(handle_file(font), ["A", "B", "a", "b"], False, 0, 2, "", False,
                                  api_name="/fewshot_font"))
-    anew = _named(client.predict(handle_file(dejavu_sans), ["A", "B", "a", "b"], False, 0, 2, "", True,
+    anew = _named(client.predict(handle_file(font), ["A", "B", "a", "b"], False, 0, 2, "", True,
                                  api_name="/fewshot_font"))
     src = lambda out: dict(re.findall(r'data-char="([^"]*)" data-source="(\w+)"', out["grid"]))  # noqa: E731
     assert [src(kept)[c] for c in "ABab"] == ["reference"] * 4
     assert all(src(anew)[c] != "reference" for c in "ABab"), src(anew)
-    face = open_font(dejavu_sans)[0]
+    face = open_font(font)[0]
     for out, same in ((kept, True), (anew, False)):
         with _zip(url, out) as z:
             d = re.search(r'd="([^"]*)"', z.read("svg/a.svg").decode()).group(1)
