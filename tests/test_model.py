@@ -105,8 +105,10 @@ def test_bf16_autocast_trains(dejavu_dataset, tmp_path):
     train("main", train_args(dejavu_dataset, bf16, max_steps=50, config=cfg, amp="bf16"))
     a, log = read_log(fp32)[0], [r for r in read_log(bf16) if "total" in r]
     assert a["amp"] == "fp32" and log[0]["amp"] == "bf16"
+    # bf16 ran: the first step differs from fp32's somewhere (a term computed in fp32 under
+    # autocast, e.g. the command cross-entropy, can agree to the log's 5 decimals on some CPUs)
+    assert any(log[0][t] != a[t] for t in ("l1", "ce", "mdn", "kl")), "bf16 gave exactly the fp32 values"
     for term in ("l1", "ce", "mdn", "kl"):
-        assert log[0][term] != a[term], f"{term}: bf16 gave exactly the fp32 value"
         assert abs(log[0][term] - a[term]) < 0.05 * abs(a[term]) + 0.02, term
         late = np.mean([r[term] for r in log[-8:]])
         assert late < log[0][term], f"{term}: first {log[0][term]:.4f}, last steps {late:.4f}"

@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from model.data.dataset import load_split
-from model.nets.analogy import AnalogyConfig, AnalogyNet
+from model.nets.analogy import AnalogyConfig, AnalogyNet, load, save
 from model.outline.charset import LETTERS
 from model.outline.fonts import open_font
 from model.outline.glyph import path_data, render, render_outlines
@@ -132,3 +132,31 @@ def test_a_twins_glyphs_win_when_the_references_are_the_twins(studio, dejavu_ser
     # and the font names where its glyphs come from, with DejaVu Serif's licence
     borrowed = {b["font"]: b for b in fontmeta.provenance(res)["borrowed"]}
     assert set(won) <= set(borrowed["DejaVu Serif"]["chars"]) and "Bitstream" in borrowed["DejaVu Serif"]["license"]
+
+
+def test_the_untrained_net_in_the_product_returns_the_blend(studio, tmp_path):
+    """The product's path through the net (``target.synthesize``): a net fresh from
+    initialisation, saved and loaded as a shipped one is, gives the same target as the blend
+    of the same fonts with its τ — at 64² and 256²."""
+    path = str(tmp_path / "analogy.pt")
+    save(path, AnalogyNet(AnalogyConfig(chars=studio.chars, k=4)))
+    net, _ = load(path)
+    refs = _font_refs(studio, 2200)
+    far = float(studio.encode(refs).std())  # any distance: the same for both
+    rank = retrieval.by_references(studio.nearest, studio.style_map, refs, studio.encode(refs))
+    img64, img256 = studio.images(studio.encode(refs))
+    via_net = target.synthesize(net, studio.nearest, studio.style_map, rank, refs, studio.chars, img64, img256,
+                                0.02, retrieval.reference_images(refs))
+    tau = float(net.log_tau.detach().exp())
+    plain = target.blend(studio.nearest, studio.style_map, rank, studio.chars, img64, img256, 0.02, tau=tau, k=4)
+    assert far > 0 and np.abs(via_net.images64 - plain.images64).max() < 1e-3
+    assert np.abs(via_net.images256 - plain.images256).max() < 1e-3
+    assert via_net.weights[-1][0] == "retrieval-conditioned synthesis"
+
+
+def test_a_damaged_net_file_is_named_and_left_out(tmp_path):
+    bad = tmp_path / "analogy.pt"
+    bad.write_bytes(b"not a checkpoint at all")
+    s = Studio(analogy_net=str(bad))
+    assert s.analogy is None and "analogy.pt" in s.analogy_problem and "unreadable" in s.analogy_problem
+    assert Studio(analogy_net=str(tmp_path / "none.pt")).analogy is None

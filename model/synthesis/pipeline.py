@@ -322,7 +322,8 @@ def fine_stage(res: Result, items: list) -> None:
         start = [x.outline if x.stage == "coarse" else x.raw for _, x in free]
         fine, after, _ = refine_batch(start, t256[:len(free)], **FINE)
         fine = [remove_overlaps(o) for o in fine]
-    fine, after = list(fine) + [x.raw for _, x in frozen], list(after) + list(raw_l1[len(free):])
+    # a retrieved font's own glyph stays as drawn, only its overlaps removed (font hygiene)
+    fine, after = list(fine) + [remove_overlaps(x.raw) for _, x in frozen], list(after) + list(raw_l1[len(free):])
     inks = render_outlines(fine, 64).sum((1, 2))
     for (c, x), o, v, r, k in zip(items, fine, after, raw_l1, inks):
         x.outline, x.stage, x.ink = o, "fine", float(k)

@@ -94,7 +94,7 @@ def synthesize(net, nearest, style_map, ranking, refs, chars: str, img64: np.nda
     ``ref_images``: the references at 64² in ``refs.chars`` order."""
     if ranking is None or ranking.by != "references" or nearest is None:
         return Target(img64, img256, [("synthesized", 1.0)])
-    k, tau = net.cfg.k, float(net.log_tau.exp())
+    k, tau = net.cfg.k, float(net.log_tau.detach().exp())
     idx, dist = ranking.nearest(k)
     drawn, have = _retrieved(nearest, style_map, idx, chars)
     small = _pool4(drawn.reshape(-1, 256, 256)).reshape(len(idx), len(chars), 64, 64)

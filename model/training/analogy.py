@@ -309,7 +309,7 @@ def train(prepared: str, run: str, minutes: float, steps: int = 20000, lr: float
         opt.step()
         step += 1
         if step % 50 == 0:
-            _log(run, {"step": step, "loss": round(float(loss), 5), "tau": round(float(net.log_tau.exp()), 5)})
+            _log(run, {"step": step, "loss": round(float(loss), 5), "tau": round(float(net.log_tau.detach().exp()), 5)})
         if step % val_every == 0:
             val = validate(net.eval(), prep)
             net.train()
