@@ -124,7 +124,7 @@ def test_counter_contour_makes_a_hole_only_when_opposite():
         else:
             assert (centre == 1).all()
             # the inner contour has ink on both sides: it draws no edge at all
-            assert torch.allclose(img, alone, atol=1e-6)
+            assert torch.allclose(img, alone, atol=1e-5)  # float rounding differs by CPU (2.7e-6 seen)
 
 
 def test_overlapping_contours_leave_no_seam():
