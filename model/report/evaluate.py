@@ -48,6 +48,7 @@ from model.outline.glyph import CHARS, GlyphTensor, command_count, decode, path_
 from model.report import outline_quality as Q
 from model.synthesis.latent import RANDOM_TEMPERATURE, random_latent
 from model.synthesis.pipeline import fine_stage
+from model.synthesis import retrieval
 from model.synthesis.pool import SOURCES
 from model.synthesis.references import References
 from model.synthesis.studio import Studio
@@ -158,8 +159,7 @@ def _retrieved(studio, res) -> list:
     """The closest font of the product's retrieval, as it is ([] where it lacks a glyph)."""
     if res.retrieval is None or studio.nearest is None:
         return [[] for _ in OTHERS]
-    row = int(studio.style_map.meta[int(res.retrieval.order[0])]["row"])
-    return [studio.nearest.outline(row, c) if studio.nearest.has(row, c) else [] for c in OTHERS]
+    return retrieval.font_glyphs(studio.nearest, studio.style_map, res.retrieval.order[0], OTHERS)
 
 
 def _groups(entry: dict, advances: np.ndarray) -> list:

@@ -14,8 +14,8 @@ baselines, each as it is:
 - ``retrieved``: the font the product's retrieval ranks first (``model.synthesis.retrieval``);
 - ``synthesized``: DeepVecFont's own 256² images, and ``target``: the images the candidates
   were judged against.
-Monospace: whether the source is monospace (its letters' advances within 1 %), and whether
-the generated font.otf says so (post.isFixedPitch) with one advance for every letter.
+Monospace: whether the source is monospace (``model.outline.fontinfo``: every letter one
+advance), and whether the generated font.otf says so (post.isFixedPitch) and is.
 """
 from __future__ import annotations
 
@@ -28,20 +28,16 @@ import numpy as np
 from fontTools.ttLib import TTFont
 from tqdm import tqdm
 
+from model.outline import fontinfo
 from model.outline.charset import LETTERS
 from model.outline.fonts import open_font
 from model.outline.glyph import command_count, render_outlines
+from model.report.evaluate import iou
 from model.synthesis import retrieval
 from model.synthesis.pipeline import design, make_font
 
 REFS = "ABab"
 OTHERS = [c for c in LETTERS if c not in REFS]
-
-
-def _iou(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    a, b = a > 0.5, b > 0.5
-    union = (a | b).sum((1, 2))
-    return np.where(union > 0, (a & b).sum((1, 2)) / np.maximum(union, 1), 1.0)
 
 
 def lookup(studio, refs, batch: int = 256) -> tuple[int, float]:
@@ -53,16 +49,6 @@ def lookup(studio, refs, batch: int = 256) -> tuple[int, float]:
                                                       list(refs.chars), images)
                         for s in range(0, len(every), batch)])
     return int(np.argmin(d)), float(d.min())
-
-
-def _font_glyphs(studio, i: int, chars) -> list:
-    row = int(studio.style_map.meta[i]["row"])
-    return [studio.nearest.outline(row, c) if studio.nearest.has(row, c) else [] for c in chars]
-
-
-def _monospace(advances: list) -> bool:
-    adv = np.asarray(advances, np.float64)
-    return bool(adv.size and adv.min() > 0 and adv.max() - adv.min() <= 0.01 * adv.max())
 
 
 def evaluate_font(studio, path: str, samples: int = 20) -> dict:
@@ -78,8 +64,9 @@ def evaluate_font(studio, path: str, samples: int = 20) -> dict:
     retrieved = int(res.retrieval.order[0])
     slots = [studio.chars.index(c) for c in OTHERS]
     imgs = {"pool": render_outlines([res.final[c] for c in OTHERS], 256),
-            "lookup": render_outlines(_font_glyphs(studio, found, OTHERS), 256),
-            "retrieved": render_outlines(_font_glyphs(studio, retrieved, OTHERS), 256),
+            "lookup": render_outlines(retrieval.font_glyphs(studio.nearest, studio.style_map, found, OTHERS), 256),
+            "retrieved": render_outlines(retrieval.font_glyphs(studio.nearest, studio.style_map, retrieved, OTHERS),
+                                         256),
             "synthesized": res.synthesized[1][slots] if res.synthesized else res.images256[slots],
             "target": res.images256[slots]}
     row = {"font": face.metadata.get("full_name") or os.path.basename(path), "seconds": round(seconds, 1),
@@ -87,7 +74,7 @@ def evaluate_font(studio, path: str, samples: int = 20) -> dict:
            "retrieved_font": studio.style_map.meta[retrieved]["full_name"]}
     for m, im in imgs.items():
         row[f"l1_{m}"] = float(np.abs(im - truth).mean())
-        row[f"iou_{m}"] = float(_iou(im, truth).mean())
+        row[f"iou_{m}"] = float(iou(im, truth).mean())
     row["command_ratio"] = float(sum(command_count(res.final[c]) for c in OTHERS) /
                                  max(1, sum(command_count(face.outline(c)) for c in OTHERS)))
     if extras:
@@ -96,13 +83,11 @@ def evaluate_font(studio, path: str, samples: int = 20) -> dict:
         row["extras_written"] = sum(bool(res.final.get(c)) for c in extras)
         row["l1_extras"] = float(np.abs(render_outlines([res.final.get(c) or [] for c in extras], 256)
                                         - ex_truth).mean())
-    row["source_monospace"] = _monospace([face.advance(c) for c in LETTERS])
+    row["source_monospace"] = bool(face.info().fixed_pitch)
     with tempfile.TemporaryDirectory(prefix="dvf-unseen-") as tmp:
         studio.write(res, os.path.join(tmp, "font"), "Unseen Eval")
         otf = TTFont(os.path.join(tmp, "font", "font.otf"))
-        cmap, hmtx = otf.getBestCmap(), otf["hmtx"]
-        row["generated_monospace"] = bool(otf["post"].isFixedPitch) and _monospace(
-            [hmtx[cmap[ord(c)]][0] for c in LETTERS if ord(c) in cmap])
+        row["generated_monospace"] = bool(otf["post"].isFixedPitch) and fontinfo.from_ttfont(otf).fixed_pitch
     return row
 
 

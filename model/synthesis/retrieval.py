@@ -101,6 +101,12 @@ def retrieve(studio, z: np.ndarray, refs=None) -> Retrieval | None:
     return by_code(studio.style_map, z)
 
 
+def font_glyphs(nearest, style_map, i: int, chars) -> list:
+    """Style-map font ``i``'s own outlines of ``chars`` ([] for a glyph it lacks)."""
+    row = int(style_map.meta[int(i)]["row"])
+    return [nearest.outline(row, c) if nearest.has(row, c) else [] for c in chars]
+
+
 def nearest(style_map, z: np.ndarray, k: int, ranking: Retrieval | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The ``k`` closest fonts of ``ranking`` where there is one, else the ``k`` nearest in code."""
     return ranking.nearest(k) if ranking is not None else style_map.nearest(z, k)

@@ -68,6 +68,11 @@ def _mix(img: np.ndarray, drawn: np.ndarray, have: np.ndarray, w: np.ndarray) ->
             ).astype(np.float32)
 
 
+def _names(style_map, idx, w) -> list:
+    """[(source, weight)]: the synthesized images first, then the fonts ``idx``."""
+    return [("synthesized", float(w[0]))] + [(style_map.meta[int(i)]["full_name"], float(x)) for i, x in zip(idx, w[1:])]
+
+
 def blend(nearest, style_map, ranking, chars: str, img64: np.ndarray, img256: np.ndarray,
           synth_distance: float, tau: float = TAU, k: int = K) -> Target:
     """The target of the module's text for the characters ``chars`` (the images' order)."""
@@ -81,7 +86,7 @@ def blend(nearest, style_map, ranking, chars: str, img64: np.ndarray, img256: np
     idx, w = np.asarray(idx)[keep], np.concatenate([w[:1], w[1:][keep]])
     drawn, have = _retrieved(nearest, style_map, idx, chars)
     small = _pool4(drawn.reshape(-1, 256, 256)).reshape(len(idx), len(chars), 64, 64)
-    names = [("synthesized", float(w[0]))] + [(style_map.meta[int(i)]["full_name"], float(x)) for i, x in zip(idx, w[1:])]
+    names = _names(style_map, idx, w)
     return Target(_mix(img64, small, have, w), _mix(img256, drawn, have, w), names)
 
 
@@ -116,5 +121,5 @@ def synthesize(net, nearest, style_map, ranking, refs, chars: str, img64: np.nda
                                            mode="bilinear")[:, 0].numpy()
     w = weights(synth_distance, dist[:len(idx)], tau)
     out256 = np.clip(_mix(img256, drawn, have[:len(idx)], w) + edit, 0.0, 1.0)
-    names = [("synthesized", float(w[0]))] + [(style_map.meta[int(i)]["full_name"], float(x)) for i, x in zip(idx, w[1:])]
+    names = _names(style_map, idx, w)
     return Target(out.numpy(), out256.astype(np.float32), names + [("retrieval-conditioned synthesis", 1.0)])
