@@ -176,3 +176,47 @@ def test_a_lumpy_candidate_loses_to_a_clean_one_that_draws_nearly_as_close(setup
         x.score = pipeline.fine_score(res, "o", x)
     pipeline._pick(res, "o")
     assert res.pool["o"][res.choice["o"]].detail == "clean"
+
+
+def test_the_expected_turning_follows_how_much_the_references_turn(setup):
+    """References that turn more than their nearest fonts' same letters (lumpier or more
+    detailed: here DejaVu Sans's A B a b wiggled) raise every letter's expected turning by the
+    median ratio; plain DejaVu Sans's barely move it; and the ratio is bounded."""
+    from model.outline.turning import turning
+    from model.synthesis.letter_check import STYLE_RANGE, styled
+    from model.synthesis.references import References
+
+    studio, face, check = setup
+    plain = studio.references_from_font(SANS, "ABab")
+    wiggly = References(list("ABab"), {c: _wiggled(face.outline(c), 0.012, seed=i) for i, c in enumerate("ABab")})
+    ratio = float(np.median([turning(wiggly.outlines[c]) / check.turning[c] for c in "ABab"]))
+    assert ratio > 1.15
+    up = styled(check.turning, wiggly)
+    assert abs(up["o"] / check.turning["o"] - min(ratio, STYLE_RANGE[1])) < 1e-6
+    same = styled(check.turning, plain)
+    assert abs(same["o"] / check.turning["o"] - 1) < 0.15
+    assert styled(check.turning, None) == check.turning
+    far = References(list("ABab"), {c: _wiggled(face.outline(c), 0.05, seed=i) for i, c in enumerate("ABab")})
+    assert styled(check.turning, far)["o"] / check.turning["o"] == pytest.approx(STYLE_RANGE[1])
+
+
+def test_a_lumpy_trace_that_fits_best_at_64_does_not_take_the_fine_stage_alone(setup):
+    """The 64² score charges lumps as the fine score does: against an image of the lumpy o
+    itself, which it fits exactly, the lumpy o still scores behind a clean o that fits it less
+    well by less than its lumps cost, and the fine stage takes the clean one
+    (``pipeline.coarse_stage``, ``pipeline._survivors``; both judged as they are)."""
+    from model.outline.glyph import render_outlines
+
+    studio, face, _ = setup
+    clean, lumpy = face.outline("o"), _wiggled(face.outline("o"), 0.01)
+    refs = studio.references_from_font(SANS, "ABab")
+    res = studio.generate(studio.encode(refs), refs, samples=2, refine=False, seed=0)
+    gap = res.check.lumpiness("o", lumpy) - res.check.lumpiness("o", clean)
+    res.images256[res.slot("o")] = render_outlines([lumpy], 256)[0]
+    res.images64[res.slot("o")] = render_outlines([lumpy], 64)[0]
+    res.pool["o"] = [P.Candidate("trace", "lumpy", lumpy, frozen=True), P.Candidate("nearest", "clean", clean, frozen=True)]
+    pipeline.coarse_stage(res, [("o", x) for x in res.pool["o"]])
+    x = {c.detail: c for c in res.pool["o"]}
+    assert x["lumpy"].l1 < x["clean"].l1 < x["lumpy"].l1 + pipeline.TURN_WEIGHT * gap
+    assert x["clean"].coarse_score < x["lumpy"].coarse_score
+    assert [c.detail for ch, c in pipeline._survivors(res, False) if ch == "o"] == ["clean"]

@@ -169,3 +169,47 @@ def test_fontforge_finds_no_overlap_no_missing_extremum_in_a_messy_font(tmp_path
     counts = fontforge_counts(path)  # FontForge's validate, scripted (model.report.outline_quality)
     assert counts is not None, "FontForge did not run"
     assert counts["self_intersecting"] == 0 and counts["missing_extrema"] == 0 and counts["wrong_direction"] == 0
+
+
+def _square_with(extra: list, contour: list) -> list:
+    """A canvas outline: ``contour`` (its points, lines, or ('c', c1, c2, p) curves) plus the
+    contours of ``extra``."""
+    from model.outline.glyph import CURVE, LINE
+
+    def closed(pts):
+        segs = [(CURVE, q[1], q[2], q[3]) if q[0] == "c" else (LINE, None, None, q) for q in pts[1:]]
+        return (pts[0], segs + [(LINE, None, None, pts[0])])
+
+    return [closed(contour)] + [closed(c) for c in extra]
+
+
+def test_needles_pinches_and_spikes_of_a_trace_leave_no_self_intersection(tmp_path):
+    """What traces leave behind once pathops has merged and rounding has snapped them: a
+    needle out of a stroke and back (two lines), a needle touching the glyph at one point (a
+    pinch after the merge: Manrope's J), a short curve that turns straight back (JetBrains
+    Mono's ?). FontForge's validate finds no glyph self-intersecting, and the ink is the
+    square's."""
+    square = [(0.3, 0.3), (0.7, 0.3), (0.7, 0.7), (0.3, 0.7)]
+    outlines = {
+        "N": _square_with([], [(0.3, 0.3), (0.7, 0.3), (0.7, 0.5), (0.95, 0.501), (0.7, 0.502), (0.7, 0.7),
+                               (0.3, 0.7)]),
+        "P": _square_with([[(0.7, 0.7), (0.9, 0.95), (0.905, 0.95)]], square),
+        "S": _square_with([], [(0.3, 0.3), (0.722, 0.3), ("c", (0.714, 0.3), (0.70, 0.301), (0.70, 0.306)),
+                               (0.7, 0.7), (0.3, 0.7)]),
+        "O": _square_with([], square),
+    }
+    path = build_otf(str(tmp_path / "spiky.otf"), outlines, {c: 1.0 for c in outlines})
+    counts = fontforge_counts(path)
+    assert counts is not None, "FontForge did not run"
+    assert counts["self_intersecting"] == 0, counts
+    font = TTFont(path)
+    gs = font.getGlyphSet()
+    from fontTools.pens.areaPen import AreaPen
+
+    def area(name):
+        pen = AreaPen()
+        gs[name].draw(pen)
+        return abs(pen.value)
+
+    for c in "NPS":
+        assert abs(area(c) - area("O")) < 0.02 * area("O"), (c, area(c), area("O"))

@@ -50,3 +50,32 @@ def test_without_the_projection_the_same_refinement_bends_them(refined):
     assert max(worst) > 2.0, worst
     # keeping the structure costs little fidelity
     assert float(np.mean(after)) <= float(np.mean(after_free)) * 1.25 + 0.002, (after, after_free)
+
+
+def _disorder(outline) -> float:
+    """The summed ``disorder`` of an outline's curves (handles out of order along the chord)."""
+    from model.synthesis.refine import disorder, segments_from_points
+
+    p = parametrise(outline)
+    seg = segments_from_points(torch.from_numpy(p.points), torch.from_numpy(p.segs))
+    return float((disorder(seg) * torch.from_numpy(p.segs[:, 1] >= 0)).sum())
+
+
+def test_curves_keep_their_handles_in_order_and_do_not_loop():
+    """DejaVu Sans's a, g and Q pulled onto DejaVu Serif's images at 64² (the pool's first
+    stage): without the order term their handles cross along the chord (how a nearly straight
+    curve becomes a loop, which the outline's turning then counts); with it they stay in order,
+    for the same L1."""
+    from model.outline.turning import turning
+
+    sans, serif = open_font("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")[0], open_font(SERIF)[0]
+    chars = "agQ"
+    start = [sans.outline(c) for c in chars]
+    assert sum(map(_disorder, start)) == 0.0
+    target = torch.from_numpy(render([path_data(serif.outline(c)) for c in chars], 256))
+    loose, l1_loose, _ = refine_batch(start, target, steps=(20,), sizes=(64,), order=0.0)
+    kept, l1_kept, _ = refine_batch(start, target, steps=(20,), sizes=(64,))
+    assert sum(map(_disorder, loose)) > 0.05
+    assert sum(map(_disorder, kept)) < 0.2 * sum(map(_disorder, loose))
+    assert l1_kept.mean() < 1.1 * l1_loose.mean()
+    assert sum(turning(o) for o in kept) < sum(turning(o) for o in loose)

@@ -5,10 +5,13 @@ font. The dataset shards hold them as float tensors (~90 MB for the letters); th
 keeps only what decoding needs:
 
 - ``types``: uint8, one per drawing command (MOVE, LINE, CURVE), glyph after glyph;
-- ``coords_xy``: int16 (2, points), the absolute points of those commands (1 for a move or
+- ``coords_zz``: uint8 (2, points), the absolute points of those commands (1 for a move or
   line, 3 for a curve) quantised to 1/``SCALE`` of the canvas (1/1024: a quarter pixel at
-  256², 1.2 units of a 1000-unit em), delta-coded along the stream and stored x plane then y
-  plane, which zlib squeezes well;
+  256², 1.2 units of a 1000-unit em), delta-coded along the stream, x plane then y plane,
+  each delta zigzag-coded (0, −1, 1, −2, … → 0, 1, 2, 3, …) into one byte; the 7 % that do not
+  fit are ``ESCAPE`` there and follow in order in ``coords_escape`` (int16). zlib squeezes
+  this layout to 18.8 MB where the same deltas as int16 planes (``coords_xy``, still read)
+  took 22.6;
 - ``glyph_commands``: uint16, each glyph's command count (font-major, ``len(chars)`` per
   font); the glyphs' offsets into both streams follow from it and from ``types``;
 - ``rows``: the training-split row of each font (the style map's ``meta[i]["row"]``), and
@@ -39,6 +42,7 @@ from model.outline.glyph import CURVE, END, LINE, MOVE, OutlinePen
 DEFAULT_PATH = DEFAULT_NEAREST
 SCALE = 1024.0  # quantisation steps per canvas side (1/4 px at 256²)
 OLD_SCALE = 4096.0  # assets packed before the compact format: ``coords`` (points, 2) at 1/4096
+ESCAPE = 255  # a zigzag-coded delta too large for a byte
 
 
 def _glyph_points(t, a, p, n: int) -> list:
@@ -77,9 +81,11 @@ def pack(data: str, out: str, split_name: str = "train", progress: bool = True, 
     if len(delta) and np.abs(delta).max() >= 2 ** 15:
         raise ValueError(f"coordinates out of the int16 delta range ({np.abs(delta).max() / SCALE:.2f} canvas)")
     have = present.sum(0)
+    zz, escape = zigzag_bytes(np.ascontiguousarray(delta.T))
     arrays = {
         "types": np.concatenate(types_out) if types_out else np.zeros(0, np.uint8),
-        "coords_xy": np.ascontiguousarray(delta.astype(np.int16).T),
+        "coords_zz": zz,
+        "coords_escape": escape,
         "glyph_commands": np.diff(np.asarray(cmd_start, np.int64)).astype(np.uint16),
         "rows": np.asarray([f["row"] for f in split.fonts], np.int32),
         "names": np.asarray([display_names(f)["full_name"] for f in split.fonts], dtype=str),
@@ -92,6 +98,26 @@ def pack(data: str, out: str, split_name: str = "train", progress: bool = True, 
     return {"fonts": len(split), "chars": len(chars), "glyphs": int(present.sum()), "bytes": os.path.getsize(out)}
 
 
+def zigzag_bytes(delta: np.ndarray) -> tuple:
+    """Signed deltas → (uint8 zigzag codes, ``ESCAPE`` where one does not fit; the int16
+    deltas of those, in order)."""
+    d = delta.astype(np.int64)
+    zz = (d << 1) ^ (d >> 63)
+    fits = zz < ESCAPE
+    return np.where(fits, zz, ESCAPE).astype(np.uint8), d[~fits].astype(np.int16)
+
+
+def from_zigzag(zz: np.ndarray, escape: np.ndarray) -> np.ndarray:
+    """The inverse of ``zigzag_bytes``: int64 deltas of ``zz``'s shape."""
+    z = zz.astype(np.int64)
+    d = (z >> 1) ^ -(z & 1)
+    far = zz == ESCAPE
+    if int(far.sum()) != len(escape):
+        raise ValueError("the asset's escaped coordinates do not match their codes")
+    d[far] = escape
+    return d
+
+
 class NearestOutlines:
     """Read side of the asset: ``outline(row, char)`` → the training font's outline.
 
@@ -101,8 +127,10 @@ class NearestOutlines:
 
     def __init__(self, arrays: dict):
         self.types = arrays["types"]
-        if "coords_xy" in arrays:  # the compact format
-            self.points = np.cumsum(arrays["coords_xy"].T.astype(np.int64), axis=0) / SCALE
+        if "coords_zz" in arrays or "coords_xy" in arrays:  # the compact formats
+            delta = from_zigzag(arrays["coords_zz"], arrays["coords_escape"]) if "coords_zz" in arrays \
+                else arrays["coords_xy"].astype(np.int64)
+            self.points = np.cumsum(delta.T, axis=0) / SCALE
             self.cmd_start = np.concatenate([[0], np.cumsum(arrays["glyph_commands"].astype(np.int64))])
             per_command = np.where(self.types == CURVE, 3, 1)
             ends = np.concatenate([[0], np.cumsum(per_command)])
@@ -164,8 +192,8 @@ class NearestOutlines:
     def outline(self, row: int, char: str):
         """The outline of ``char`` in the font of dataset row ``row`` ([] where it lacks it)."""
         g = self.row_index[int(row)] * len(self.chars) + self.slot[char]
-        types = self.types[self.cmd_start[g]:self.cmd_start[g + 1]]
-        pts = self.points[self.pt_start[g]:self.pt_start[g + 1]]
+        types = self.types[self.cmd_start[g]:self.cmd_start[g + 1]].tolist()
+        pts = [tuple(p) for p in self.points[self.pt_start[g]:self.pt_start[g + 1]].tolist()]
         pen = OutlinePen()
         k = 0
         opened = False
@@ -173,14 +201,14 @@ class NearestOutlines:
             if t == MOVE:
                 if opened:
                     pen.closePath()
-                pen.moveTo(tuple(pts[k]))
+                pen.moveTo(pts[k])
                 opened = True
                 k += 1
             elif t == LINE:
-                pen.lineTo(tuple(pts[k]))
+                pen.lineTo(pts[k])
                 k += 1
             else:
-                pen.curveTo(tuple(pts[k]), tuple(pts[k + 1]), tuple(pts[k + 2]))
+                pen.curveTo(pts[k], pts[k + 1], pts[k + 2])
                 k += 3
         if opened:
             pen.closePath()

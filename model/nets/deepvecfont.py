@@ -287,6 +287,16 @@ class NeuralRasterizer(nn.Module):
         return self.dec(torch.relu(self.fc(torch.cat([pooled, out[:, -1]], -1))))
 
 
+class Nearest2x(nn.Module):
+    """Nearest-neighbour 2× upsampling as a broadcast view (the same values as
+    ``nn.Upsample(scale_factor=2)``, which runs 4× slower on this CPU: 0.33 s for the 75
+    glyphs' SR feature maps)."""
+
+    def forward(self, x):
+        n, c, h, w = x.shape
+        return x[:, :, :, None, :, None].expand(n, c, h, 2, w, 2).reshape(n, c, 2 * h, 2 * w)
+
+
 class SuperResolution(nn.Module):
     """U-Net 64² → 256². The convolutions work at 64² and below (a CPU cannot afford many
     channels at 256²); a pixel shuffle lifts the result to 256², where it corrects the
@@ -299,7 +309,7 @@ class SuperResolution(nn.Module):
         self.e2 = conv_block(b, 2 * b)  # 32
         self.e3 = conv_block(2 * b, 4 * b)  # 16
         self.u2 = deconv_block(4 * b, 2 * b)  # 32
-        self.u1 = nn.Sequential(nn.Upsample(scale_factor=2, mode="nearest"),
+        self.u1 = nn.Sequential(Nearest2x(),
                                 nn.Conv2d(4 * b, b, 3, 1, 1), nn.ReLU(inplace=True))  # 64
         self.head = nn.Sequential(nn.Conv2d(2 * b, 16, 3, 1, 1), nn.PixelShuffle(4))  # 256
 
@@ -414,11 +424,18 @@ class DeepVecFont(nn.Module):
         return types.view(N, n, -1), args.view(N, n, cfg.rows, 6)
 
 
+def _draw(probs, generator=None):
+    """One index per row of ``probs`` (…, K), by the inverse of its cumulative sum at a
+    uniform draw (the distribution ``torch.multinomial`` samples, at a fraction of its cost
+    on a CPU for thousands of short rows)."""
+    u = torch.rand((*probs.shape[:-1], 1), generator=generator, device=probs.device, dtype=probs.dtype)
+    return (probs.cumsum(-1) < u).sum(-1).clamp(max=probs.shape[-1] - 1)
+
+
 def sample_categorical(logits, temperature, generator=None):
     if temperature <= 1e-4:
         return logits.argmax(-1)
-    probs = torch.softmax(logits / temperature, -1)
-    return torch.multinomial(probs, 1, generator=generator)[:, 0]
+    return _draw(torch.softmax(logits / temperature, -1), generator)
 
 
 def sample_mdn(pi, mu, log_sigma, temperature, generator=None):
@@ -427,8 +444,7 @@ def sample_mdn(pi, mu, log_sigma, temperature, generator=None):
     if temperature <= 1e-4:
         k = pi.argmax(-1, keepdim=True)
         return mu.gather(-1, k)[..., 0]
-    probs = torch.softmax(pi / temperature, -1)
-    k = torch.multinomial(probs.flatten(0, 1), 1, generator=generator).view(*pi.shape[:2], 1)
+    k = _draw(torch.softmax(pi / temperature, -1), generator)[..., None]
     m = mu.gather(-1, k)[..., 0]
     s = log_sigma.gather(-1, k)[..., 0].exp() * math.sqrt(temperature)
     noise = torch.randn(m.shape, generator=generator, device=m.device, dtype=m.dtype)

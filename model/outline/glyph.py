@@ -33,6 +33,7 @@ from typing import Iterable, Sequence
 import cairocffi
 import cairosvg
 import numpy as np
+from fontTools.pens.areaPen import AreaPen
 from fontTools.pens.cairoPen import CairoPen
 from fontTools.pens.basePen import BasePen
 from fontTools.pens.transformPen import TransformPen
@@ -151,32 +152,12 @@ def outline_from_drawable(draw, glyph_set, units_per_em: float, advance: float):
 # --------------------------------------------------------------------- canonical form
 
 
-def _flatten(start, segments, steps=8):
-    pts = [start]
-    cur = start
-    for kind, c1, c2, p in segments:
-        if kind == CURVE:
-            for i in range(1, steps + 1):
-                t = i / steps
-                u = 1 - t
-                pts.append((
-                    u**3 * cur[0] + 3 * u * u * t * c1[0] + 3 * u * t * t * c2[0] + t**3 * p[0],
-                    u**3 * cur[1] + 3 * u * u * t * c1[1] + 3 * u * t * t * c2[1] + t**3 * p[1],
-                ))
-        else:
-            pts.append(p)
-        cur = p
-    return pts
-
-
 def signed_area(contour) -> float:
-    """Shoelace area of the flattened contour, in canvas units (positive = clockwise on
-    screen, since y points down)."""
-    pts = _flatten(*contour)
-    a = 0.0
-    for (x0, y0), (x1, y1) in zip(pts, pts[1:] + pts[:1]):
-        a += x0 * y1 - x1 * y0
-    return 0.5 * a
+    """The contour's exact area in canvas units (fontTools' ``AreaPen``: closed form per
+    segment), positive = clockwise on screen, since y points down."""
+    pen = AreaPen()
+    draw_outline([contour], pen)
+    return pen.value
 
 
 def reverse_contour(contour):

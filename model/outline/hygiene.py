@@ -11,11 +11,14 @@ curve's shape (a split reproduces the same curve exactly).
 """
 from __future__ import annotations
 
+import math
+
 import pathops
 from fontTools.misc.bezierTools import solveQuadratic, splitCubicAtT
 from fontTools.pens.areaPen import AreaPen
 from fontTools.pens.basePen import decomposeQuadraticSegment
 from fontTools.pens.filterPen import FilterPen
+from fontTools.pens.perimeterPen import PerimeterPen
 from fontTools.pens.recordingPen import RecordingPen
 from fontTools.pens.reverseContourPen import ReverseContourPen
 from fontTools.pens.roundingPen import RoundingPen
@@ -23,6 +26,9 @@ from fontTools.pens.roundingPen import RoundingPen
 EPS_T = 1e-3  # extrema this near a segment's end are the end point itself
 TINY = 3.5  # font units: a segment ending this near where it starts is noise of the trace
 MIN_AREA = 200.0  # square font units (0.0002 em²): a contour smaller than this is a sliver, not ink
+MIN_WIDTH = 6.0  # font units: a contour whose mean width (2 × area / perimeter) is less is a needle
+SPIKE_COS = -0.985  # a contour turning by more than ~170° at a point: a spike out and back (a needle)
+SPIKE_LEN = 30.0  # font units: a spike's segment this short goes where a curve takes part
 
 
 def extrema_ts(p0, p1, p2, p3) -> list:
@@ -142,6 +148,99 @@ def tidy(rec: RecordingPen) -> RecordingPen:
     return out
 
 
+def _unit(v):
+    n = math.hypot(*v)
+    return (v[0] / n, v[1] / n) if n > 1e-9 else None
+
+
+def _tangents(p0, item) -> tuple:
+    """(start, end) unit directions of one segment from ``p0`` (None where it has no length)."""
+    pts = [p0, *item[1]]
+    start = next((u for q in pts[1:] if (u := _unit((q[0] - p0[0], q[1] - p0[1])))), None)
+    end = next((u for q in reversed(pts[:-1]) if (u := _unit((pts[-1][0] - q[0], pts[-1][1] - q[1])))), None)
+    return start, end
+
+
+def _shifted(item, first: bool, d) -> tuple:
+    """A segment with its first (or last) control point moved by ``d`` (a line: unchanged)."""
+    op, args = item
+    if op == "lineTo":
+        return item
+    args = list(args)
+    k = 0 if first else len(args) - 2
+    if len(args) >= 2:
+        args[k] = (args[k][0] + d[0], args[k][1] + d[1])
+    return op, tuple(args)
+
+
+def _cusp(body, i) -> bool:
+    """Whether the contour turns straight back at the end of ``body[i]``."""
+    t_in = _tangents(body[i - 1][1][-1], body[i])[1]
+    t_out = _tangents(body[i][1][-1], body[i + 1])[0]
+    return bool(t_in and t_out) and t_in[0] * t_out[0] + t_in[1] * t_out[1] < SPIKE_COS
+
+
+def _chord(body, i) -> float:
+    a, b = body[i - 1][1][-1], body[i][1][-1]
+    return math.hypot(b[0] - a[0], b[1] - a[1])
+
+
+def _despike(contour) -> list:
+    """A contour without its spikes, where it goes out and turns straight back (a trace's
+    needle, which FontForge reads as self-intersecting): between two lines the tip goes,
+    however long the needle; where a curve takes part, the shorter of the two segments
+    (if under ``SPIKE_LEN``) goes and its neighbour reaches over it."""
+    body = [item for item in contour if item[0] not in ("closePath", "endPath")]
+    tail = contour[len(body):]
+    i = 1
+    while len(body) > 3 and i < len(body) - 1:
+        if not _cusp(body, i):
+            i += 1
+            continue
+        a, b = body[i - 1][1][-1], body[i][1][-1]
+        c = body[i + 1][1][-1]
+        if body[i][0] == body[i + 1][0] == "lineTo" or _chord(body, i + 1) <= min(_chord(body, i), SPIKE_LEN):
+            # the next segment goes; this one ends where that one ended
+            end = _shifted(body[i], False, (c[0] - b[0], c[1] - b[1]))
+            body[i] = (end[0], (*end[1][:-1], c))
+            del body[i + 1]
+        elif _chord(body, i) <= SPIKE_LEN:
+            # this segment goes; the next starts where it started
+            body[i + 1] = _shifted(body[i + 1], True, (a[0] - b[0], a[1] - b[1]))
+            del body[i]
+        else:
+            i += 1
+            continue
+        i = max(1, i - 1)
+    return body + tail
+
+
+def _unpinch(contour) -> list:
+    """A contour that passes twice through one on-curve point (skia-pathops joins a needle to
+    the stroke it touches that way) → the loops on either side, as contours of their own."""
+    body = [item for item in contour if item[0] not in ("closePath", "endPath")]
+    if len(body) < 3 or body[0][0] != "moveTo":
+        return [contour]
+    seen = {}
+    for i, (op, args) in enumerate(body):
+        pt = args[-1]
+        if pt in seen and not (seen[pt] == 0 and i == len(body) - 1):  # (the last may close on the start)
+            j = seen[pt]  # body[j] and body[i] end at the same point: body[j+1 .. i] is a loop
+            loop = [("moveTo", (pt,))] + body[j + 1:i + 1] + [("closePath", ())]
+            rest = body[:j + 1] + body[i + 1:] + [("closePath", ())]
+            return _unpinch(rest) + _unpinch(loop)
+        seen[pt] = i
+    return [contour]
+
+
+def _width(contour) -> float:
+    """Mean width of a contour: 2 × |area| / perimeter (a needle's is about nothing)."""
+    pen = PerimeterPen()
+    for op, args in contour:
+        getattr(pen, op)(*args)
+    return 2 * abs(_area(contour)) / pen.value if pen.value else 0.0
+
+
 def _area(contour) -> float:
     pen = AreaPen()
     for op, args in contour:
@@ -162,9 +261,10 @@ def clean(rec: RecordingPen) -> RecordingPen:
         simple = rec
     out = RecordingPen()
     pen = ExtremaPen(out)
-    contours = [c for c in map(_drop_tiny, _contours(simple)) if len(c) > 3 and abs(_area(c)) > 0]
-    # slivers go, but never all the ink: a glyph of nothing but thin strokes keeps them
-    kept = [c for c in contours if abs(_area(c)) >= MIN_AREA] or contours
+    pieces = [piece for c in _contours(simple) for piece in _unpinch(_despike(_drop_tiny(c)))]
+    contours = [c for c in map(_despike, pieces) if len(c) > 3 and abs(_area(c)) > 0]
+    # slivers and needles go, but never all the ink: a glyph of nothing but thin strokes keeps them
+    kept = [c for c in contours if abs(_area(c)) >= MIN_AREA and _width(c) >= MIN_WIDTH] or contours
     if not kept:
         return out
     # skia's outer contours run counter-clockwise (y up): the largest contour decides the order
@@ -176,16 +276,25 @@ def clean(rec: RecordingPen) -> RecordingPen:
     return out
 
 
+def _on_curve(rec: RecordingPen) -> set:
+    """The outline's on-curve points (to 1/100 unit)."""
+    return {(round(args[-1][0], 2), round(args[-1][1], 2)) for op, args in rec.value if args and args[-1] is not None}
+
+
 def _crosses(rec: RecordingPen) -> bool:
-    """Whether skia-pathops finds anything to resolve in an outline (a crossing or a loop)."""
-    a, b = pathops.Path(), pathops.Path()
+    """Whether skia-pathops finds anything to resolve in an outline (a crossing, a loop, an
+    overlap): its simplification splits segments where they cross and drops what overlaps,
+    so its on-curve points differ from the outline's (it may reverse contours, start them
+    elsewhere or write a cubic as the quadratic it is: those keep the points)."""
+    path = pathops.Path()
+    simple = RecordingPen()
     try:
-        rec.replay(a.getPen())
-        rec.replay(b.getPen())
-        b.simplify(fix_winding=False, keep_starting_points=True)
+        rec.replay(path.getPen())
+        path.simplify(fix_winding=False, keep_starting_points=True)
+        path.draw(simple)
     except (pathops.PathOpsError, ValueError, TypeError):
         return False
-    return a != b
+    return _on_curve(simple) != _on_curve(rec)
 
 
 def clean_rounded(rec: RecordingPen, round_func, passes: int = 3) -> RecordingPen:

@@ -9,26 +9,30 @@ from __future__ import annotations
 
 import numpy as np
 
-from model.outline.glyph import draw_outline
-from model.outline.kerning import ProfilePen
+from model.outline.glyph import CURVE
+from model.outline.kerning import CURVE_STEPS
 
 STEP = 0.004  # canvas units between resampled points (about 1 px at 256²)
 
 
+_T = np.linspace(0, 1, CURVE_STEPS + 1)[1:, None]
+_BERNSTEIN = np.hstack([(1 - _T) ** 3, 3 * (1 - _T) ** 2 * _T, 3 * (1 - _T) * _T ** 2, _T ** 3])  # (steps, 4)
+
+
 def _contours(outline) -> list:
-    """The outline's contours as polylines (arrays of points), curves flattened."""
-    pen = ProfilePen()
-    draw_outline(outline or [], pen)
-    polys, cur = [], []
-    for x0, y0, x1, y1 in pen.edges:
-        if cur and (abs(cur[-1][0] - x0) > 1e-9 or abs(cur[-1][1] - y0) > 1e-9):
-            polys.append(np.asarray(cur))
-            cur = []
-        if not cur:
-            cur.append((x0, y0))
-        cur.append((x1, y1))
-    if cur:
-        polys.append(np.asarray(cur))
+    """The outline's contours as closed polylines (arrays of points), each curve flattened
+    into ``CURVE_STEPS`` lines as ``model.outline.kerning.ProfilePen`` does (the same points,
+    computed for a whole curve at once)."""
+    polys = []
+    for start, segments in outline or []:
+        pts, cur = [np.asarray([start], float)], start
+        for kind, c1, c2, p in segments:
+            pts.append(_BERNSTEIN @ np.asarray([cur, c1, c2, p], float) if kind == CURVE else np.asarray([p], float))
+            cur = p
+        poly = np.concatenate(pts)
+        if np.any(poly[-1] != poly[0]):
+            poly = np.vstack([poly, poly[:1]])
+        polys.append(poly)
     return polys
 
 

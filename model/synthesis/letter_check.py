@@ -4,7 +4,7 @@ plus a stroke, for having that stroke; a candidate that fails may win its glyph 
 every candidate fails at every stage (``model.synthesis.pipeline`` then falls back to the
 stage at which one passed: an unrefined candidate with its tail beats a refined one without).
 
-``LetterCheck.build(studio, z, chars, images256, ranking)`` gathers, once per font, from the
+``LetterCheck.build(studio, z, chars, images256, ranking, refs)`` gathers, once per font, from the
 ``K`` training fonts closest to the design (``ranking``, ``model.synthesis.retrieval``: by the
 references where there are any; else nearest to the code; their outlines, from the nearest-font asset; nothing
 when they are not near, ``NEAR``: a random draw's nearest fonts are other designs):
@@ -22,9 +22,11 @@ when they are not near, ``NEAR``: a random draw's nearest fonts are other design
   synthesized Q image itself has no ink beyond the O image, where the fonts' own Q have
   0.008–0.025: refinement toward it removes a tail, hence the pipeline's fall-back.)
 - how much each character's outline turns in those fonts (``model.outline.turning``, median
-  of at least ``AGREE``): ``lumpiness`` of a candidate is |log| of its turning over that, which
-  the pipeline's fine score charges (``pipeline.TURN_WEIGHT``): lumpy traces turn more, traces
-  that melted serifs less.
+  of at least ``AGREE``), scaled by how much more or less the references turn than those
+  fonts' same letters (the median ratio, within ``STYLE_RANGE``: a design with more serifs
+  or wigglier strokes than its nearest fonts turns more in every letter): ``lumpiness`` of a
+  candidate is |log| of its turning over that, which the pipeline's 64² and fine scores
+  charge (``pipeline.TURN_WEIGHT``): lumpy traces turn more, traces that melted serifs less.
 The letter bank was tried as a reader here and dropped: on the training fonts' own glyphs it
 reads Q right 63 % of the time, l 64 %, I 69 % (``docs/measurements.md``).
 
@@ -57,6 +59,7 @@ SPECK = 6  # pixels at SIZE²: smaller ink parts and holes are noise (a 256² ``
 PAIRS = {"Q": "O", "G": "C", "R": "P", "E": "F", "h": "n", "j": "i", "y": "v"}  # letter: itself less a stroke
 PAIR_SHARE = 0.3  # less ink beyond its partner than this share of what the nearest fonts' have: the partner
 REACH = 3  # pixels at SIZE² the partner is grown by before the extra ink is counted
+STYLE_RANGE = (0.6, 1.7)  # the references' turning over their nearest fonts' is taken within this
 
 
 def topology(image: np.ndarray, speck: int = SPECK) -> tuple:
@@ -65,11 +68,17 @@ def topology(image: np.ndarray, speck: int = SPECK) -> tuple:
     ink = image > 0.5
     labels, n = ndimage.label(ink)
     parts = int((np.bincount(labels.ravel())[1:] >= speck).sum()) if n else 0
-    bg, m = ndimage.label(~ink)
+    # a background border joins every background part that reaches the edge into one
+    bg, m = ndimage.label(np.pad(~ink, 1, constant_values=True))
     sizes = np.bincount(bg.ravel())
-    edge = set(np.unique(np.concatenate([bg[0], bg[-1], bg[:, 0], bg[:, -1]])).tolist())
-    holes = sum(1 for k in range(1, m + 1) if k not in edge and sizes[k] >= speck)
-    return parts, holes
+    sizes[[0, bg[0, 0]]] = 0
+    return parts, int((sizes >= speck).sum())
+
+
+def topologies(images, speck: int = SPECK) -> list:
+    """``topology`` of each image (labelling them one by one beats one 3-D labelling of the
+    stack: 0.66 against 0.81 ms a 128² glyph)."""
+    return [topology(img, speck) for img in images]
 
 
 def _renders(studio, rows: list, chars: str) -> tuple:
@@ -91,8 +100,8 @@ def _expected(renders: dict) -> dict:
     rendered fonts share one, every structure at least ``ALSO`` of them have (a Q whose tail
     closes a second counter and one whose tail does not are both Q)."""
     seen: dict = {}
-    for (c, _), img in renders.items():
-        seen.setdefault(c, []).append(topology(img))
+    for (c, _), shape in zip(renders, topologies(list(renders.values()))):
+        seen.setdefault(c, []).append(shape)
     out = {}
     for c, tops in seen.items():
         counts = Counter(tops)
@@ -122,6 +131,18 @@ def _pair_gaps(renders: dict, rows: list, chars: str) -> dict:
     return out
 
 
+def styled(turns: dict, refs) -> dict:
+    """The nearest fonts' turning of each character × the median ratio of the references'
+    own turning to those fonts' same letters (``STYLE_RANGE``); as it is without references."""
+    ratios = [turning(refs.outlines[c]) / turns[c] for c in (refs.chars if refs else [])
+              if turns.get(c, 0) > 0 and refs.outlines.get(c)]
+    ratios = [r for r in ratios if r > 0]
+    if not ratios:
+        return turns
+    k = float(np.clip(np.median(ratios), *STYLE_RANGE))
+    return {c: t * k for c, t in turns.items()}
+
+
 def _small(images256: np.ndarray) -> np.ndarray:
     x = torch.from_numpy(np.asarray(images256, np.float32))[:, None]
     return torch.nn.functional.avg_pool2d(x, x.shape[-1] // SIZE)[:, 0].numpy()
@@ -135,7 +156,7 @@ class LetterCheck:
     turning: dict = field(default_factory=dict)  # char → the nearest fonts' median turning of it
 
     @classmethod
-    def build(cls, studio, z, chars: str, images256: np.ndarray, ranking=None) -> "LetterCheck":
+    def build(cls, studio, z, chars: str, images256: np.ndarray, ranking=None, refs=None) -> "LetterCheck":
         sm, near = studio.style_map, studio.nearest
         if sm is None or near is None:
             return cls()
@@ -148,7 +169,7 @@ class LetterCheck:
         gaps = _pair_gaps(renders, rows, chars)
         partners = {c: grow(img) for c, img in zip(gaps, _small(images256[[chars.index(PAIRS[c]) for c in gaps]]))} \
             if gaps else {}
-        return cls(_expected(renders), gaps, partners, turns)
+        return cls(_expected(renders), gaps, partners, styled(turns, refs))
 
     def lumpiness(self, char: str, outline) -> float:
         """|log| of how much more (or less) the outline turns than the nearest fonts' same
@@ -163,9 +184,10 @@ class LetterCheck:
         out = [False] * len(chars)
         if not todo:
             return out
-        for i, img in zip(todo, render_outlines([outlines[i] for i in todo], SIZE)):
+        images = render_outlines([outlines[i] for i in todo], SIZE)
+        for i, img, shape in zip(todo, images, topologies(images)):
             c = chars[i]
-            wrong = c in self.expected and topology(img) not in self.expected[c]
+            wrong = c in self.expected and shape not in self.expected[c]
             if c in self.gaps and not wrong:
                 wrong = extra_ink(img, self.partners[c]) < PAIR_SHARE * self.gaps[c]
             out[i] = bool(wrong)

@@ -13,8 +13,11 @@
   in the pool for ``choose``: refining all 3 kept cost 28 % more time for 0.2 % lower L1 on 6
   unseen fonts; 30 steps at 64² and a margin of 1.5 cost 15–30 % more for no lower L1 on 3
   of them and 2 random draws, ``docs/measurements.md``); per glyph each source's best goes on
-  to 128² and 256² (20 + 10 steps, ``fine_stage``) unless its 64² score is more than
-  ``FINE_MARGIN`` × the glyph's best behind; skia-pathops removes overlaps; the best by the
+  to 128² (15 steps, judged at 256²: ``fine_stage``) only if its 64² score is within
+  ``FINE_MARGIN`` × the glyph's best + ``FINE_SLACK`` (1.0, 0: the best that passes the
+  letter check, and any better one that fails it; the 64² score charges lumps as the fine
+  score does, so the lumpy trace that fits best need not be the one that goes on);
+  skia-pathops removes overlaps; the best by the
   fine score (``fine_score``: the selection score plus ``TURN_WEIGHT`` × how far its turning
   is from the nearest fonts' letter) wins among the fine candidates within the margin that
   draw at least ``MIN_INK`` of the synthesized image's ink (``COARSE``, ``FINE``: steps per
@@ -54,12 +57,25 @@ from model.synthesis.refine import refine_batch, remove_overlaps
 from model.synthesis.retrieval import Retrieval
 
 REFINED_SAMPLES = 1  # model samples per glyph refinement takes (of the ``keep`` in the pool)
-FINE_MARGIN = 1.25  # a source's best goes to the fine stage if within this × the glyph's best at 64²
+# a source's best goes to the fine stage if its 64² score is within FINE_MARGIN × the glyph's
+# best that passes the letter check + FINE_SLACK: that best, and those that beat it but fail
+# the check (the fine stage may mend them). Simulated on 14 test fonts with every source's
+# best refined to 256² (pool L1 to the truth): margin 1.25 + 0.002 0.02657 with 106 fine
+# candidates a font, 1.0 + 0 0.02651 with 58, the leader alone 0.02661 with 48
+FINE_MARGIN = 1.0
+FINE_SLACK = 0.0
+# the pick is among the fine candidates within this wider margin (all of them, unless
+# ``fine_all`` took every source's best to the fine stage)
+PICK_MARGIN = 1.25
+PICK_SLACK = 0.002
 MIN_INK = 0.25  # a winner draws at least this share of the synthesized image's ink (where any can)
 TURN_WEIGHT = 0.05  # score per unit of |log| turning beyond or short of the nearest fonts' letter
 FALLBACK_L1 = 0.12  # an intact fall-back (letter check) may be this far from the image (L1 at 256²), no more
 COARSE = dict(steps=(20,), sizes=(64,))
-FINE = dict(steps=(20, 10), sizes=(128, 256))
+# the fine stage: 15 steps at 128², judged at 256². On 6 test fonts (the pick's 256² L1 to the
+# truth, the same survivors): 20 at 128² + 10 at 256² 0.02690 in 5.9 s a font (1 thread),
+# 10 + 5 0.02701, 8 at 256² 0.02691, 15 at 128² 0.02675 in 2.3 s
+FINE = dict(steps=(15,), sizes=(128,), measure=256)
 
 
 @dataclass
@@ -205,7 +221,7 @@ def generate(studio, z: np.ndarray, refs: References | None = None, samples: int
     t2 = time.perf_counter()
     seconds["pool"] = t2 - t1
     P.score(pool, img64, budgets, compactness)
-    check = LetterCheck.build(studio, z, chars, img256, ranking) if check_letters else LetterCheck()
+    check = LetterCheck.build(studio, z, chars, img256, ranking, refs) if check_letters else LetterCheck()
     mark_raw(check, pool, keep)
     raw, choice = P.keep_best(pool, keep)
     seconds["score"] = time.perf_counter() - t2
@@ -279,8 +295,8 @@ def keep_given(res: Result, refs: References) -> None:
 # --------------------------------------------------------------------- refinement
 
 
-def _in_margin(cand, lead: float) -> bool:
-    return cand.coarse_score <= FINE_MARGIN * lead + 0.002
+def _in_margin(cand, lead: float, margin: float = FINE_MARGIN, slack: float = FINE_SLACK) -> bool:
+    return cand.coarse_score <= margin * lead + slack
 
 
 def _frozen_l1(res: Result, items: list, size: int) -> list:
@@ -304,7 +320,8 @@ def coarse_stage(res: Result, items: list) -> None:
     items = free + frozen
     for (c, cand), o, v in zip(items, coarse, after64):
         cand.outline, cand.stage, cand.l1 = o, "coarse", float(v)
-        cand.score = cand.coarse_score = float(v) + P.compactness(command_count(o), res.budgets[c], res.compactness)
+        cand.score = cand.coarse_score = float(v) + P.compactness(command_count(o), res.budgets[c], res.compactness) \
+            + TURN_WEIGHT * res.check.lumpiness(c, o)
     res.check.mark(items, "coarse")
 
 
@@ -360,10 +377,11 @@ def _lead(cands) -> float:
 
 
 def _pick(res: Result, c: str) -> None:
-    """The winner of one glyph among its fine candidates within the margin."""
+    """The winner of one glyph among its fine candidates within ``PICK_MARGIN`` of its lead."""
     if res.pool.get(c):
         lead = _lead(x for x in res.pool[c] if x.stage in ("coarse", "fine"))
-        fine = [i for i, x in enumerate(res.pool[c]) if x.stage == "fine" and _in_margin(x, lead)] or \
+        fine = [i for i, x in enumerate(res.pool[c])
+                if x.stage == "fine" and _in_margin(x, lead, PICK_MARGIN, PICK_SLACK)] or \
             [i for i, x in enumerate(res.pool[c]) if x.stage == "fine"]  # the check moved the lead: all fine
         want = MIN_INK * float(res.images64[res.slot(c)].sum())
         # a candidate refined to (nearly) nothing matches a faint image well: it must not win

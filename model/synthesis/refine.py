@@ -4,9 +4,10 @@ A candidate outline becomes a set of free points (on-curve points, shared where 
 close, and curve handles); lines are cubics whose handles sit at thirds of the line, so
 they stay straight. The command types are fixed. Adam moves the points to lower the L1
 between the differentiable rendering (``model.synthesis.raster``) and the target image, with a small
-penalty against points drifting from where they started and against handles collapsing
-onto their end points; after every step the smooth nodes' handles are put back on their
-common tangent, an extremum's on its axis (``model.synthesis.structure``). Coarse to fine:
+penalty against points drifting from where they started, against handles collapsing
+onto their end points and against a curve's handles getting out of order along its chord
+(``disorder``: how a nearly straight curve becomes a loop); after every step the smooth
+nodes' handles are put back on their common tangent, an extremum's on its axis (``model.synthesis.structure``). Coarse to fine:
 most steps at a low resolution, the last ones at the target's. Afterwards skia-pathops
 removes self-intersections and overlaps, keeping the fill.
 
@@ -25,6 +26,13 @@ import torch
 from model.outline.glyph import CURVE, LINE, OutlinePen, canonicalize, command_count, draw_outline
 from model.synthesis import raster
 from model.synthesis.structure import Projection, Structure, angle, off_axis, tangent
+
+
+# weight of a curve's handles out of order beyond its start (``disorder``) in the loss. At 64²
+# (20 steps) on JetBrains Mono's pool, |log| of turning refined over unrefined, 0 → 0.03:
+# nearest fonts 0.176 → 0.153, traces 0.192 → 0.167, model samples 0.286 → 0.243, with the
+# same 256² L1 to the image (0.0135, 0.0128; model 0.0312 → 0.0313); 0.3 and 3 fit worse
+ORDER = 0.03
 
 
 @dataclass
@@ -113,13 +121,31 @@ def _samples(size: int) -> int:
     return 8 if size <= 64 else 16
 
 
+def disorder(seg: torch.Tensor) -> torch.Tensor:
+    """How far each cubic of (..., 4, 2) control points has its handles out of order along
+    its chord: a first handle behind the start, a second beyond the end, or the two crossed
+    (canvas units). Crossed handles are how a nearly straight curve becomes a loop or a kink."""
+    p0, c1, c2, p3 = seg.unbind(-2)
+    chord = p3 - p0
+    length = chord.norm(dim=-1)
+    u = chord / (length[..., None] + 1e-9)
+    a1, a2 = ((c1 - p0) * u).sum(-1), ((c2 - p0) * u).sum(-1)
+    return torch.relu(-a1) + torch.relu(a2 - length) + torch.relu(a1 - a2)
+
+
 def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), sizes=(64, 128, 256),
-                 lr: float = 0.004, drift: float = 0.5, handle: float = 0.05, keep_structure: bool = True):
+                 lr: float = 0.004, drift: float = 0.5, handle: float = 0.05, keep_structure: bool = True,
+                 measure: int | None = None, order: float = ORDER):
     """Refine several outlines at once against their target images (B, H, W) in [0, 1].
     ``keep_structure``: each outline's smooth nodes stay smooth and its extrema stay on their
     axis (``model.synthesis.structure``: the handles are projected back after every step).
+    ``measure``: the size the L1 before and after is taken at (default: the last of ``sizes``).
+    ``order``: the weight of a curve's handles getting out of order beyond how they started
+    (``disorder``): a nearly straight curve pulled into a loop or a kink is a lump, not the
+    image's shape.
 
-    Returns (refined outlines, final L1 per outline at the last size, L1 before)."""
+    Returns (refined outlines, final L1 per outline at that size, L1 before)."""
+    measure = measure or sizes[-1]
     pars = [parametrise(o) for o in outlines]
     P = max(len(p.points) for p in pars)
     S = max(p.n_segments for p in pars)
@@ -138,6 +164,7 @@ def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), size
         project(pts0)  # nearly smooth (rounded font units, a sample) becomes exactly smooth
     pts = pts0.clone().requires_grad_(True)
     opt = torch.optim.Adam([pts], lr=lr)
+    curve = (seg_mask & ~is_line).float()
 
     def segments():
         flat = pts.reshape(-1, 2)
@@ -151,8 +178,10 @@ def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), size
         return torch.nn.functional.interpolate(targets[:, None], size=(size, size), mode="area")[:, 0]
 
     with torch.no_grad():
-        last = raster.rasterize(segments(), seg_mask, sizes[-1], samples=_samples(sizes[-1]))
-        before = (last - target_at(sizes[-1])).abs().mean((1, 2))
+        seg = segments()
+        last = raster.rasterize(seg, seg_mask, measure, samples=_samples(measure))
+        before = (last - target_at(measure)).abs().mean((1, 2))
+        order0 = disorder(seg)
     for n, size in zip(steps, sizes):
         tgt = target_at(size)
         for _ in range(n):
@@ -163,17 +192,17 @@ def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), size
             # handles collapsing onto their end points make cusps: keep them ≥ ~1 px out
             h1 = (seg[:, :, 1] - seg[:, :, 0]).norm(dim=-1)
             h2 = (seg[:, :, 2] - seg[:, :, 3]).norm(dim=-1)
-            curve = (seg_mask & ~is_line).float()
             collapse = ((torch.relu(1.0 / 256 - h1) + torch.relu(1.0 / 256 - h2)) * curve).sum(-1)
-            loss = (l1 + drift * move + handle * collapse).sum()
+            lumps = (torch.relu(disorder(seg) - order0) * curve).sum(-1)
+            loss = (l1 + drift * move + handle * collapse + order * lumps).sum()
             opt.zero_grad()
             loss.backward()
             opt.step()
             if project is not None:
                 project(pts)
     with torch.no_grad():
-        last = raster.rasterize(segments(), seg_mask, sizes[-1], samples=_samples(sizes[-1]))
-        final = (last - target_at(sizes[-1])).abs().mean((1, 2))
+        last = raster.rasterize(segments(), seg_mask, measure, samples=_samples(measure))
+        final = (last - target_at(measure)).abs().mean((1, 2))
     result = [to_outline(p, pts[b, :len(p.points)].detach().numpy()) for b, p in enumerate(pars)]
     return result, final.numpy(), before.numpy()
 

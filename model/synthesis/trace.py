@@ -4,9 +4,14 @@ the paper compares against (it used Adobe Image Trace), and a candidate source o
 Tracers reproduce pixels, not designs: they emit many more commands than a type designer
 would. ``trace`` returns vtracer's outline on the canvas as it is; ``simplify`` brings it
 down to a command budget with fontTools' own curve fitters: every contour is cut at its
-corners, each run between corners becomes one quadratic spline (``cu2qu``), which
-``qu2cu`` refits with as few cubics as the tolerance allows; cubics that are straight
-within the tolerance become lines. The tolerance doubles until the budget is met.
+corners and at its extrema (where the tangent turns horizontal or vertical, as a designer
+places on-curve points; curves are split there first, and a wiggle of the trace — two
+extrema of one axis closer than ``WIGGLE`` in that coordinate — is no extremum), each run
+between cuts becomes one quadratic spline (``cu2qu``), which ``qu2cu`` refits with as few
+cubics as the tolerance allows; cubics that are straight within the tolerance become lines.
+The tolerance doubles until the budget is met. Cutting at extrema keeps ``qu2cu``'s
+dynamic programme (cubic in a run's length) on short runs: a 256² trace's long smooth runs
+made it most of the pool's time.
 """
 from __future__ import annotations
 
@@ -16,16 +21,20 @@ import re
 import numpy as np
 import vtracer
 from fontTools.cu2qu import curve_to_quadratic
+from fontTools.misc.bezierTools import splitCubicAtT
 from fontTools.pens.transformPen import TransformPen
 from fontTools.qu2cu import quadratic_to_curves
 from fontTools.svgLib.path import parse_path
 from PIL import Image
 
 from model.outline.glyph import CURVE, LINE, OutlinePen, canonicalize, command_count
+from model.outline.hygiene import extrema_ts
 
 _PATH = re.compile(r"<path\b([^>]*)/?>", re.S)
 _ATTR = re.compile(r'([a-zA-Z-]+)="([^"]*)"')
 _TRANSLATE = re.compile(r"translate\(\s*([-0-9.eE]+)[ ,]+([-0-9.eE]+)\s*\)")
+WIGGLE = 1.5 / 256  # canvas units: extrema of one axis closer than this are a wiggle of the trace
+AXIS_SIN = 0.03  # a join whose tangents are this near an axis (sin) is an extremum there
 
 
 def trace(image: np.ndarray, threshold: float = 0.5):
@@ -113,13 +122,51 @@ def _collinear(p0, segs, tol):
     return all(abs(d[0] * (s[3][1] - a[1]) - d[1] * (s[3][0] - a[0])) / length <= tol for s in segs[:-1])
 
 
+def _split_extrema(start, segs):
+    """Curves split at their interior extrema → (segments, {vertex: axis}) where vertex i
+    (segment i's start) is an extremum: 0 where the tangent is vertical (an x extremum), 1
+    where it is horizontal."""
+    out, axes, cur = [], {}, start
+    for kind, c1, c2, p in segs:
+        if kind == CURVE:
+            ts = extrema_ts(cur, c1, c2, p)
+            pieces = splitCubicAtT(cur, c1, c2, p, *ts) if ts else [(cur, c1, c2, p)]
+            for k, (_, a, b, e) in enumerate(pieces):
+                out.append((CURVE, tuple(a), tuple(b), tuple(e)))
+                if k < len(pieces) - 1:
+                    d = np.subtract(pieces[k + 1][1], e)
+                    axes[len(out)] = int(abs(d[1]) <= abs(d[0]))
+        else:
+            out.append((kind, c1, c2, p))
+        cur = p
+    return out, axes
+
+
+def _extrema(ends, tang, axes: dict) -> list:
+    """The vertices that are extrema: split points and joins whose tangents both lie along
+    an axis, less the wiggles (consecutive extrema of one axis within ``WIGGLE``)."""
+    ext = dict(axes)
+    for i in range(len(ends)):
+        for axis in (0, 1):  # the tangent's component along the axis vanishes on both sides
+            if abs(tang[i - 1][1][axis]) < AXIS_SIN and abs(tang[i][0][axis]) < AXIS_SIN:
+                ext.setdefault(i, axis)
+    keep = sorted(ext)
+    for axis in (0, 1):
+        mine = [i for i in keep if ext[i] == axis]
+        wiggles = {i for a, b in zip(mine, mine[1:]) if abs(ends[a][axis] - ends[b][axis]) < WIGGLE for i in (a, b)}
+        keep = [i for i in keep if i not in wiggles]
+    return keep
+
+
 def _simplify_contour(start, segs, tol, corner_deg):
+    segs, axes = _split_extrema(start, segs)
     n = len(segs)
     ends = [start] + [s[3] for s in segs[:-1]]  # start point of each segment
     tang = [_tangents(ends[i], segs[i]) for i in range(n)]
     cos_lim = np.cos(np.radians(corner_deg))
     # vertex i is where segment i-1 ends and segment i begins
-    corners = [i for i in range(n) if float(tang[i - 1][1] @ tang[i][0]) < cos_lim]
+    corners = sorted({i for i in range(n) if float(tang[i - 1][1] @ tang[i][0]) < cos_lim} |
+                     set(_extrema(ends, tang, axes)))
     if not corners:
         corners = [0]
     out_start = ends[corners[0]]
@@ -132,10 +179,11 @@ def _simplify_contour(start, segs, tol, corner_deg):
     return out_start, out
 
 
-def simplify(outline, budget: int, corner_deg: float = 35.0, tol: float = 0.5 / 256, max_tol: float = 6 / 256):
+def simplify(outline, budget: int, corner_deg: float = 35.0, tol: float = 1 / 256, max_tol: float = 6 / 256):
     """Outline → canonical outline of lines and cubics with at most ``budget`` commands where
     a tolerance up to ``max_tol`` (canvas units) allows it; contours that shrink to nothing
-    are dropped."""
+    are dropped. The first tolerance is a pixel at 256²: half a pixel fitted JetBrains Mono's
+    75 traced images with the same 256² L1 (0.01292) and 0.1 more commands, in 1.7× the time."""
     best = outline
     while True:
         simple = []
