@@ -142,6 +142,21 @@ def test_summary_records_source_scores_and_commands(tiny_checkpoint, tiny_neares
         assert sum(x["chosen"] for x in s["pool"][c]) == 1
 
 
+def test_outline_asset_byte_coding_round_trips_every_delta():
+    """The asset's zigzag byte coding (``model.data.nearest``) gives back every int16 delta,
+    those that fit a byte and those escaped, and a damaged escape list is named."""
+    from model.data.nearest import ESCAPE, from_zigzag, zigzag_bytes
+
+    d = np.array([[0, -1, 1, -127, 127, -128, 128, 2560, -2560, 32767, -32768],
+                  [5, -5, 126, -126, 0, 1, -1, 300, -300, 12, -12]], np.int64)
+    zz, esc = zigzag_bytes(d)
+    assert zz.dtype == np.uint8 and esc.dtype == np.int16
+    assert (zz == ESCAPE).sum() == len(esc) and zz[0, :3].tolist() == [0, 1, 2]
+    assert np.array_equal(from_zigzag(zz, esc), d)
+    with pytest.raises(ValueError, match="escaped coordinates"):
+        from_zigzag(zz, esc[:-1])
+
+
 def test_missing_nearest_asset_runs_with_the_other_sources(tiny_checkpoint, dejavu_serif, tmp_path):
     ckpt, smap = tiny_checkpoint
     out = tmp_path / "o"

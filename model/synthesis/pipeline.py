@@ -9,7 +9,7 @@
   (``Studio.images``, ``Studio.candidates``), scored, the best model samples kept, then
   ``refine_result`` unless asked not to.
 - ``refine_result``: coarse to fine, only survivors go fine. A glyph's candidates are refined
-  at 64² (20 steps), of its model samples only the best (``REFINED_SAMPLES``; the others stay
+  at 64² (12 steps), of its model samples only the best (``REFINED_SAMPLES``; the others stay
   in the pool for ``choose``: refining all 3 kept cost 28 % more time for 0.2 % lower L1 on 6
   unseen fonts; 30 steps at 64² and a margin of 1.5 cost 15–30 % more for no lower L1 on 3
   of them and 2 random draws, ``docs/measurements.md``); per glyph each source's best goes on
@@ -71,7 +71,10 @@ PICK_SLACK = 0.002
 MIN_INK = 0.25  # a winner draws at least this share of the synthesized image's ink (where any can)
 TURN_WEIGHT = 0.05  # score per unit of |log| turning beyond or short of the nearest fonts' letter
 FALLBACK_L1 = 0.12  # an intact fall-back (letter check) may be this far from the image (L1 at 256²), no more
-COARSE = dict(steps=(20,), sizes=(64,))
+# the 64² stage: 12 steps. On 8 test fonts (the whole pipeline, the pool's 256² L1 to the truth,
+# turning error, letters whose parts/holes differ, seconds of refinement on 1 thread): 20 steps
+# 0.0260 / 0.140 / 1.25 / 6.9 s, 15 0.0256 / 0.137 / 1.25 / 6.1 s, 12 0.0257 / 0.142 / 1.0 / 5.1 s
+COARSE = dict(steps=(12,), sizes=(64,))
 # the fine stage: 15 steps at 128², judged at 256². On 6 test fonts (the pick's 256² L1 to the
 # truth, the same survivors): 20 at 128² + 10 at 256² 0.02690 in 5.9 s a font (1 thread),
 # 10 + 5 0.02701, 8 at 256² 0.02691, 15 at 128² 0.02675 in 2.3 s
