@@ -187,8 +187,8 @@ def test_needles_pinches_and_spikes_of_a_trace_leave_no_self_intersection(tmp_pa
     """What traces leave behind once pathops has merged and rounding has snapped them: a
     needle out of a stroke and back (two lines), a needle touching the glyph at one point (a
     pinch after the merge: Manrope's J), a short curve that turns straight back (JetBrains
-    Mono's ?). FontForge's validate finds no glyph self-intersecting, and the ink is the
-    square's."""
+    Mono's ?), contours that touch at one point. FontForge's validate finds no glyph
+    self-intersecting, and the ink is the square's (and the touching triangle's)."""
     square = [(0.3, 0.3), (0.7, 0.3), (0.7, 0.7), (0.3, 0.7)]
     outlines = {
         "N": _square_with([], [(0.3, 0.3), (0.7, 0.3), (0.7, 0.5), (0.95, 0.501), (0.7, 0.502), (0.7, 0.7),
@@ -197,6 +197,9 @@ def test_needles_pinches_and_spikes_of_a_trace_leave_no_self_intersection(tmp_pa
         "S": _square_with([], [(0.3, 0.3), (0.722, 0.3), ("c", (0.714, 0.3), (0.70, 0.301), (0.70, 0.306)),
                                (0.7, 0.7), (0.3, 0.7)]),
         "O": _square_with([], square),
+        # a triangle meeting the square at a corner, and a spur meeting it at another (Abhaya
+        # Libre's T and l as generated): separate contours that touch at one point
+        "T": _square_with([[(0.7, 0.7), (0.9, 0.7), (0.9, 0.9)], [(0.3, 0.3), (0.28, 0.27), (0.26, 0.3)]], square),
     }
     path = build_otf(str(tmp_path / "spiky.otf"), outlines, {c: 1.0 for c in outlines})
     counts = fontforge_counts(path)
@@ -213,3 +216,5 @@ def test_needles_pinches_and_spikes_of_a_trace_leave_no_self_intersection(tmp_pa
 
     for c in "NPS":
         assert abs(area(c) - area("O")) < 0.02 * area("O"), (c, area(c), area("O"))
+    # the triangle stays (moved off the corner by a hair), the spur goes
+    assert abs(area("T") - 1.125 * area("O")) < 0.02 * area("O"), (area("T"), area("O"))

@@ -29,6 +29,8 @@ MIN_AREA = 200.0  # square font units (0.0002 em²): a contour smaller than this
 MIN_WIDTH = 6.0  # font units: a contour whose mean width (2 × area / perimeter) is less is a needle
 SPIKE_COS = -0.985  # a contour turning by more than ~170° at a point: a spike out and back (a needle)
 SPIKE_LEN = 30.0  # font units: a spike's segment this short goes where a curve takes part
+SPUR_AREA = 2000.0  # square font units: a contour this small that meets another at a point is a spur
+NUDGE = 2.0  # font units a larger contour's meeting point moves into it
 
 
 def extrema_ts(p0, p1, p2, p3) -> list:
@@ -233,6 +235,45 @@ def _unpinch(contour) -> list:
     return [contour]
 
 
+def _end(item) -> tuple:
+    return (round(item[1][-1][0]), round(item[1][-1][1]))
+
+
+def _nudge(contour, points: set) -> list:
+    """The contour with its on-curve points at ``points`` (rounded) moved ``NUDGE`` units
+    towards the contour's centre."""
+    ends = [item[1][-1] for item in contour if item[1]]
+    cx, cy = sum(p[0] for p in ends) / len(ends), sum(p[1] for p in ends) / len(ends)
+    out = []
+    for op, args in contour:
+        if args and _end((op, args)) in points:
+            x, y = args[-1]
+            d = math.hypot(cx - x, cy - y) or 1.0
+            args = (*args[:-1], (x + NUDGE * (cx - x) / d, y + NUDGE * (cy - y) / d))
+        out.append((op, args))
+    return out
+
+
+def _untouch(contours: list) -> list:
+    """Contours that meet at an on-curve point (FontForge reads that as self-intersecting;
+    skia-pathops leaves it): the smaller one goes where it is a spur (under ``SPUR_AREA``),
+    else its meeting point moves into it."""
+    owners: dict = {}
+    for k, contour in enumerate(contours):
+        for item in contour:
+            if item[1]:
+                owners.setdefault(_end(item), set()).add(k)
+    drop, moves = set(), {}
+    for pt, ks in owners.items():
+        for k in sorted(ks, key=lambda k: abs(_area(contours[k])))[:-1]:  # all but the largest
+            if abs(_area(contours[k])) < SPUR_AREA:
+                drop.add(k)
+            else:
+                moves.setdefault(k, set()).add(pt)
+    out = [_nudge(c, moves[k]) if k in moves else c for k, c in enumerate(contours) if k not in drop]
+    return out or contours
+
+
 def _width(contour) -> float:
     """Mean width of a contour: 2 × |area| / perimeter (a needle's is about nothing)."""
     pen = PerimeterPen()
@@ -264,7 +305,7 @@ def clean(rec: RecordingPen) -> RecordingPen:
     pieces = [piece for c in _contours(simple) for piece in _unpinch(_despike(_drop_tiny(c)))]
     contours = [c for c in map(_despike, pieces) if len(c) > 3 and abs(_area(c)) > 0]
     # slivers and needles go, but never all the ink: a glyph of nothing but thin strokes keeps them
-    kept = [c for c in contours if abs(_area(c)) >= MIN_AREA and _width(c) >= MIN_WIDTH] or contours
+    kept = _untouch([c for c in contours if abs(_area(c)) >= MIN_AREA and _width(c) >= MIN_WIDTH] or contours)
     if not kept:
         return out
     # skia's outer contours run counter-clockwise (y up): the largest contour decides the order
