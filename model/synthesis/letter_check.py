@@ -75,12 +75,6 @@ def topology(image: np.ndarray, speck: int = SPECK) -> tuple:
     return parts, int((sizes >= speck).sum())
 
 
-def topologies(images, speck: int = SPECK) -> list:
-    """``topology`` of each image (labelling them one by one beats one 3-D labelling of the
-    stack: 0.66 against 0.81 ms a 128² glyph)."""
-    return [topology(img, speck) for img in images]
-
-
 def _renders(studio, rows: list, chars: str) -> tuple:
     """(char, row) → the SIZE² rendering of that glyph of the training font of ``row``, for
     every character the nearest-font asset holds and the font has (rendered once per font),
@@ -100,8 +94,8 @@ def _expected(renders: dict) -> dict:
     rendered fonts share one, every structure at least ``ALSO`` of them have (a Q whose tail
     closes a second counter and one whose tail does not are both Q)."""
     seen: dict = {}
-    for (c, _), shape in zip(renders, topologies(list(renders.values()))):
-        seen.setdefault(c, []).append(shape)
+    for (c, _), img in renders.items():
+        seen.setdefault(c, []).append(topology(img))
     out = {}
     for c, tops in seen.items():
         counts = Counter(tops)
@@ -184,10 +178,9 @@ class LetterCheck:
         out = [False] * len(chars)
         if not todo:
             return out
-        images = render_outlines([outlines[i] for i in todo], SIZE)
-        for i, img, shape in zip(todo, images, topologies(images)):
+        for i, img in zip(todo, render_outlines([outlines[i] for i in todo], SIZE)):
             c = chars[i]
-            wrong = c in self.expected and shape not in self.expected[c]
+            wrong = c in self.expected and topology(img) not in self.expected[c]
             if c in self.gaps and not wrong:
                 wrong = extra_ink(img, self.partners[c]) < PAIR_SHARE * self.gaps[c]
             out[i] = bool(wrong)

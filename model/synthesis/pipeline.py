@@ -323,8 +323,7 @@ def coarse_stage(res: Result, items: list) -> None:
     items = free + frozen
     for (c, cand), o, v in zip(items, coarse, after64):
         cand.outline, cand.stage, cand.l1 = o, "coarse", float(v)
-        cand.score = cand.coarse_score = float(v) + P.compactness(command_count(o), res.budgets[c], res.compactness) \
-            + TURN_WEIGHT * res.check.lumpiness(c, o)
+        cand.score = cand.coarse_score = selection_score(res, c, float(v), o)
     res.check.mark(items, "coarse")
 
 
@@ -352,12 +351,17 @@ def fine_stage(res: Result, items: list) -> None:
     res.check.mark(items, "fine")
 
 
+def selection_score(res: Result, c: str, l1: float, outline) -> float:
+    """A refined candidate's score, at 64² and at the fine stage alike: its L1, the
+    compactness penalty and ``TURN_WEIGHT`` × how far its turning is from the nearest fonts'
+    same letter (where the letter check knows them)."""
+    return l1 + P.compactness(command_count(outline), res.budgets[c], res.compactness) + \
+        TURN_WEIGHT * res.check.lumpiness(c, outline)
+
+
 def fine_score(res: Result, c: str, x) -> float:
-    """A fine candidate's selection score: L1 at 256², the compactness penalty and
-    ``TURN_WEIGHT`` × how far its turning is from the nearest fonts' same letter (where the
-    letter check knows them)."""
-    return x.l1 + P.compactness(x.commands, res.budgets[c], res.compactness) + \
-        TURN_WEIGHT * res.check.lumpiness(c, x.outline)
+    """A fine candidate's selection score (``selection_score`` of its 256² L1)."""
+    return selection_score(res, c, x.l1, x.outline)
 
 
 def _survivors(res: Result, fine_all: bool) -> list:

@@ -7,7 +7,8 @@ between the differentiable rendering (``model.synthesis.raster``) and the target
 penalty against points drifting from where they started, against handles collapsing
 onto their end points and against a curve's handles getting out of order along its chord
 (``disorder``: how a nearly straight curve becomes a loop); after every step the smooth
-nodes' handles are put back on their common tangent, an extremum's on its axis (``model.synthesis.structure``). Coarse to fine:
+nodes' handles are put back on their common tangent, an extremum's on its axis
+(``model.synthesis.structure``). Coarse to fine:
 most steps at a low resolution, the last ones at the target's. Afterwards skia-pathops
 removes self-intersections and overlaps, keeping the fill.
 

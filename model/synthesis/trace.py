@@ -9,9 +9,8 @@ places on-curve points; curves are split there first, and a wiggle of the trace 
 extrema of one axis closer than ``WIGGLE`` in that coordinate — is no extremum), each run
 between cuts becomes one quadratic spline (``cu2qu``), which ``qu2cu`` refits with as few
 cubics as the tolerance allows; cubics that are straight within the tolerance become lines.
-The tolerance doubles until the budget is met. Cutting at extrema keeps ``qu2cu``'s
-dynamic programme (cubic in a run's length) on short runs: a 256² trace's long smooth runs
-made it most of the pool's time.
+The tolerance doubles until the budget is met (the cuts are found once, the runs refitted
+at each tolerance).
 """
 from __future__ import annotations
 
@@ -158,7 +157,9 @@ def _extrema(ends, tang, axes: dict) -> list:
     return keep
 
 
-def _simplify_contour(start, segs, tol, corner_deg):
+def _runs(start, segs, corner_deg) -> list:
+    """A contour cut at its corners and extrema → its runs, each (start point, segments);
+    the cuts do not depend on the tolerance, so ``simplify`` finds them once."""
     segs, axes = _split_extrema(start, segs)
     n = len(segs)
     ends = [start] + [s[3] for s in segs[:-1]]  # start point of each segment
@@ -166,17 +167,14 @@ def _simplify_contour(start, segs, tol, corner_deg):
     cos_lim = np.cos(np.radians(corner_deg))
     # vertex i is where segment i-1 ends and segment i begins
     corners = sorted({i for i in range(n) if float(tang[i - 1][1] @ tang[i][0]) < cos_lim} |
-                     set(_extrema(ends, tang, axes)))
-    if not corners:
-        corners = [0]
-    out_start = ends[corners[0]]
-    out = []
+                     set(_extrema(ends, tang, axes))) or [0]
+    runs = []
     for j, c in enumerate(corners):
         stop = corners[(j + 1) % len(corners)]
         run = [segs[k % n] for k in range(c, stop if stop > c else stop + n)] or \
             [segs[k % n] for k in range(c, c + n)]
-        out += _fit_run(ends[c], run, tol)
-    return out_start, out
+        runs.append((ends[c], run))
+    return runs
 
 
 def simplify(outline, budget: int, corner_deg: float = 35.0, tol: float = 1 / 256, max_tol: float = 6 / 256):
@@ -184,13 +182,13 @@ def simplify(outline, budget: int, corner_deg: float = 35.0, tol: float = 1 / 25
     a tolerance up to ``max_tol`` (canvas units) allows it; contours that shrink to nothing
     are dropped. The first tolerance is a pixel at 256²: half a pixel fitted JetBrains Mono's
     75 traced images with the same 256² L1 (0.01292) and 0.1 more commands, in 1.7× the time."""
-    best = outline
+    contours = [_runs(start, segs, corner_deg) for start, segs in outline]
     while True:
         simple = []
-        for start, segs in outline:
-            s, out = _simplify_contour(start, segs, tol, corner_deg)
+        for runs in contours:
+            out = [seg for p0, run in runs for seg in _fit_run(p0, run, tol)]
             if len(out) >= 2:
-                simple.append((s, out))
+                simple.append((runs[0][0], out))
         best = canonicalize(simple)
         if command_count(best) <= budget or tol >= max_tol:
             return best
