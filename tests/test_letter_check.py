@@ -137,6 +137,30 @@ def test_a_glyph_whose_refined_candidates_all_broke_takes_the_intact_one(setup):
     assert any("letter check: 'J'" in n for n in res.notes)
 
 
+def test_a_glyph_no_candidate_ever_drew_whole_takes_a_checked_fonts_own(setup):
+    """Every J candidate split, before refinement and after (an image with a gap in the stroke,
+    as a stencil font retrieved first makes): the J comes from one of the fonts the check asked,
+    drawn as that font draws it, aligned to the image, with that font's licence named."""
+    studio, face, check = setup
+    refs = studio.references_from_font(SANS, "ABab")
+    res = studio.generate(studio.encode(refs), refs, samples=2, refine=False, seed=0)
+    two = _cut(face.outline("J"), 0.45, 0.47)
+    res.pool["J"] = [P.Candidate("trace", "split", two)]
+    res.check.mark([("J", x) for x in res.pool["J"]])
+    x = res.pool["J"][0]
+    x.outline, x.stage, x.coarse_score, x.score, x.l1, x.ink = two, "fine", 0.05, 0.05, 0.05, 100.0
+    res.check.mark([("J", x)], "fine")
+    assert x.broken and x.intact is None
+    pipeline._pick(res, "J")
+    won = res.pool["J"][res.choice["J"]]
+    names = [name for _, name, _ in res.check.fonts]
+    assert won.source == "nearest" and won.detail in names and res.final["J"] is won.outline
+    drawn = render([path_data(won.outline)], 256)[0]
+    assert topology(drawn, 20) == (1, 0)  # one piece
+    assert np.abs(drawn - res.images256[res.slot("J")]).mean() < pipeline.FALLBACK_L1
+    assert won.detail in res.licences and any(f"'J' is {won.detail}'s own" in n for n in res.notes)
+
+
 def test_fonts_far_from_every_training_font_are_not_checked(setup):
     """A random draw sits 8–9 latent units from its nearest training fonts: their structure
     is not this design's, so nothing is expected of it (and nothing fails)."""
@@ -146,7 +170,16 @@ def test_fonts_far_from_every_training_font_are_not_checked(setup):
     z, _ = checked_random_latent(studio, 5, 0.8, studio.letter_bank)
     assert float(np.median(studio.style_map.nearest(z, 5)[1])) > 5.0
     far = LetterCheck.build(studio, z, studio.chars, studio.images(z)[1])
-    assert far.expected == {} and far.gaps == {}
+    assert far.expected == {} and far.gaps == {} and far.turning == {}
+    # with references, how much the letters turn is still expected (from the font whose
+    # references turn most like them), of the structure only what all five fonts agree on
+    refs = studio.references_from_font(SANS, "ABab")
+    far = LetterCheck.build(studio, z, studio.chars, studio.images(z)[1], refs=refs)
+    assert far.gaps == {} and far.broken(["Q"], [face.outline("O")]) == [False]
+    assert far.expected and all(len(v) == 1 for v in far.expected.values())
+    assert far.expected.get("o") == {(1, 1)} and far.broken(["o", "o"], [face.outline("o"), face.outline("c")]) == \
+        [False, True]
+    assert abs(far.turning["o"] / 12.57 - 1) < 0.3 and far.lumpiness("o", _wiggled(face.outline("o"), 0.01)) > 0.1
 
 
 def _wiggled(outline, amp: float, seed: int = 0):
@@ -172,32 +205,45 @@ def test_a_lumpy_candidate_loses_to_a_clean_one_that_draws_nearly_as_close(setup
     res.pool["o"] = [P.Candidate("trace", "lumpy", lumpy), P.Candidate("nearest", "clean", clean)]
     # the lumpy one draws closer to the image by half of what its lumps cost
     for x, l1 in zip(res.pool["o"], (0.01, 0.01 + 0.5 * pipeline.TURN_WEIGHT * gap)):
-        x.outline, x.stage, x.l1, x.coarse_score, x.ink = x.raw, "fine", l1, l1, 100.0
-        x.score = pipeline.fine_score(res, "o", x)
+        x.outline, x.stage, x.l1, x.ink = x.raw, "fine", l1, 100.0
+        x.score = x.coarse_score = pipeline.fine_score(res, "o", x)  # the 64² score charges lumps too
     pipeline._pick(res, "o")
     assert res.pool["o"][res.choice["o"]].detail == "clean"
 
 
 def test_the_expected_turning_follows_how_much_the_references_turn(setup):
-    """References that turn more than their nearest fonts' same letters (lumpier or more
-    detailed: here DejaVu Sans's A B a b wiggled) raise every letter's expected turning by the
-    median ratio; plain DejaVu Sans's barely move it; and the ratio is bounded."""
+    """References that turn more than the nearest fonts' same letters (lumpier or more
+    detailed: here DejaVu Sans's A B a b wiggled) raise every letter's expected turning by their
+    ratio to the font that turns most like them; plain DejaVu Sans's barely move it; the ratio is
+    bounded; and of two fonts, the letters of the one whose references turn like the user's
+    are expected (a serif design's nearest fonts mixing serif and sans)."""
     from model.outline.turning import turning
-    from model.synthesis.letter_check import STYLE_RANGE, styled
+    from model.synthesis.letter_check import STYLE_RANGE, _median, _renders, styled
     from model.synthesis.references import References
 
     studio, face, check = setup
+    rows = [r for r, _, _ in check.fonts]
+    _, turns = _renders(studio, rows, studio.chars)
+    median = _median(turns, rows)
     plain = studio.references_from_font(SANS, "ABab")
+    assert styled(turns, rows, None) == median
+    same = styled(turns, rows, plain)
+    assert abs(same["o"] / median["o"] - 1) < 0.15
     wiggly = References(list("ABab"), {c: _wiggled(face.outline(c), 0.012, seed=i) for i, c in enumerate("ABab")})
-    ratio = float(np.median([turning(wiggly.outlines[c]) / check.turning[c] for c in "ABab"]))
-    assert ratio > 1.15
-    up = styled(check.turning, wiggly)
-    assert abs(up["o"] / check.turning["o"] - min(ratio, STYLE_RANGE[1])) < 1e-6
-    same = styled(check.turning, plain)
-    assert abs(same["o"] / check.turning["o"] - 1) < 0.15
-    assert styled(check.turning, None) == check.turning
+    up = styled(turns, rows, wiggly)
+    ratios = [float(np.median([turning(wiggly.outlines[c]) / turns[c, r] for c in "ABab"])) for r in rows]
+    best = int(np.argmin(np.abs(np.log(ratios))))
+    assert min(ratios) > 1.15 and up["o"] == pytest.approx(turns["o", rows[best]] * min(ratios[best], STYLE_RANGE[1]))
     far = References(list("ABab"), {c: _wiggled(face.outline(c), 0.05, seed=i) for i, c in enumerate("ABab")})
-    assert styled(check.turning, far)["o"] / check.turning["o"] == pytest.approx(STYLE_RANGE[1])
+    assert styled(turns, rows, far)["o"] / turns["o", rows[int(np.argmin([
+        abs(np.log(np.median([turning(far.outlines[c]) / turns[c, r] for c in "ABab"]))) for r in rows]))]] \
+        == pytest.approx(STYLE_RANGE[1])
+    # two fonts, DejaVu Serif's letters under row 1 and Sans's under row 2: Serif references expect Serif's
+    serif = open_font("/usr/share/fonts/truetype/dejavu/DejaVuSerif.ttf")[0]
+    two = {(c, r): turning(f.outline(c)) for c in "ABabHI" for r, f in ((1, serif), (2, face))}
+    by_serif = styled(two, [1, 2], studio.references_from_font("/usr/share/fonts/truetype/dejavu/DejaVuSerif.ttf", "ABab"))
+    assert by_serif["H"] == pytest.approx(turning(serif.outline("H")), rel=0.05)
+    assert styled(two, [1, 2], plain)["H"] == pytest.approx(turning(face.outline("H")), rel=0.05)
 
 
 def test_a_lumpy_trace_that_fits_best_at_64_does_not_take_the_fine_stage_alone(setup):

@@ -218,3 +218,82 @@ def test_needles_pinches_and_spikes_of_a_trace_leave_no_self_intersection(tmp_pa
         assert abs(area(c) - area("O")) < 0.02 * area("O"), (c, area(c), area("O"))
     # the triangle stays (moved off the corner by a hair), the spur goes
     assert abs(area("T") - 1.125 * area("O")) < 0.02 * area("O"), (area("T"), area("O"))
+
+
+# a generated c (test font 187 of corpus75, session 11) in font units as the export hands it to
+# the hygiene (to 0.01 unit): a needle out and back beside a 5-unit sliver of a contour; rounded
+# once, they leave a 3-4 unit zigzag, 153° by its handles and 172° by its chords
+_ZIGZAG_C = [
+    ('moveTo', ((166.16, 531.46),)), ('curveTo', ((168.33, 530.43), (170.4, 529.43), (172.38, 528.47))),
+    ('lineTo', ((141.56, 514.36),)), ('curveTo', ((150.16, 517.56), (160.36, 521.9), (172.74, 528.29))),
+    ('curveTo', ((204.38, 512.79), (212.37, 504.69), (212.37, 474.37))),
+    ('curveTo', ((212.37, 469.6), (213.73, 465.66), (214.8, 462.55))),
+    ('curveTo', ((216.52, 457.55), (217.5, 454.71), (210.89, 454.06))), ('lineTo', ((132.19, 446.35),)),
+    ('curveTo', ((104.97, 419.26), (105.85, 360.17), (107.09, 276.27))),
+    ('curveTo', ((107.37, 257.38), (107.66, 237.23), (107.66, 215.91))),
+    ('curveTo', ((107.66, 194.7), (104.73, 177.96), (102.12, 163.05))),
+    ('curveTo', ((96.94, 133.47), (93.03, 111.09), (115.75, 75.34))),
+    ('curveTo', ((132.54, 72.11), (150.76, 72.02), (167.43, 71.93))),
+    ('curveTo', ((192.26, 71.8), (213.67, 71.68), (221.9, 61.28))), ('lineTo', ((223.75, 46.11),)),
+    ('curveTo', ((225.98, 27.85), (218.44, 6.14), (211.69, 1.05))),
+    ('curveTo', ((180.41, -22.57), (101.61, -4.52), (73.96, 16.5))),
+    ('curveTo', ((34.67, 46.37), (15.11, 137.84), (15.11, 220.37))),
+    ('curveTo', ((15.11, 300.67), (47.11, 366.16), (56.43, 418.25))), ('lineTo', ((59.7, 436.51),)),
+    ('curveTo', ((63.47, 457.57), (71.03, 481.29), (101.69, 499.96))),
+    ('curveTo', ((109.82, 504.91), (119.09, 506.72), (133.34, 511.47))), ('lineTo', ((166.16, 531.46),)),
+    ('closePath', ()), ('moveTo', ((177.72, 530.91),)),
+    ('curveTo', ((176.02, 530.0), (174.36, 529.13), (172.74, 528.29))), ('lineTo', ((172.38, 528.47),)),
+    ('lineTo', ((177.72, 530.91),)), ('closePath', ()),
+]
+
+
+def _cff_font(path: str, glyphs: dict) -> str:
+    """A CFF font of RecordingPen glyphs (font units, in the TrueType order the export holds
+    them in: reversed into the charstrings as ``model.outline.otf`` does) under the letters of
+    ``glyphs``."""
+    from fontTools.fontBuilder import FontBuilder
+    from fontTools.pens.reverseContourPen import ReverseContourPen
+    from fontTools.pens.t2CharStringPen import T2CharStringPen
+
+    names = [".notdef"] + [f"g{i}" for i in range(len(glyphs))]
+    charstrings, metrics = {".notdef": T2CharStringPen(500, None).getCharString()}, {".notdef": (500, 0)}
+    for name, rec in zip(names[1:], glyphs.values()):
+        pen = T2CharStringPen(300, None)
+        rec.replay(ReverseContourPen(pen))
+        charstrings[name], metrics[name] = pen.getCharString(), (300, 0)
+    fb = FontBuilder(1000, isTTF=False)
+    fb.setupGlyphOrder(names)
+    fb.setupCharacterMap({ord(c): n for c, n in zip(glyphs, names[1:])})
+    fb.setupCFF("Zig-Regular", {"FullName": "Zig Regular"}, charstrings, {})
+    fb.setupHorizontalMetrics(metrics)
+    fb.setupHorizontalHeader(ascent=800, descent=-200)
+    fb.setupNameTable({"familyName": "Zig", "styleName": "Regular"})
+    fb.setupOS2()
+    fb.setupPost()
+    fb.save(path)
+    return path
+
+
+def test_a_zigzag_rounding_left_is_cleaned_until_fontforge_finds_no_crossing(tmp_path):
+    """A generated c that rounding turned into a 3-unit zigzag FontForge reads as self-intersecting
+    (skia-pathops finds nothing to resolve in it): the hygiene knows it by its chords
+    (``SPIKE_CHORD``), cleans and rounds again, and FontForge then finds nothing; the ink stays."""
+    from fontTools.misc.roundTools import otRound
+    from fontTools.pens.areaPen import AreaPen
+    from fontTools.pens.recordingPen import RecordingPen
+
+    from model.outline.hygiene import _spiky, clean_rounded
+
+    exact = RecordingPen()
+    exact.value = list(_ZIGZAG_C)
+    clean = clean_rounded(exact, otRound)
+    assert not _spiky(clean)
+    counts = fontforge_counts(_cff_font(str(tmp_path / "c.otf"), {"c": clean}))
+    assert counts is not None, "FontForge did not run"
+    assert counts["self_intersecting"] == 0 and counts["wrong_direction"] == 0, counts
+    areas = []
+    for rec in (exact, clean):
+        pen = AreaPen()
+        rec.replay(pen)
+        areas.append(abs(pen.value))
+    assert abs(areas[1] - areas[0]) < 0.01 * areas[0], areas

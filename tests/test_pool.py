@@ -217,6 +217,24 @@ def test_evaluation_reports_each_source_and_the_pool(tiny_checkpoint, tiny_neare
     assert "turning error" in md and "FontForge validate" in md
 
 
+def test_unseen_font_report_judges_outlines_beside_the_lookup(tiny_checkpoint, tiny_nearest, dejavu_sans):
+    """The report on fonts given as files carries the outline measures: on the tiny corpus's own
+    font the lookup is the font itself (no turning error, no topology change), the pool's are
+    measured, and FontForge and tesseract judge the written font.otf."""
+    from model.report.unseen import evaluate_fonts, markdown
+    from model.synthesis.studio import Studio
+
+    ckpt, smap = tiny_checkpoint
+    rep = evaluate_fonts(Studio(ckpt, smap, nearest=tiny_nearest), [dejavu_sans], samples=2, progress=False)
+    row = rep["fonts"][0]
+    assert row["turning_lookup"] < 0.005 and row["topology_lookup"] == 0  # (the asset stores integer units)
+    assert row["turning_pool"] > 0 and 0 <= row["topology_pool"] <= 48
+    assert row["fontforge"]["wrong_direction"] == 0 and row["fontforge"]["glyphs"] >= 52
+    assert 0 <= row["cer"] <= 1.5 and row["cer_source"] < 0.05
+    md = markdown(rep, "cmd")
+    assert "turning pool" in md and f"{row['turning_pool']:.3f}" in md
+
+
 def test_letter_reader_reads_real_glyphs_and_refuses_wrong_ones(dejavu_dataset):
     """The prior's legibility measure: a font left out of the bank is read as its own letters;
     the same images under the wrong characters, or blank ones, are not."""

@@ -79,3 +79,23 @@ def test_curves_keep_their_handles_in_order_and_do_not_loop():
     assert sum(map(_disorder, kept)) < 0.2 * sum(map(_disorder, loose))
     assert l1_kept.mean() < 1.1 * l1_loose.mean()
     assert sum(turning(o) for o in kept) < sum(turning(o) for o in loose)
+
+
+def test_turning_is_the_inks_outline_however_the_contours_overlap():
+    """An L drawn as one contour and as a stem over a bar (the way Sora draws its l) turn the
+    same 3π (five convex corners and one concave); a square drawn twice over itself turns as one
+    square, 2π; a real o, two rings, 4π."""
+    from model.outline.glyph import LINE
+    from model.outline.turning import turning
+
+    def poly(*pts):
+        return (pts[0], [(LINE, None, None, p) for p in pts[1:] + (pts[0],)])
+
+    one = [poly((0.3, 0.2), (0.4, 0.2), (0.4, 0.7), (0.6, 0.7), (0.6, 0.8), (0.3, 0.8))]
+    two = [poly((0.3, 0.2), (0.4, 0.2), (0.4, 0.8), (0.3, 0.8)), poly((0.3, 0.7), (0.6, 0.7), (0.6, 0.8), (0.3, 0.8))]
+    assert turning(one) == pytest.approx(3 * np.pi, abs=0.05)
+    assert turning(two) == pytest.approx(turning(one), abs=0.05)
+    square = poly((0.2, 0.2), (0.8, 0.2), (0.8, 0.8), (0.2, 0.8))
+    assert turning([square, square]) == pytest.approx(2 * np.pi, abs=0.05)
+    o = open_font(SERIF)[0].outline("o")
+    assert turning(o) == pytest.approx(4 * np.pi, abs=0.1)  # two rings

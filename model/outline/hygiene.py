@@ -29,6 +29,10 @@ MIN_AREA = 200.0  # square font units (0.0002 em²): a contour smaller than this
 MIN_WIDTH = 6.0  # font units: a contour whose mean width (2 × area / perimeter) is less is a needle
 SPIKE_COS = -0.985  # a contour turning by more than ~170° at a point: a spike out and back (a needle)
 SPIKE_LEN = 30.0  # font units: a spike's segment this short goes where a curve takes part
+# font units: a segment this short that turns straight back by its chord is a spike too, whatever
+# its handles say (rounding bends a 3-unit curve's handles: a zigzag of 3-4 units at 153° by its
+# tangents, 172° by its chords, which FontForge reads as self-intersecting and skia does not)
+SPIKE_CHORD = 8.0
 SPUR_AREA = 2000.0  # square font units: a contour this small that meets another at a point is a spur
 NUDGE = 2.0  # font units a larger contour's meeting point moves into it
 
@@ -176,10 +180,25 @@ def _shifted(item, first: bool, d) -> tuple:
 
 
 def _cusp(body, i) -> bool:
-    """Whether the contour turns straight back at the end of ``body[i]``."""
+    """Whether the contour turns straight back at the end of ``body[i]``: by the tangents there,
+    or by the chords where one of the two segments is under ``SPIKE_CHORD``."""
     t_in = _tangents(body[i - 1][1][-1], body[i])[1]
     t_out = _tangents(body[i][1][-1], body[i + 1])[0]
-    return bool(t_in and t_out) and t_in[0] * t_out[0] + t_in[1] * t_out[1] < SPIKE_COS
+    if t_in and t_out and t_in[0] * t_out[0] + t_in[1] * t_out[1] < SPIKE_COS:
+        return True
+    a, b, c = body[i - 1][1][-1], body[i][1][-1], body[i + 1][1][-1]
+    u, v = (b[0] - a[0], b[1] - a[1]), (c[0] - b[0], c[1] - b[1])
+    lu, lv = math.hypot(*u), math.hypot(*v)
+    return 0 < min(lu, lv) <= SPIKE_CHORD and (u[0] * v[0] + u[1] * v[1]) / (lu * lv) < SPIKE_COS
+
+
+def _spiky(rec: RecordingPen) -> bool:
+    """Whether any contour of ``rec`` still turns straight back somewhere (``_cusp``)."""
+    for contour in _contours(rec):
+        body = [item for item in contour if item[0] not in ("closePath", "endPath")]
+        if any(_cusp(body, i) for i in range(1, len(body) - 1)):
+            return True
+    return False
 
 
 def _chord(body, i) -> float:
@@ -340,13 +359,14 @@ def _crosses(rec: RecordingPen) -> bool:
 
 def clean_rounded(rec: RecordingPen, round_func, passes: int = 3) -> RecordingPen:
     """``clean`` then rounded to integers by ``round_func`` and ``tidy``'d; where rounding made
-    a crossing (micro-loops of a trace's wiggles), cleaned and rounded again, up to ``passes``."""
+    a crossing (micro-loops of a trace's wiggles) or a spike, cleaned and rounded again, up to
+    ``passes``."""
     out = rec
     for _ in range(passes):
         rounded = RecordingPen()
         clean(out).replay(RoundingPen(rounded, roundFunc=round_func))
         out = tidy(rounded)
-        if not _crosses(out):
+        if not _crosses(out) and not _spiky(out):
             break
     if not out.value and rec.value:  # ink too thin to survive: rounded as it is rather than lost
         plain = RecordingPen()

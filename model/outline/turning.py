@@ -1,15 +1,19 @@
 """How much a glyph's outline turns: the total absolute turning of every contour, flattened
 (``model.outline.kerning.ProfilePen``'s edges) and resampled every ``STEP`` of the canvas along
 its length, the |angle change| summed. Lumpy outlines turn more than the design they trace; an
-outline that lost its serifs turns less. ``model.report.outline_quality.turning_error`` compares
+outline that lost its serifs turns less. It is the turning of the ink's outline: overlapping
+contours are united first (skia-pathops), so a design drawn as overlapping strokes (Sora's l is
+two rectangles: 4π as drawn, 2π as seen) turns as much as the same shape drawn as one contour —
+and as much as the overlap-free outlines this project writes. ``model.report.outline_quality.turning_error`` compares
 two designs by it, and the selection (``model.synthesis.letter_check``) compares a candidate
 with the nearest training fonts' same letter.
 """
 from __future__ import annotations
 
 import numpy as np
+import pathops
 
-from model.outline.glyph import CURVE
+from model.outline.glyph import CURVE, OutlinePen, draw_outline
 from model.outline.kerning import CURVE_STEPS
 
 STEP = 0.004  # canvas units between resampled points (about 1 px at 256²)
@@ -36,10 +40,25 @@ def _contours(outline) -> list:
     return polys
 
 
+def ink(outline) -> list:
+    """The outline with overlapping contours united (nonzero fill kept); as it is where
+    skia-pathops cannot simplify it."""
+    path = pathops.Path()
+    try:
+        draw_outline(outline or [], path.getPen())
+        path.simplify(fix_winding=True, keep_starting_points=True)
+        pen = OutlinePen()
+        path.draw(pen)
+    except (pathops.PathOpsError, ValueError, TypeError):
+        return outline
+    return pen.outline()
+
+
 def turning(outline) -> float:
-    """Total absolute turning (radians) of every contour, resampled every ``STEP``."""
+    """Total absolute turning (radians) of every contour of the ink's outline (``ink``),
+    resampled every ``STEP``."""
     total = 0.0
-    for poly in _contours(outline):
+    for poly in _contours(ink(outline)):
         seg = np.linalg.norm(np.diff(poly, axis=0), axis=1)
         length = seg.sum()
         if length < 3 * STEP:

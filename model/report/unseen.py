@@ -16,6 +16,9 @@ baselines, each as it is:
   were judged against.
 Monospace: whether the source is monospace (``model.outline.fontinfo``: every letter one
 advance), and whether the generated font.otf says so (post.isFixedPitch) and is.
+Outlines as a type designer sees them (``model.report.outline_quality``), pool beside lookup:
+the turning error and the letters whose parts or holes differ from the file's own; on the
+written font.otf FontForge's validate flags and tesseract's error rate beside the source file's.
 """
 from __future__ import annotations
 
@@ -32,6 +35,7 @@ from model.outline import fontinfo
 from model.outline.charset import LETTERS
 from model.outline.fonts import open_font
 from model.outline.glyph import command_count, render_outlines
+from model.report import outline_quality as Q
 from model.report.evaluate import iou
 from model.synthesis import retrieval
 from model.synthesis.pipeline import design, make_font
@@ -84,18 +88,33 @@ def evaluate_font(studio, path: str, samples: int = 20) -> dict:
         row["l1_extras"] = float(np.abs(render_outlines([res.final.get(c) or [] for c in extras], 256)
                                         - ex_truth).mean())
     row["source_monospace"] = bool(face.info().fixed_pitch)
+    truth_outlines = [face.outline(c) for c in OTHERS]
+    looked_up = retrieval.font_glyphs(studio.nearest, studio.style_map, found, OTHERS)
+    for m, glyphs in (("pool", [res.final[c] for c in OTHERS]), ("lookup", looked_up)):
+        row[f"turning_{m}"] = Q.turning_error(glyphs, truth_outlines)
+        row[f"topology_{m}"] = Q.topology_mismatches(imgs[m], truth)
     with tempfile.TemporaryDirectory(prefix="dvf-unseen-") as tmp:
         studio.write(res, os.path.join(tmp, "font"), "Unseen Eval")
-        otf = TTFont(os.path.join(tmp, "font", "font.otf"))
+        font = os.path.join(tmp, "font", "font.otf")
+        otf = TTFont(font)
         row["generated_monospace"] = bool(otf["post"].isFixedPitch) and fontinfo.from_ttfont(otf).fixed_pitch
+        row["fontforge"] = Q.fontforge_counts(font)
+        try:
+            row["cer"], row["cer_source"] = Q.cer_pair(font, path)
+        except OSError:  # a source Pillow's FreeType cannot open
+            row["cer"], row["cer_source"] = Q.cer_pair(font, font)[0], float("nan")
     return row
 
 
 def evaluate_fonts(studio, paths: list, samples: int = 20, progress: bool = True) -> dict:
     rows = [evaluate_font(studio, p, samples) for p in tqdm(paths, desc="unseen fonts", disable=not progress,
                                                              file=sys.stderr)]
-    keys = [k for k in rows[0] if k.startswith(("l1_", "iou_"))] + ["command_ratio"]
-    mean = {k: float(np.mean([r[k] for r in rows if k in r])) for k in keys}
+    keys = [k for k in rows[0] if k.startswith(("l1_", "iou_", "turning_", "topology_", "cer"))] + ["command_ratio"]
+    mean = {k: float(np.nanmean([r[k] for r in rows if k in r])) for k in keys}
+    ff = [r["fontforge"] for r in rows if r.get("fontforge")]
+    if ff:
+        glyphs = max(1, sum(f["glyphs"] for f in ff))
+        mean["fontforge"] = {k: sum(f[k] for f in ff) / glyphs for k in ff[0] if k != "glyphs"}
     ex = [r for r in rows if "l1_extras" in r]
     if ex:
         mean["l1_extras"] = float(np.mean([r["l1_extras"] for r in ex]))
@@ -120,5 +139,37 @@ def markdown(rep: dict, command: str) -> str:
     lines.append(f"| **mean** | **{m['l1_pool']:.4f}** | {m['l1_lookup']:.4f} | {m['l1_retrieved']:.4f} | "
                  f"{m['l1_synthesized']:.4f} | {m['l1_target']:.4f} | {m['iou_pool']:.3f} | {m['iou_lookup']:.3f} | "
                  f"{m['command_ratio']:.2f} | {m.get('l1_extras', float('nan')):.4f} | | | |")
-    lines += ["", f"Pool L1 / lookup L1: **{m['l1_pool'] / m['l1_lookup']:.3f}** (target ≤ 0.85)."]
+    lines += ["", f"Pool L1 / lookup L1: **{m['l1_pool'] / m['l1_lookup']:.3f}** (target ≤ 0.85).", ""]
+    lines += _quality_lines(rep)
     return "\n".join(lines) + "\n"
+
+
+def _ff(counts: dict | None) -> str:
+    if not counts:
+        return "–"
+    return " / ".join(str(counts.get(k, 0)) for k in ("self_intersecting", "wrong_direction", "missing_extrema"))
+
+
+def _quality_lines(rep: dict) -> list:
+    """The outline-quality table of the report (rows without those numbers: none)."""
+    rows = [r for r in rep["fonts"] if "turning_pool" in r]
+    if not rows:
+        return []
+    m = rep["mean"]
+    lines = ["Outlines as a type designer sees them: turning error (mean |log ratio| of the ink's total turning "
+             "per letter, `model.outline.turning`), letters whose parts or holes differ from the file's own (256²), "
+             "FontForge's validate on font.otf (glyphs self-intersecting / wrong direction / missing extrema, of "
+             "the glyphs it holds) and tesseract's character error rate on the pangrams (the source file's beside it).",
+             "", "| font | turning pool | turning lookup | topology pool | topology lookup | FontForge | CER (source) |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        glyphs = (r.get("fontforge") or {}).get("glyphs", "–")
+        lines.append(f"| {r['font']} | {r['turning_pool']:.3f} | {r['turning_lookup']:.3f} | {r['topology_pool']} | "
+                     f"{r['topology_lookup']} | {_ff(r.get('fontforge'))} of {glyphs} | "
+                     f"{100 * r['cer']:.1f} % ({100 * r['cer_source']:.1f} %) |")
+    ff = m.get("fontforge")
+    ffs = " / ".join(f"{100 * ff.get(k, 0):.1f} %" for k in ("self_intersecting", "wrong_direction", "missing_extrema")) \
+        if ff else "–"
+    lines.append(f"| **mean** | **{m['turning_pool']:.3f}** | {m['turning_lookup']:.3f} | **{m['topology_pool']:.2f}** | "
+                 f"{m['topology_lookup']:.2f} | {ffs} | {100 * m['cer']:.1f} % ({100 * m['cer_source']:.1f} %) |")
+    return lines

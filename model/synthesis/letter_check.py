@@ -21,14 +21,18 @@ when they are not near, ``NEAR``: a random draw's nearest fonts are other design
   without its spur a C. (On DejaVu Sans and Serif, Abhaya Libre, Bree Serif and Acme the
   synthesized Q image itself has no ink beyond the O image, where the fonts' own Q have
   0.008–0.025: refinement toward it removes a tail, hence the pipeline's fall-back.)
-- how much each character's outline turns in those fonts (``model.outline.turning``, median
-  of at least ``AGREE``), scaled by how much more or less the references turn than those
-  fonts' same letters (the median ratio, within ``STYLE_RANGE``: a design with more serifs
-  or wigglier strokes than its nearest fonts turns more in every letter): ``lumpiness`` of a
+- how much each character's outline turns (``model.outline.turning``) in the one of those
+  fonts whose A B a b turn most like the references (``styled``), scaled by how much more or
+  less the references turn than its same letters (the median ratio, within ``STYLE_RANGE``: a
+  design with more serifs or wigglier strokes turns more in every letter); without
+  references, the fonts' median (of at least ``AGREE``): ``lumpiness`` of a
   candidate is |log| of its turning over that, which the pipeline's 64² and fine scores
   charge (``pipeline.TURN_WEIGHT``): lumpy traces turn more, traces that melted serifs less.
 The letter bank was tried as a reader here and dropped: on the training fonts' own glyphs it
 reads Q right 63 % of the time, l 64 %, I 69 % (``docs/measurements.md``).
+
+Structures are taken at 256², the evaluation's size (``SIZE``). ``check.designs(char)`` gives the
+asked fonts' own glyphs of a character, for the pipeline's last fall-back.
 
 ``check.broken(chars, outlines)`` → for each (char, outline) whether it fails.
 """
@@ -54,11 +58,15 @@ NEAR = 5.0
 AGREE = 3  # how many of them must share a structure before any is expected
 ALSO = 2  # then every structure this many of them share is allowed (Accanthis Italic's nearest
 # fonts: Q (1, 2) three times, (1, 1) twice — and the font's own Q is (1, 1))
-SIZE = 128  # rendering side for the structure
-SPECK = 6  # pixels at SIZE²: smaller ink parts and holes are noise (a 256² ``SPECK`` of 20, scaled)
+SAME_DESIGN = 0.02  # references' 64² L1 to the first retrieved font's under which its structures are allowed
+# rendering side for the structure: the evaluation's (``model.report.outline_quality``). At 128²
+# a stroke's 1 px gap at 256² closes (half a pixel), so a J in two pieces or an x whose hairline
+# parts passed: 16 test fonts, letters whose parts/holes differ from the truth 2.44 → 2.12 a font
+SIZE = 256
+SPECK = 20  # pixels at SIZE²: smaller ink parts and holes are noise
 PAIRS = {"Q": "O", "G": "C", "R": "P", "E": "F", "h": "n", "j": "i", "y": "v"}  # letter: itself less a stroke
 PAIR_SHARE = 0.3  # less ink beyond its partner than this share of what the nearest fonts' have: the partner
-REACH = 3  # pixels at SIZE² the partner is grown by before the extra ink is counted
+REACH = 6  # pixels at SIZE² the partner is grown by before the extra ink is counted
 STYLE_RANGE = (0.6, 1.7)  # the references' turning over their nearest fonts' is taken within this
 
 
@@ -66,6 +74,11 @@ def topology(image: np.ndarray, speck: int = SPECK) -> tuple:
     """(ink parts, holes) of a coverage image (ink > 0.5), parts and holes under ``speck``
     pixels ignored (scipy's ``ndimage.label``)."""
     ink = image > 0.5
+    rows, cols = np.flatnonzero(ink.any(1)), np.flatnonzero(ink.any(0))
+    if not len(rows):
+        return 0, 0
+    # the ink's box: background outside it reaches the border either way (2-3× faster at 256²)
+    ink = ink[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1]
     labels, n = ndimage.label(ink)
     parts = int((np.bincount(labels.ravel())[1:] >= speck).sum()) if n else 0
     # a background border joins every background part that reaches the edge into one
@@ -78,20 +91,23 @@ def topology(image: np.ndarray, speck: int = SPECK) -> tuple:
 def _renders(studio, rows: list, chars: str) -> tuple:
     """(char, row) → the SIZE² rendering of that glyph of the training font of ``row``, for
     every character the nearest-font asset holds and the font has (rendered once per font),
-    and char → the median ``turning`` of those glyphs."""
+    and (char, row) → the ``turning`` of that glyph."""
     near = studio.nearest
     items = [(c, r) for c in chars if near.holds(c) for r in rows if near.has(r, c)]
     outlines = [near.outline(r, c) for c, r in items]
     images = render_outlines(outlines, SIZE) if items else []
-    turns: dict = {}
-    for (c, _), o in zip(items, outlines):
-        turns.setdefault(c, []).append(turning(o))
-    return dict(zip(items, images)), {c: float(np.median(t)) for c, t in turns.items() if len(t) >= AGREE}
+    return dict(zip(items, images)), _turnings(studio, rows, chars)
 
 
-def _expected(renders: dict) -> dict:
-    """char → the set of (parts, holes) a candidate may have: where at least AGREE of the
-    rendered fonts share one, every structure at least ``ALSO`` of them have (a Q whose tail
+def _turnings(studio, rows: list, chars: str) -> dict:
+    """(char, row) → the ``turning`` of that glyph of the training font of ``row``."""
+    near = studio.nearest
+    return {(c, r): turning(near.outline(r, c)) for c in chars if near.holds(c) for r in rows if near.has(r, c)}
+
+
+def _expected(renders: dict, agree: int = AGREE, also: int = ALSO) -> dict:
+    """char → the set of (parts, holes) a candidate may have: where at least ``agree`` of the
+    rendered fonts share one, every structure at least ``also`` of them have (a Q whose tail
     closes a second counter and one whose tail does not are both Q)."""
     seen: dict = {}
     for (c, _), img in renders.items():
@@ -99,8 +115,8 @@ def _expected(renders: dict) -> dict:
     out = {}
     for c, tops in seen.items():
         counts = Counter(tops)
-        if counts.most_common(1)[0][1] >= AGREE:
-            out[c] = {shape for shape, n in counts.items() if n >= ALSO}
+        if counts.most_common(1)[0][1] >= agree:
+            out[c] = {shape for shape, n in counts.items() if n >= also}
     return out
 
 
@@ -125,16 +141,40 @@ def _pair_gaps(renders: dict, rows: list, chars: str) -> dict:
     return out
 
 
-def styled(turns: dict, refs) -> dict:
-    """The nearest fonts' turning of each character × the median ratio of the references'
-    own turning to those fonts' same letters (``STYLE_RANGE``); as it is without references."""
-    ratios = [turning(refs.outlines[c]) / turns[c] for c in (refs.chars if refs else [])
-              if turns.get(c, 0) > 0 and refs.outlines.get(c)]
-    ratios = [r for r in ratios if r > 0]
+def _median(turns: dict, rows: list) -> dict:
+    """char → the median turning of it over the fonts of ``rows`` (at least ``AGREE`` have it)."""
+    out: dict = {}
+    for (c, r), t in turns.items():
+        if r in rows:
+            out.setdefault(c, []).append(t)
+    return {c: float(np.median(t)) for c, t in out.items() if len(t) >= AGREE}
+
+
+def _ratio(turns: dict, row: int, refs) -> float | None:
+    """The median ratio of the references' turning to the font of ``row``'s same letters."""
+    q = [turning(refs.outlines[c]) / turns[c, row] for c in refs.chars
+         if turns.get((c, row), 0) > 0 and refs.outlines.get(c)]
+    q = [v for v in q if v > 0]
+    return float(np.median(q)) if q else None
+
+
+def styled(turns: dict, rows: list, refs) -> dict:
+    """char → the turning a letter is expected to have, from the (char, row) turnings of the
+    nearest fonts. Without references: their median. With: the letters of the font among them
+    whose own references' letters turn most like the user's (the median ratio closest to 1),
+    × that ratio (within ``STYLE_RANGE``); a letter that font lacks, the median × the same ratio.
+    (16 test fonts and 5 unseen, |log| of the estimate over the truth's turning: the median × the
+    references' ratio to the median 0.122 / 0.145, the median of the fonts' letters each × its own
+    ratio 0.119 / 0.142, the closest-turning font's 0.082 / 0.071: a serif design's nearest five
+    mix serif and sans fonts, and their median is a sans.)"""
+    median = _median(turns, rows)
+    ratios = {r: q for r in rows if refs and (q := _ratio(turns, r, refs))}
     if not ratios:
-        return turns
-    k = float(np.clip(np.median(ratios), *STYLE_RANGE))
-    return {c: t * k for c, t in turns.items()}
+        return median
+    best = min(ratios, key=lambda r: abs(np.log(ratios[r])))
+    k = float(np.clip(ratios[best], *STYLE_RANGE))
+    chars = {c for c, _ in turns} & (set(median) | {c for c, r in turns if r == best})
+    return {c: k * (turns[c, best] if (c, best) in turns else median[c]) for c in chars}
 
 
 def _small(images256: np.ndarray) -> np.ndarray:
@@ -147,7 +187,9 @@ class LetterCheck:
     expected: dict = field(default_factory=dict)  # char → the set of (parts, holes) allowed
     gaps: dict = field(default_factory=dict)  # letter → its partner's distance in the nearest fonts
     partners: dict = field(default_factory=dict)  # letter → its partner's synthesized image at SIZE², grown
-    turning: dict = field(default_factory=dict)  # char → the nearest fonts' median turning of it
+    turning: dict = field(default_factory=dict)  # char → the turning expected of it (``styled``)
+    fonts: list = field(default_factory=list)  # (dataset row, name, licence) of the fonts it asked
+    near: object = field(default=None, repr=False, compare=False)  # the nearest-font asset they came from
 
     @classmethod
     def build(cls, studio, z, chars: str, images256: np.ndarray, ranking=None, refs=None) -> "LetterCheck":
@@ -156,14 +198,36 @@ class LetterCheck:
             return cls()
         idx, _ = retrieval.nearest(sm, z, K, ranking)
         dist = np.linalg.norm(sm.latents[idx] - np.asarray(z, np.float32)[None], axis=1)
-        if float(np.median(dist)) > NEAR:
-            return cls()  # fonts this far away say nothing of this style's structure
         rows = [int(sm.meta[int(i)]["row"]) for i in idx]
+        far = float(np.median(dist)) > NEAR
+        if far and not refs:
+            return cls()  # a random draw's nearest fonts are other designs
         renders, turns = _renders(studio, rows, chars)
+        fonts = [(r, sm.meta[int(i)]["full_name"], sm.meta[int(i)].get("license") or "") for r, i in zip(rows, idx)]
+        if far:
+            # fonts this far from the references' code say little of this style's structure:
+            # only what all of them agree on (an R's one counter, an h's none); how much its
+            # letters turn, the one whose A B a b turn like the references still says (16 test
+            # fonts, the 3 this far: |log| of the expectation over the truth's 0.12, 0.06, 0.07)
+            return cls(_expected(renders, K, K), turning=styled(turns, rows, refs), fonts=fonts, near=near)
         gaps = _pair_gaps(renders, rows, chars)
         partners = {c: grow(img) for c, img in zip(gaps, _small(images256[[chars.index(PAIRS[c]) for c in gaps]]))} \
             if gaps else {}
-        return cls(_expected(renders), gaps, partners, styled(turns, refs))
+        expected = _expected(renders)
+        if ranking is not None and ranking.by == "references" and len(ranking.distance) and \
+                float(ranking.distance[0]) < SAME_DESIGN:
+            # the first font draws the references nearly as given: its own structures are this
+            # design's too (Mallanna's nearest, NATS at 0.013: its R's open bowl, its Q's tail)
+            for c in expected:
+                if (c, rows[0]) in renders:
+                    expected[c].add(topology(renders[c, rows[0]]))
+        return cls(expected, gaps, partners, styled(turns, rows, refs), fonts, near)
+
+    def designs(self, char: str) -> list:
+        """(font name, licence, outline) of ``char`` in the fonts the check asked, each as drawn."""
+        if self.near is None or not self.near.holds(char):
+            return []
+        return [(name, lic, self.near.outline(r, char)) for r, name, lic in self.fonts if self.near.has(r, char)]
 
     def lumpiness(self, char: str, outline) -> float:
         """|log| of how much more (or less) the outline turns than the nearest fonts' same

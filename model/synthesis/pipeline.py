@@ -25,7 +25,9 @@
   At every stage a candidate that fails the letter check (``model.synthesis.letter_check``:
   the parts and holes its letter has in the nearest fonts, the stroke that tells a Q from
   an O) ranks after all that pass, and the margin counts from the best that passes; where
-  every refined candidate fails, the one intact before (``_intact_instead``) wins.
+  every refined candidate fails, the one intact before (``_intact_instead``) wins, and where
+  none ever passed, the closest of the check's own fonts' glyphs that pass, as drawn
+  (``_designed_instead``: a stencil font retrieved first gaps every stroke of the image).
   ``tests/test_pool.py`` holds the margin rule to within 0.002 L1 of the best single source.
 - ``choose``: switch one glyph to another candidate of its pool (refined first).
 
@@ -69,7 +71,11 @@ FINE_SLACK = 0.0
 PICK_MARGIN = 1.25
 PICK_SLACK = 0.002
 MIN_INK = 0.25  # a winner draws at least this share of the synthesized image's ink (where any can)
-TURN_WEIGHT = 0.05  # score per unit of |log| turning beyond or short of the nearest fonts' letter
+# score per unit of |log| turning beyond or short of the nearest fonts' letter (scaled by the
+# references). 16 test fonts, the pool's turning error / 256² L1 to the truth (simulated on
+# their pools): 0.05 0.147 / 0.02905, 0.1 0.138 / 0.02928, 0.2 0.137 / 0.02964; the truth's own
+# turning in its place would reach 0.097 at 0.1: what is left is the expectation's error
+TURN_WEIGHT = 0.1
 FALLBACK_L1 = 0.12  # an intact fall-back (letter check) may be this far from the image (L1 at 256²), no more
 # the 64² stage: 12 steps. On 8 test fonts (the whole pipeline, the pool's 256² L1 to the truth,
 # turning error, letters whose parts/holes differ, seconds of refinement on 1 thread): 20 steps
@@ -412,6 +418,7 @@ def _intact_instead(res: Result, c: str) -> None:
     passed = [i for i, x in enumerate(res.pool[c]) if x.intact and x.intact[0] in order
               and (x.intact[0] == "coarse" or x.source == "nearest")]
     if not passed:
+        _designed_instead(res, c)
         return
     i = min(passed, key=lambda k: (order[res.pool[c][k].intact[0]], res.pool[c][k].coarse_score))
     x = res.pool[c][i]
@@ -427,6 +434,32 @@ def _intact_instead(res: Result, c: str) -> None:
     before = "refinement" if x.intact[0] == "raw" else "its 256² stage"
     res.notes.append(f"letter check: '{c}' is {x.source} ({x.detail}) as it was before {before}: every refined "
                      f"candidate had lost part of its structure (a tail, a dot, a stroke)")
+
+
+def _designed_instead(res: Result, c: str) -> None:
+    """No candidate of ``c`` ever passed the letter check (the image itself lacks the letter's
+    structure: a stencil font retrieved first puts gaps into every stroke): the closest to the
+    image of the check's own fonts' glyphs that pass, aligned to the image as nearest-font
+    candidates are and kept as drawn, wins, unless it is over ``FALLBACK_L1`` from the image."""
+    goal = res.images256[res.slot(c)]
+    found = [(name, lic, P.align(o, goal)) for name, lic, o in res.check.designs(c)]
+    found = [f for f, bad in zip(found, res.check.broken([c] * len(found), [o for _, _, o in found])) if not bad]
+    if not found:
+        return
+    drawn = render_outlines([o for _, _, o in found], 256)
+    l1 = np.abs(drawn - goal[None]).mean((1, 2))
+    k = int(np.argmin(l1))
+    if l1[k] > FALLBACK_L1:
+        return
+    name, lic, outline = found[k]
+    res.licences.setdefault(name, lic)  # the font now lends a glyph: its licence goes with it
+    x = P.Candidate("nearest", name, outline, stage="fine", raw_l1=float(l1[k]), l1=float(l1[k]),
+                    ink=float(render_outlines([outline], 64)[0].sum()), intact=("raw", outline))
+    x.score = x.coarse_score = fine_score(res, c, x)
+    res.pool[c].append(x)
+    res.choice[c] = len(res.pool[c]) - 1
+    res.notes.append(f"letter check: '{c}' is {name}'s own, aligned to the image: no candidate had the "
+                     f"structure the nearest fonts give it (its parts and holes)")
 
 
 def _to_refine(cands: list) -> list:
