@@ -2,8 +2,8 @@
 (``model.outline.kerning.ProfilePen``'s edges) and resampled every ``STEP`` of the canvas along
 its length, the |angle change| summed. Lumpy outlines turn more than the design they trace; an
 outline that lost its serifs turns less. It is the turning of the ink's outline: overlapping
-contours are united first (skia-pathops), so a design drawn as overlapping strokes (Sora's l is
-two rectangles: 4π as drawn, 2π as seen) turns as much as the same shape drawn as one contour —
+contours are united first (skia-pathops), so a design drawn as overlapping strokes (Sora's l is a
+stem over a bar: 4π as drawn, 3π as seen) turns as much as the same shape drawn as one contour —
 and as much as the overlap-free outlines this project writes. ``model.report.outline_quality.turning_error`` compares
 two designs by it, and the selection (``model.synthesis.letter_check``) compares a candidate
 with the nearest training fonts' same letter.

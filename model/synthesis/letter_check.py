@@ -96,13 +96,7 @@ def _renders(studio, rows: list, chars: str) -> tuple:
     items = [(c, r) for c in chars if near.holds(c) for r in rows if near.has(r, c)]
     outlines = [near.outline(r, c) for c, r in items]
     images = render_outlines(outlines, SIZE) if items else []
-    return dict(zip(items, images)), _turnings(studio, rows, chars)
-
-
-def _turnings(studio, rows: list, chars: str) -> dict:
-    """(char, row) → the ``turning`` of that glyph of the training font of ``row``."""
-    near = studio.nearest
-    return {(c, r): turning(near.outline(r, c)) for c in chars if near.holds(c) for r in rows if near.has(r, c)}
+    return dict(zip(items, images)), {item: turning(o) for item, o in zip(items, outlines)}
 
 
 def _expected(renders: dict, agree: int = AGREE, also: int = ALSO) -> dict:
