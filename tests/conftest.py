@@ -66,14 +66,22 @@ def build_cff_font(path: str, source: str, chars: str = CHARS, empty: str = "",
         charstrings[gname] = pen.getCharString()
         metrics[gname] = (adv, lsb)
         out_cmap[ord(c)] = gname
+    return save_cff(path, upm, names, out_cmap, charstrings, metrics, family, style,
+                    os2=dict(sTypoAscender=int(upm * 0.9), usWinAscent=int(upm * 0.9), usWinDescent=int(upm * 0.25)))
+
+
+def save_cff(path: str, upm: int, names: list, cmap: dict, charstrings: dict, metrics: dict,
+             family: str = "Test Cff", style: str = "Regular", os2: dict | None = None) -> str:
+    """An OpenType/CFF font of ready charstrings (glyph order ``names``, ``cmap`` code → name,
+    ``metrics`` name → (advance, lsb)) written to ``path``."""
     fb = FontBuilder(upm, isTTF=False)
     fb.setupGlyphOrder(names)
-    fb.setupCharacterMap(out_cmap)
+    fb.setupCharacterMap(cmap)
     fb.setupCFF(f"{family.replace(' ', '')}-{style}", {"FullName": f"{family} {style}"}, charstrings, {})
     fb.setupHorizontalMetrics(metrics)
     fb.setupHorizontalHeader(ascent=int(upm * 0.9), descent=-int(upm * 0.25))
     fb.setupNameTable({"familyName": family, "styleName": style})
-    fb.setupOS2(sTypoAscender=int(upm * 0.9), usWinAscent=int(upm * 0.9), usWinDescent=int(upm * 0.25))
+    fb.setupOS2(**(os2 or {}))
     fb.setupPost()
     fb.save(path)
     return path

@@ -89,9 +89,10 @@ def test_build_cli_refuses_missing_folder(tmp_path):
 
 def test_unicase_font_is_dropped(tmp_path, dejavu_sans):
     """A font whose lower case is its upper case (a real unicase design's structure)."""
-    from fontTools.fontBuilder import FontBuilder
     from fontTools.pens.t2CharStringPen import T2CharStringPen
     from fontTools.ttLib import TTFont
+
+    from conftest import save_cff
 
     src = TTFont(dejavu_sans)
     gs, cmap = src.getGlyphSet(), src.getBestCmap()
@@ -105,18 +106,9 @@ def test_unicase_font_is_dropped(tmp_path, dejavu_sans):
         gs[cmap[ord(upper)]].draw(pen)
         cs[f"g{i}"], metrics[f"g{i}"] = pen.getCharString(), src["hmtx"][cmap[ord(upper)]]
         out_cmap[ord(c)] = f"g{i}"
-    fb = FontBuilder(src["head"].unitsPerEm, isTTF=False)
-    fb.setupGlyphOrder(names)
-    fb.setupCharacterMap(out_cmap)
-    fb.setupCFF("Uni-Regular", {"FullName": "Uni Regular"}, cs, {})
-    fb.setupHorizontalMetrics(metrics)
-    fb.setupHorizontalHeader(ascent=1600, descent=-400)
-    fb.setupNameTable({"familyName": "Uni", "styleName": "Regular"})
-    fb.setupOS2()
-    fb.setupPost()
     d = tmp_path / "f"
     d.mkdir()
-    fb.save(str(d / "Uni.otf"))
+    save_cff(str(d / "Uni.otf"), src["head"].unitsPerEm, names, out_cmap, cs, metrics, "Uni")
     s = build([str(d)], str(tmp_path / "ds"), workers=1, progress=False)
     assert s["dropped"]["unicase"] == 1 and s["kept"] == 0
 

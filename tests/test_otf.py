@@ -251,9 +251,10 @@ def _cff_font(path: str, glyphs: dict) -> str:
     """A CFF font of RecordingPen glyphs (font units, in the TrueType order the export holds
     them in: reversed into the charstrings as ``model.outline.otf`` does) under the letters of
     ``glyphs``."""
-    from fontTools.fontBuilder import FontBuilder
     from fontTools.pens.reverseContourPen import ReverseContourPen
     from fontTools.pens.t2CharStringPen import T2CharStringPen
+
+    from conftest import save_cff
 
     names = [".notdef"] + [f"g{i}" for i in range(len(glyphs))]
     charstrings, metrics = {".notdef": T2CharStringPen(500, None).getCharString()}, {".notdef": (500, 0)}
@@ -261,17 +262,7 @@ def _cff_font(path: str, glyphs: dict) -> str:
         pen = T2CharStringPen(300, None)
         rec.replay(ReverseContourPen(pen))
         charstrings[name], metrics[name] = pen.getCharString(), (300, 0)
-    fb = FontBuilder(1000, isTTF=False)
-    fb.setupGlyphOrder(names)
-    fb.setupCharacterMap({ord(c): n for c, n in zip(glyphs, names[1:])})
-    fb.setupCFF("Zig-Regular", {"FullName": "Zig Regular"}, charstrings, {})
-    fb.setupHorizontalMetrics(metrics)
-    fb.setupHorizontalHeader(ascent=800, descent=-200)
-    fb.setupNameTable({"familyName": "Zig", "styleName": "Regular"})
-    fb.setupOS2()
-    fb.setupPost()
-    fb.save(path)
-    return path
+    return save_cff(path, 1000, names, {ord(c): n for c, n in zip(glyphs, names[1:])}, charstrings, metrics, "Zig")
 
 
 def test_a_zigzag_rounding_left_is_cleaned_until_fontforge_finds_no_crossing(tmp_path):

@@ -59,7 +59,8 @@ def evaluate_font(studio, path: str, samples: int = 20) -> dict:
     """One font file's row of the report (the module's text)."""
     face = open_font(path)[0]
     extras = [c for c in studio.chars if c not in LETTERS and face.has(c)]
-    truth = render_outlines([face.outline(c) for c in OTHERS], 256)
+    truth_outlines = [face.outline(c) for c in OTHERS]
+    truth = render_outlines(truth_outlines, 256)
     t0 = time.perf_counter()
     d = design(studio, "few-shot", font=path, chars=REFS)
     res = make_font(studio, d, samples=samples)
@@ -80,7 +81,7 @@ def evaluate_font(studio, path: str, samples: int = 20) -> dict:
         row[f"l1_{m}"] = float(np.abs(im - truth).mean())
         row[f"iou_{m}"] = float(iou(im, truth).mean())
     row["command_ratio"] = float(sum(command_count(res.final[c]) for c in OTHERS) /
-                                 max(1, sum(command_count(face.outline(c)) for c in OTHERS)))
+                                 max(1, sum(command_count(o) for o in truth_outlines)))
     if extras:
         ex_truth = render_outlines([face.outline(c) for c in extras], 256)
         row["extras"] = len(extras)
@@ -88,7 +89,6 @@ def evaluate_font(studio, path: str, samples: int = 20) -> dict:
         row["l1_extras"] = float(np.abs(render_outlines([res.final.get(c) or [] for c in extras], 256)
                                         - ex_truth).mean())
     row["source_monospace"] = bool(face.info().fixed_pitch)
-    truth_outlines = [face.outline(c) for c in OTHERS]
     looked_up = retrieval.font_glyphs(studio.nearest, studio.style_map, found, OTHERS)
     for m, glyphs in (("pool", [res.final[c] for c in OTHERS]), ("lookup", looked_up)):
         row[f"turning_{m}"] = Q.turning_error(glyphs, truth_outlines)

@@ -167,7 +167,7 @@ def styled(turns: dict, rows: list, refs) -> dict:
         return median
     best = min(ratios, key=lambda r: abs(np.log(ratios[r])))
     k = float(np.clip(ratios[best], *STYLE_RANGE))
-    chars = {c for c, _ in turns} & (set(median) | {c for c, r in turns if r == best})
+    chars = set(median) | {c for c, r in turns if r == best}
     return {c: k * (turns[c, best] if (c, best) in turns else median[c]) for c in chars}
 
 
