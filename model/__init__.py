@@ -14,6 +14,7 @@ DEFAULT_STYLE_MAP = os.path.join(ASSETS, "style_map.npz")
 DEFAULT_NEAREST = os.path.join(ASSETS, "nearest_outlines.npz")
 DEFAULT_LETTER_BANK = os.path.join(ASSETS, "letter_bank.npz")
 DEFAULT_ANALOGY = os.path.join(ASSETS, "analogy.pt")
+DEFAULT_LETTER_TURNING = os.path.join(ASSETS, "letter_turning.npz")
 EXAMPLES_DIR = os.path.join(ASSETS, "examples")
 
 

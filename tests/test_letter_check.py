@@ -266,3 +266,94 @@ def test_a_lumpy_trace_that_fits_best_at_64_does_not_take_the_fine_stage_alone(s
     assert x["lumpy"].l1 < x["clean"].l1 < x["lumpy"].l1 + pipeline.TURN_WEIGHT * gap
     assert x["clean"].coarse_score < x["lumpy"].coarse_score
     assert [c.detail for ch, c in pipeline._survivors(res, False) if ch == "o"] == ["clean"]
+
+
+def test_the_expected_turning_asks_the_corpus_fonts_that_turn_like_the_references(setup):
+    """The letter-turning table (``model.data.letter_turning``, shipped): its values are the
+    turning of the nearest-font asset's outlines; DejaVu Sans Mono's A B a b, every DejaVu font
+    left out, find among the 20 fonts whose A B a b turn most like them a sans i, l and I (the
+    i 4π) unless only monospace fonts are asked, whose slab i turns 7π as DejaVu Sans Mono's
+    own does (mean |log| over its other letters 0.05 → 0.005). The check's expectation is the
+    retrieved fonts' (``styled``) mixed with the table's by ``TURN_LIKE``; a studio without the
+    table expects the retrieved fonts' alone."""
+    from model.outline.turning import turning
+    from model.synthesis.letter_check import TURN_LIKE, TURN_NEIGHBOURS, _renders, expectation, styled
+
+    studio, _, check = setup
+    table, sm = studio.letter_turning, studio.style_map
+    assert table is not None and table.matches(sm.meta)
+    i = next(k for k, m in enumerate(sm.meta) if m["full_name"] == "DejaVu Serif")
+    row = int(sm.meta[i]["row"])
+    assert np.exp(table.log[i, table.slot["g"]]) == pytest.approx(turning(studio.nearest.outline(row, "g")), rel=2e-3)
+    mono_font = open_font("/usr/share/fonts/truetype/dejavu/DejaVuSansMono.ttf")[0]
+    own = {c: turning(mono_font.outline(c)) for c in table.chars}
+    others = np.array(["DejaVu" not in m["full_name"] for m in sm.meta])
+    refs = {c: own[c] for c in "ABab"}
+    plain, slab = table.like(refs, 20, others), table.like(refs, 20, others & sm.monospaced())
+    assert plain["i"] == pytest.approx(4 * np.pi, rel=0.02) and slab["i"] == pytest.approx(own["i"], rel=0.02)
+    err = lambda est: np.mean([abs(np.log(est[c] / own[c])) for c in own if c not in refs])  # noqa: E731
+    assert err(slab) < 0.02 and err(plain) > 0.04
+    # the check's expectation: the two mixed, monospace fonts asked for monospace references
+    mono_refs = studio.references_from_font("/usr/share/fonts/truetype/dejavu/DejaVuSansMono.ttf", "ABab")
+    rows = [r for r, _, _ in check.fonts]
+    _, turns = _renders(studio, rows, studio.chars)
+    mine = styled(turns, rows, mono_refs)
+    like = table.like({c: turning(mono_refs.outlines[c]) for c in "ABab"}, TURN_NEIGHBOURS, sm.monospaced())
+    mixed = expectation(studio, turns, rows, mono_refs)
+    for c in "ilo":
+        assert mixed[c] == pytest.approx(like[c] ** TURN_LIKE * mine[c] ** (1 - TURN_LIKE), rel=1e-6)
+    assert expectation(Studio(letter_turning=None), turns, rows, mono_refs) == mine
+
+
+def test_the_letter_turning_table_is_made_from_the_nearest_font_asset(tiny_checkpoint, tiny_nearest, tmp_path):
+    """``python -m model.cli.nearest turning`` on a style map and its nearest-font asset: one
+    row per font, each letter's turning as ``model.outline.turning`` measures the asset's
+    outline; a style map of other fonts is refused with a message."""
+    from model import DEFAULT_NEAREST
+    from model.cli.nearest import main
+    from model.data.letter_turning import LetterTurning
+    from model.data.nearest import NearestOutlines
+    from model.data.style_map import StyleMap
+    from model.outline.turning import turning
+
+    _, smap = tiny_checkpoint
+    out = str(tmp_path / "turning.npz")
+    assert main(["turning", "--nearest", tiny_nearest, "--style-map", smap, "--out", out]) == 0
+    table, sm, near = LetterTurning.load(out), StyleMap.load(smap), NearestOutlines.load(tiny_nearest)
+    assert table.matches(sm.meta) and table.log.shape == (len(sm.meta), 52)
+    for i in (0, len(sm.meta) - 1):
+        row = int(sm.meta[i]["row"])
+        for c in "Qg":
+            assert np.exp(table.log[i, table.slot[c]]) == pytest.approx(turning(near.outline(row, c)), rel=2e-3)
+    assert not table.matches(sm.meta[1:])
+    shipped = str(tmp_path / "other.npz")
+    assert main(["turning", "--nearest", DEFAULT_NEAREST, "--style-map", smap, "--out", shipped]) == 2
+
+
+def test_a_candidate_whose_fine_steps_flatten_it_keeps_its_64_outline(setup):
+    """Of a candidate's outline after 64² (here DejaVu Serif's n) and after the fine steps (here
+    as if they had flattened it into DejaVu Sans's n, which the image shows: L1 0), the one with
+    the better selection score at 256² is kept (``pipeline._better_of``): the serif n where the
+    design is expected to turn as it does (its L1 costs less than the flat n's missing turning),
+    the flat n where nothing is expected."""
+    import torch
+
+    from model.outline.turning import turning
+
+    studio, face, _ = setup
+    serif = open_font("/usr/share/fonts/truetype/dejavu/DejaVuSerif.ttf")[0]
+    refs = studio.references_from_font(SANS, "ABab")
+    res = studio.generate(studio.encode(refs), refs, samples=2, refine=False, seed=0)
+    start, flat = serif.outline("n"), face.outline("n")
+    res.images256[res.slot("n")] = render([path_data(flat)], 256)[0]
+    t256 = torch.from_numpy(res.images256[[res.slot("n")]])
+    x = P.Candidate("nearest", "DejaVu Serif", start)
+    lumps = abs(np.log(turning(flat) / turning(start)))
+    l1_start = float(np.abs(render([path_data(start)], 256)[0] - res.images256[res.slot("n")]).mean())
+    assert pipeline.TURN_WEIGHT * lumps > l1_start > 0.02  # the turning it lacks costs more than the L1
+    res.check.turning = {"n": turning(start)}
+    (kept,), (l1,) = pipeline._better_of(res, [("n", x)], [start], [flat], [0.0], t256)
+    assert turning(kept) == pytest.approx(turning(start), rel=1e-3) and l1 == pytest.approx(l1_start, abs=1e-4)
+    res.check.turning = {}
+    (kept,), (l1,) = pipeline._better_of(res, [("n", x)], [start], [flat], [0.0], t256)
+    assert turning(kept) == pytest.approx(turning(flat), rel=1e-3) and l1 == 0.0

@@ -54,3 +54,15 @@ def test_em_box_exports_and_studios_without_the_asset_are_left_alone(studio):
     bare = Studio(nearest=None)
     drawn = _items(MONO, letters, "drawing")
     assert bare.references_from_svg(drawn, letters).advances == read_svg_glyphs(drawn).advances
+
+
+def test_em_box_exports_of_one_advance_are_a_monospace_design(studio, dejavu_sans):
+    """DejaVu Sans Mono exported with its em boxes states one advance for every letter: a
+    monospace design (retrieved among monospace fonts); DejaVu Sans's exports, and drawings
+    whose advances are assumed (the same mono letters), are not."""
+    letters = "ABab"
+    mono = studio.references_from_svg(_items(MONO, letters, "em-box"), letters)
+    assert mono.monospaced and set(read_svg_glyphs(_items(MONO, letters, "em-box")).stated) == set(letters)
+    assert not studio.references_from_svg(_items(dejavu_sans, letters, "em-box"), letters).monospaced
+    drawn = studio.references_from_svg(_items(MONO, letters, "drawing"), letters)
+    assert not drawn.monospaced and read_svg_glyphs(_items(MONO, letters, "drawing")).stated == ()

@@ -288,3 +288,37 @@ def test_a_zigzag_rounding_left_is_cleaned_until_fontforge_finds_no_crossing(tmp
         rec.replay(pen)
         areas.append(abs(pen.value))
     assert abs(areas[1] - areas[0]) < 0.01 * areas[0], areas
+
+
+def test_a_thinned_arm_touching_its_own_contour_is_moved_off_and_kept(tmp_path):
+    """A generated T (test font Rokkitt 200) whose left arm refinement thinned to a 5-unit
+    sliver: rounded, its corner lands on the contour's own top line, which FontForge reads as
+    self-intersecting and skia-pathops leaves. The hygiene moves that corner off the line
+    (``hygiene._unstick``); FontForge then finds nothing, and the arm is still there."""
+    from fontTools.misc.roundTools import otRound
+    from fontTools.pens.areaPen import AreaPen
+    from fontTools.pens.recordingPen import RecordingPen
+
+    from model.outline.hygiene import _touching, clean_rounded
+
+    t = RecordingPen()
+    pts = [(40, 578), (174, 573), (223, 578), (232, 2), (272, 1), (273, 552), (457, 553), (457, 578)]
+    t.moveTo(pts[0])
+    for p in pts[1:]:
+        t.lineTo(p)
+    t.closePath()
+    assert _touching(t)
+    before = fontforge_counts(_cff_font(str(tmp_path / "t0.otf"), {"T": t}))
+    assert before is not None, "FontForge did not run"
+    assert before["self_intersecting"] == 1, before  # the test can fail
+    clean = clean_rounded(t, otRound)
+    assert not _touching(clean)
+    after = fontforge_counts(_cff_font(str(tmp_path / "t.otf"), {"T": clean}))
+    assert after["self_intersecting"] == 0 and after["wrong_direction"] == 0, after
+    assert min(p[0] for _, a in clean.value for p in a) == 40  # the arm reaches as far as it did
+    areas = []
+    for rec in (t, clean):
+        pen = AreaPen()
+        rec.replay(pen)
+        areas.append(abs(pen.value))
+    assert abs(areas[1] - areas[0]) < 0.01 * areas[0], areas

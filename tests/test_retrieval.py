@@ -16,6 +16,7 @@ from model.synthesis.pipeline import design, make_font
 from model.synthesis.references import References
 from model.synthesis.studio import Studio
 from model.training.analogy import _family, _retrieve_train
+from conftest import find_font
 
 
 @pytest.fixture(scope="module")
@@ -27,7 +28,7 @@ def _font_refs(studio, i: int, chars: str = "ABab") -> References:
     """A training font's own glyphs (the nearest-font asset's canvas outlines) as references."""
     row = int(studio.style_map.meta[i]["row"])
     return References(list(chars), {c: studio.nearest.outline(row, c) for c in chars},
-                      {c: 0.6 for c in chars})
+                      {c: float(studio.style_map.advance[i, studio.chars.index(c)]) for c in chars})
 
 
 def test_render_outlines_draws_as_cairosvg_does(studio):
@@ -53,6 +54,32 @@ def test_a_training_font_given_its_own_references_ranks_first(studio, i):
     other = retrieval.reference_distances(studio.nearest, studio.style_map, [i], list("ABab"),
                                           retrieval.reference_images(_font_refs(studio, (i + 7) % 4000)))
     assert other[0] > 0.005
+
+
+def _named(studio, name: str) -> int:
+    return next(i for i, m in enumerate(studio.style_map.meta) if m["full_name"] == name)
+
+
+def test_a_monospace_design_is_ranked_among_monospace_fonts(studio, dejavu_sans):
+    """DejaVu Sans Mono's A B a b (one advance): every font retrieved for them is monospace
+    by its advances (Noto Sans Mono and Courier among them, which their files do not flag);
+    DejaVu Sans's (proportional) are ranked among all fonts as before, and the same outlines
+    given with unequal advances are not a monospace design."""
+    mono_flags = studio.style_map.monospaced()
+    assert mono_flags[_named(studio, "Noto Sans Mono Regular")] and mono_flags[_named(studio, "Courier")]
+    assert not mono_flags[_named(studio, "DejaVu Sans")]
+    mono = _font_refs(studio, _named(studio, "DejaVu Sans Mono"))
+    assert mono.monospaced
+    rank = retrieval.by_references(studio.nearest, studio.style_map, mono, studio.encode(mono))
+    assert mono_flags[rank.order].all() and len(rank.order) == retrieval.SHORTLIST
+    sans = _font_refs(studio, _named(studio, "DejaVu Sans"))
+    assert not sans.monospaced
+    rank = retrieval.by_references(studio.nearest, studio.style_map, sans, studio.encode(sans))
+    assert not mono_flags[rank.order].all()
+    assert not References(mono.chars, mono.outlines, {"A": 0.6, "B": 0.6, "a": 0.55, "b": 0.6}).monospaced
+    # references read from a font file: as the file says
+    assert studio.references_from_font(find_font("DejaVuSansMono.ttf"), "ABab").monospaced
+    assert not studio.references_from_font(dejavu_sans, "ABab").monospaced
 
 
 def test_fonts_without_the_reference_glyphs_rank_behind(studio):
@@ -160,3 +187,17 @@ def test_a_damaged_net_file_is_named_and_left_out(tmp_path):
     s = Studio(analogy_net=str(bad))
     assert s.analogy is None and "analogy.pt" in s.analogy_problem and "unreadable" in s.analogy_problem
     assert Studio(analogy_net=str(tmp_path / "none.pt")).analogy is None
+
+
+def test_a_damaged_or_foreign_letter_turning_table_is_named_and_left_out(tmp_path, tiny_checkpoint):
+    """The letter-turning table is optional: a damaged file or one of other fonts than the
+    style map is refused with a reason, and the check expects the retrieved fonts' turning."""
+    bad = tmp_path / "letter_turning.npz"
+    bad.write_bytes(b"PK\x03\x04 not a zip archive")
+    s = Studio(letter_turning=str(bad))
+    assert s.letter_turning is None and "letter_turning.npz" in s.letter_turning_problem
+    assert "unreadable" in s.letter_turning_problem
+    ckpt, smap = tiny_checkpoint
+    foreign = Studio(ckpt, smap, nearest=None)  # the shipped table, the tiny map's fonts
+    assert foreign.letter_turning is None and "other fonts" in foreign.letter_turning_problem
+    assert Studio(letter_turning=str(tmp_path / "none.npz")).letter_turning is None

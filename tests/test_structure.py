@@ -8,6 +8,7 @@ import torch
 
 from model.outline.fonts import open_font
 from model.outline.glyph import path_data, render
+from model.synthesis import refine
 from model.synthesis.refine import parametrise, refine_batch, smooth_nodes
 from model.synthesis.structure import Structure
 
@@ -61,7 +62,7 @@ def _disorder(outline) -> float:
     return float((disorder(seg) * torch.from_numpy(p.segs[:, 1] >= 0)).sum())
 
 
-def test_curves_keep_their_handles_in_order_and_do_not_loop():
+def test_curves_keep_their_handles_in_order_and_do_not_loop(monkeypatch):
     """DejaVu Sans's a, g and Q pulled onto DejaVu Serif's images at 64² (the pool's first
     stage): without the order term their handles cross along the chord (how a nearly straight
     curve becomes a loop, which the outline's turning then counts); with it they stay in order,
@@ -73,8 +74,10 @@ def test_curves_keep_their_handles_in_order_and_do_not_loop():
     start = [sans.outline(c) for c in chars]
     assert sum(map(_disorder, start)) == 0.0
     target = torch.from_numpy(render([path_data(serif.outline(c)) for c in chars], 256))
-    loose, l1_loose, _ = refine_batch(start, target, steps=(20,), sizes=(64,), order=0.0)
-    kept, l1_kept, _ = refine_batch(start, target, steps=(20,), sizes=(64,))
+    # steps twice the pipeline's and constant (its 64² stage when this term was made)
+    monkeypatch.setattr(refine, "END_LR", 1.0)
+    loose, l1_loose, _ = refine_batch(start, target, steps=(20,), sizes=(64,), order=0.0, lr=0.004)
+    kept, l1_kept, _ = refine_batch(start, target, steps=(20,), sizes=(64,), lr=0.004)
     assert sum(map(_disorder, loose)) > 0.05
     assert sum(map(_disorder, kept)) < 0.2 * sum(map(_disorder, loose))
     assert l1_kept.mean() < 1.1 * l1_loose.mean()
@@ -99,3 +102,47 @@ def test_turning_is_the_inks_outline_however_the_contours_overlap():
     assert turning([square, square]) == pytest.approx(2 * np.pi, abs=0.05)
     o = open_font(SERIF)[0].outline("o")
     assert turning(o) == pytest.approx(4 * np.pi, abs=0.1)  # two rings
+
+
+@pytest.mark.parametrize("path", [SERIF, "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"])
+def test_an_outline_refined_toward_its_own_image_stays_as_it_is(path):
+    """A finished design refined toward its own rendering (the pipeline's 64² stage) has
+    nothing to gain: its L1 does not grow and its outline turns as it did (within 2 %). With
+    the optimiser's steps a constant quarter pixel at 64² (lr 0.004, no decay) the points
+    jitter around the fit: L1 0.0028 → 0.0048 and 1–4 % more turning on these letters."""
+    from model.outline.turning import turning
+    from model.synthesis.pipeline import COARSE
+
+    face = open_font(path)[0]
+    start = [face.outline(c) for c in "aegkRSWQ"]
+    target = torch.from_numpy(render([path_data(o) for o in start], 256))
+    kept, after, before = refine_batch(start, target, **COARSE)
+    assert after.mean() <= before.mean(), (before.mean(), after.mean())
+    change = np.mean([abs(np.log(turning(o) / turning(s))) for o, s in zip(kept, start)])
+    assert change < 0.02, change
+
+
+def test_overlap_removal_drops_the_specks_crossing_strokes_cut_off():
+    """A refined outline whose thin serif crossed its neighbour leaves slivers of a few pixels
+    after the overlaps are removed: each one turns 2π more. ``remove_overlaps`` drops parts and
+    holes under 20 px at 256² (``despeck``); an i's dot (60 px) and its counter-sized hole stay;
+    the turning of the ink without specks is the stem's and dot's alone."""
+    from model.outline.glyph import LINE, signed_area
+    from model.outline.turning import SPECK_AREA, turning
+    from model.synthesis.refine import remove_overlaps
+
+    def box(x0, y0, x1, y1):
+        return ((x0, y0), [(LINE, None, None, p) for p in ((x1, y0), (x1, y1), (x0, y1), (x0, y0))])
+
+    px = 1 / 256
+    stem, dot = box(0.45, 0.40, 0.55, 0.80), box(0.47, 0.25, 0.47 + 8 * px, 0.25 + 7.5 * px)
+    sliver, crumb = box(0.56, 0.60, 0.56 + 6 * px, 0.60 + 0.5 * px), box(0.30, 0.50, 0.30 + px, 0.50 + 2 * px)
+    hole = box(0.48, 0.50, 0.48 + 5 * px, 0.50 + 5 * px)  # 25 px, drawn the other way round: a counter
+    hole = (hole[0], [(LINE, None, None, p) for p in ((0.48, 0.50 + 5 * px), (0.48 + 5 * px, 0.50 + 5 * px),
+                                                      (0.48 + 5 * px, 0.50), (0.48, 0.50))])
+    out = remove_overlaps([stem, dot, sliver, crumb, hole])
+    areas = sorted(round(abs(signed_area(c)) / px ** 2) for c in out)
+    assert areas == [25, 60, 2621], areas
+    assert SPECK_AREA == pytest.approx(20 * px ** 2)
+    assert turning([stem, dot, sliver, crumb, hole]) == pytest.approx(turning(out) + 4 * np.pi, abs=0.05)
+    assert turning([stem, dot, sliver, crumb, hole], SPECK_AREA) == pytest.approx(turning(out), abs=0.01)

@@ -87,6 +87,16 @@ class StyleMap:
                    arrays["advance"].astype(np.float32), json.loads(str(arrays["meta"])),
                    arrays.get("thumbs"), LatentDensity.from_arrays(arrays), arrays.get("metrics"))
 
+    def monospaced(self, letters: int = 52) -> np.ndarray:
+        """(N,) bool: the fonts whose letters (the first ``letters`` columns) all have one
+        advance, within ``fontinfo.MONO_TOLERANCE`` of the widest (what a font file's own flag
+        says is not enough: Noto Sans Mono, Courier and Latin Modern Mono leave it unset)."""
+        a = self.advance[:, :letters].astype(np.float64)
+        known = np.isfinite(a).sum(1) >= 2
+        with np.errstate(invalid="ignore"):
+            hi, lo = np.nanmax(np.where(known[:, None], a, 0), 1), np.nanmin(np.where(known[:, None], a, 0), 1)
+        return known & (hi > 0) & (hi - lo <= fontinfo.MONO_TOLERANCE * hi)
+
     def font_info(self, z: np.ndarray, k: int = 5, idx=None):
         """The metrics and style the ``k`` fonts nearest to ``z`` (or the fonts ``idx``) share
         (``fontinfo.median``), or None for a map without metrics."""

@@ -21,6 +21,7 @@ WEIGHT_NAMES = {100: "Thin", 200: "ExtraLight", 300: "Light", 400: "Regular", 50
 PANOSE_FIELDS = ("bFamilyType", "bSerifStyle", "bWeight", "bProportion", "bContrast", "bStrokeVariation",
                  "bArmStyle", "bLetterForm", "bMidline", "bXHeight")
 PANOSE_MONOSPACED = 9  # bProportion's "monospaced" (Latin text families), written for monospace fonts
+MONO_TOLERANCE = 0.005  # advances this close (a share of the widest) are one cell: a monospace design
 
 
 @dataclass

@@ -35,6 +35,7 @@ SPIKE_LEN = 30.0  # font units: a spike's segment this short goes where a curve 
 SPIKE_CHORD = 8.0
 SPUR_AREA = 2000.0  # square font units: a contour this small that meets another at a point is a spur
 NUDGE = 2.0  # font units a larger contour's meeting point moves into it
+TOUCH = 0.75  # font units: an on-curve point this near a line of its own contour touches it
 
 
 def extrema_ts(p0, p1, p2, p3) -> list:
@@ -254,6 +255,70 @@ def _unpinch(contour) -> list:
     return [contour]
 
 
+def _line_touches(body: list) -> tuple | None:
+    """(point index, line index) of the first on-curve point of a closed contour's ``body``
+    (its moveTo and segments, the closing line explicit) that lies within ``TOUCH`` of the
+    inside of a line it does not end or start (FontForge reads that as self-intersecting;
+    skia-pathops leaves it: a stroke refined to a sliver, rounded onto its neighbour)."""
+    pts = [item[1][-1] for item in body]
+    for k in range(1, len(body)):
+        if body[k][0] != "lineTo":
+            continue
+        (ax, ay), (bx, by) = pts[k - 1], pts[k]
+        dx, dy = bx - ax, by - ay
+        length2 = dx * dx + dy * dy
+        if length2 < 4 * TOUCH * TOUCH:
+            continue
+        for i, (px, py) in enumerate(pts):
+            if i in (k - 1, k) or (i == 0 and k == len(body) - 1) or (k == 1 and i == len(body) - 1):
+                continue
+            t = ((px - ax) * dx + (py - ay) * dy) / length2
+            if 0 < t < 1 and abs((px - ax) * dy - (py - ay) * dx) / math.sqrt(length2) < TOUCH:
+                return i, k
+    return None
+
+
+def _unstick(contour) -> list:
+    """A contour with each on-curve point that touches one of its own lines moved ``NUDGE``
+    units towards the middle of its two neighbours, off that line (a stroke refined into a
+    sliver keeps its ink: a T's thinned arm stays an arm)."""
+    body = [item for item in contour if item[0] not in ("closePath", "endPath")]
+    if len(body) < 3 or body[0][0] != "moveTo":
+        return contour
+    tail = [item for item in contour if item[0] in ("closePath", "endPath")]
+    closing = body[-1][1][-1] != body[0][1][0]
+    if closing:
+        body.append(("lineTo", (body[0][1][0],)))  # the closing line, drawn
+    for _ in range(len(body)):
+        hit = _line_touches(body)
+        if hit is None:
+            break
+        i = hit[0]
+        n = len(body) - 1  # body[0] and body[n] are the same point
+        before, after = body[(i - 1) % n if i else n - 1][1][-1], body[(i + 1) % n][1][-1]
+        (x, y), mx, my = body[i][1][-1], (before[0] + after[0]) / 2, (before[1] + after[1]) / 2
+        d = math.hypot(mx - x, my - y) or 1.0
+        moved = (x + NUDGE * (mx - x) / d, y + NUDGE * (my - y) / d)
+        for j in ((0, n) if i in (0, n) else (i,)):
+            op, args = body[j]
+            body[j] = (op, (*args[:-1], moved))
+    if closing:
+        body.pop()
+    return body + (tail or [("closePath", ())])
+
+
+def _touching(rec: RecordingPen) -> bool:
+    """Whether a contour of ``rec`` has an on-curve point on one of its own lines."""
+    for contour in _contours(rec):
+        body = [item for item in contour if item[0] not in ("closePath", "endPath")]
+        if len(body) >= 3 and body[0][0] == "moveTo":
+            if body[-1][1][-1] != body[0][1][0]:
+                body = body + [("lineTo", (body[0][1][0],))]
+            if _line_touches(body) is not None:
+                return True
+    return False
+
+
 def _end(item) -> tuple:
     return (round(item[1][-1][0]), round(item[1][-1][1]))
 
@@ -321,7 +386,7 @@ def clean(rec: RecordingPen) -> RecordingPen:
         simple = rec
     out = RecordingPen()
     pen = ExtremaPen(out)
-    pieces = [piece for c in _contours(simple) for piece in _unpinch(_despike(_drop_tiny(c)))]
+    pieces = [piece for c in _contours(simple) for piece in _unpinch(_unstick(_despike(_drop_tiny(c))))]
     contours = [c for c in map(_despike, pieces) if len(c) > 3 and abs(_area(c)) > 0]
     # slivers and needles go, but never all the ink: a glyph of nothing but thin strokes keeps them
     kept = _untouch([c for c in contours if abs(_area(c)) >= MIN_AREA and _width(c) >= MIN_WIDTH] or contours)
@@ -359,14 +424,14 @@ def _crosses(rec: RecordingPen) -> bool:
 
 def clean_rounded(rec: RecordingPen, round_func, passes: int = 3) -> RecordingPen:
     """``clean`` then rounded to integers by ``round_func`` and ``tidy``'d; where rounding made
-    a crossing (micro-loops of a trace's wiggles) or a spike, cleaned and rounded again, up to
-    ``passes``."""
+    a crossing (micro-loops of a trace's wiggles), a spike or a point on its own contour's line,
+    cleaned and rounded again, up to ``passes``."""
     out = rec
     for _ in range(passes):
         rounded = RecordingPen()
         clean(out).replay(RoundingPen(rounded, roundFunc=round_func))
         out = tidy(rounded)
-        if not _crosses(out) and not _spiky(out):
+        if not _crosses(out) and not _spiky(out) and not _touching(out):
             break
     if not out.value and rec.value:  # ink too thin to survive: rounded as it is rather than lost
         plain = RecordingPen()

@@ -13,10 +13,13 @@ from __future__ import annotations
 import numpy as np
 import pathops
 
-from model.outline.glyph import CURVE, OutlinePen, draw_outline
+from model.outline.glyph import CURVE, OutlinePen, draw_outline, signed_area
 from model.outline.kerning import CURVE_STEPS
 
 STEP = 0.004  # canvas units between resampled points (about 1 px at 256²)
+# an ink part or hole smaller than this (canvas units², 20 px at 256² as the topology's specks)
+# is a speck: a sliver that two crossing strokes of a refined outline cut off, invisible in text
+SPECK_AREA = 20 / 256 ** 2
 
 
 _T = np.linspace(0, 1, CURVE_STEPS + 1)[1:, None]
@@ -40,25 +43,34 @@ def _contours(outline) -> list:
     return polys
 
 
-def ink(outline) -> list:
-    """The outline with overlapping contours united (nonzero fill kept); as it is where
+def ink(outline, speck: float = 0.0) -> list:
+    """The outline with overlapping contours united (nonzero fill kept), less the contours
+    (parts or holes) of under ``speck`` canvas units² (none by default); as it is where
     skia-pathops cannot simplify it."""
     path = pathops.Path()
     try:
         draw_outline(outline or [], path.getPen())
-        path.simplify(fix_winding=True, keep_starting_points=True)
+        # keep_starting_points=True loses a point of a contour it reverses (skia-pathops 0.9.2:
+        # a square hole drawn the wrong way round comes back a triangle)
+        path.simplify(fix_winding=True, keep_starting_points=False)
         pen = OutlinePen()
         path.draw(pen)
     except (pathops.PathOpsError, ValueError, TypeError):
         return outline
-    return pen.outline()
+    return despeck(pen.outline(), speck)
 
 
-def turning(outline) -> float:
-    """Total absolute turning (radians) of every contour of the ink's outline (``ink``),
-    resampled every ``STEP``."""
+def despeck(outline, speck: float = SPECK_AREA) -> list:
+    """The contours of an overlap-free outline whose area is at least ``speck`` (the parts
+    and holes one sees; a hole dropped is filled)."""
+    return [c for c in outline if abs(signed_area(c)) >= speck] if speck > 0 else outline
+
+
+def turning(outline, speck: float = 0.0) -> float:
+    """Total absolute turning (radians) of every contour of the ink's outline (``ink``: specks
+    under ``speck`` left out), resampled every ``STEP``."""
     total = 0.0
-    for poly in _contours(ink(outline)):
+    for poly in _contours(ink(outline, speck)):
         seg = np.linalg.norm(np.diff(poly, axis=0), axis=1)
         length = seg.sum()
         if length < 3 * STEP:

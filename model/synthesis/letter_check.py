@@ -24,8 +24,12 @@ when they are not near, ``NEAR``: a random draw's nearest fonts are other design
 - how much each character's outline turns (``model.outline.turning``) in the one of those
   fonts whose A B a b turn most like the references (``styled``), scaled by how much more or
   less the references turn than its same letters (the median ratio, within ``STYLE_RANGE``: a
-  design with more serifs or wigglier strokes turns more in every letter); without
-  references, the fonts' median (of at least ``AGREE``): ``lumpiness`` of a
+  design with more serifs or wigglier strokes turns more in every letter), and, where the
+  studio has the corpus' letter-turning table (``model.data.letter_turning``), the median of
+  the ``TURN_NEIGHBOURS`` training fonts whose reference letters turn most like the user's
+  (monospace ones for a monospace design), the two mixed (``TURN_LIKE`` of the log on the
+  table's side: ``expectation``); without references, the fonts' median (of at least
+  ``AGREE``): ``lumpiness`` of a
   candidate is |log| of its turning over that, which the pipeline's 64² and fine scores
   charge (``pipeline.TURN_WEIGHT``): lumpy traces turn more, traces that melted serifs less.
 The letter bank was tried as a reader here and dropped: on the training fonts' own glyphs it
@@ -46,7 +50,7 @@ import torch
 from scipy import ndimage
 
 from model.outline.glyph import render_outlines
-from model.outline.turning import turning
+from model.outline.turning import SPECK_AREA, turning
 from model.synthesis import retrieval
 
 K = 5  # nearest training fonts asked for a character's structure
@@ -68,6 +72,12 @@ PAIRS = {"Q": "O", "G": "C", "R": "P", "E": "F", "h": "n", "j": "i", "y": "v"}  
 PAIR_SHARE = 0.3  # less ink beyond its partner than this share of what the nearest fonts' have: the partner
 REACH = 6  # pixels at SIZE² the partner is grown by before the extra ink is counted
 STYLE_RANGE = (0.6, 1.7)  # the references' turning over their nearest fonts' is taken within this
+# the expected turning, mixed from the corpus' fonts that turn like the references: |log| of
+# the estimate over the truth's turning, per letter (16 test fonts / 5 unseen families): the
+# retrieved fonts' (``styled``) 0.088 / 0.059, the 20 fonts nearest in turning 0.052 / 0.057,
+# mixed at 0.7 0.052 / 0.054 (at 0.5 0.061 / 0.054)
+TURN_NEIGHBOURS = 20
+TURN_LIKE = 0.7
 
 
 def topology(image: np.ndarray, speck: int = SPECK) -> tuple:
@@ -171,6 +181,20 @@ def styled(turns: dict, rows: list, refs) -> dict:
     return {c: k * (turns[c, best] if (c, best) in turns else median[c]) for c in chars}
 
 
+def expectation(studio, turns: dict, rows: list, refs) -> dict:
+    """char → the expected turning (the module text): ``styled`` mixed with the letter-turning
+    table's fonts that turn like the references, where the studio has it and there are any."""
+    mine = styled(turns, rows, refs)
+    table = getattr(studio, "letter_turning", None)
+    if table is None or not refs:
+        return mine
+    among = studio.style_map.monospaced() if refs.monospaced else None
+    like = table.like({c: turning(refs.outlines[c]) for c in refs.chars if refs.outlines.get(c)},
+                      TURN_NEIGHBOURS, among)
+    return {c: float(np.exp(TURN_LIKE * np.log(like[c]) + (1 - TURN_LIKE) * np.log(t))) if c in like else t
+            for c, t in mine.items()}
+
+
 def _small(images256: np.ndarray) -> np.ndarray:
     x = torch.from_numpy(np.asarray(images256, np.float32))[:, None]
     return torch.nn.functional.avg_pool2d(x, x.shape[-1] // SIZE)[:, 0].numpy()
@@ -203,7 +227,8 @@ class LetterCheck:
             # only what all of them agree on (an R's one counter, an h's none); how much its
             # letters turn, the one whose A B a b turn like the references still says (16 test
             # fonts, the 3 this far: |log| of the expectation over the truth's 0.12, 0.06, 0.07)
-            return cls(_expected(renders, K, K), turning=styled(turns, rows, refs), fonts=fonts, near=near)
+            return cls(_expected(renders, K, K), turning=expectation(studio, turns, rows, refs), fonts=fonts,
+                       near=near)
         gaps = _pair_gaps(renders, rows, chars)
         partners = {c: grow(img) for c, img in zip(gaps, _small(images256[[chars.index(PAIRS[c]) for c in gaps]]))} \
             if gaps else {}
@@ -215,7 +240,7 @@ class LetterCheck:
             for c in expected:
                 if (c, rows[0]) in renders:
                     expected[c].add(topology(renders[c, rows[0]]))
-        return cls(expected, gaps, partners, styled(turns, rows, refs), fonts, near)
+        return cls(expected, gaps, partners, expectation(studio, turns, rows, refs), fonts, near)
 
     def designs(self, char: str) -> list:
         """(font name, licence, outline) of ``char`` in the fonts the check asked, each as drawn."""
@@ -227,7 +252,7 @@ class LetterCheck:
         """|log| of how much more (or less) the outline turns than the nearest fonts' same
         letter (``model.outline.turning``); 0 where they say nothing."""
         want = self.turning.get(char)
-        have = turning(outline) if want else 0.0
+        have = turning(outline, SPECK_AREA) if want else 0.0  # the specks the fine stage removes left out
         return abs(float(np.log(have / want))) if want and have > 0 else 0.0
 
     def broken(self, chars: list, outlines: list) -> list:

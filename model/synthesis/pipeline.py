@@ -71,11 +71,14 @@ FINE_SLACK = 0.0
 PICK_MARGIN = 1.25
 PICK_SLACK = 0.002
 MIN_INK = 0.25  # a winner draws at least this share of the synthesized image's ink (where any can)
-# score per unit of |log| turning beyond or short of the nearest fonts' letter (scaled by the
-# references). 16 test fonts, the pool's turning error / 256² L1 to the truth (simulated on
-# their pools): 0.05 0.147 / 0.02905, 0.1 0.138 / 0.02928, 0.2 0.137 / 0.02964; the truth's own
-# turning in its place would reach 0.097 at 0.1: what is left is the expectation's error
-TURN_WEIGHT = 0.1
+# score per unit of |log| turning beyond or short of the expected turning (``LetterCheck.turning``).
+# Session 11, 16 test fonts simulated on their pools: 0.05 0.147 / 0.02905 (turning error / 256²
+# L1 to the truth), 0.1 0.138 / 0.02928, 0.2 0.137 / 0.02964. Session 12, with refinement that
+# no longer adds lumps, the corpus' fonts in the expectation and the 64² outline kept where the
+# fine steps flatten it, the whole pipeline on 16 test fonts / 5 unseen families: 0.1 0.102 /
+# 0.085 (L1 0.0300 / 0.0343; before keeping the 64² outline), 0.2 0.090 / 0.072 (0.0300 /
+# 0.0344), 0.3 0.091 / 0.066 (0.0302 / 0.0348)
+TURN_WEIGHT = 0.2
 FALLBACK_L1 = 0.12  # an intact fall-back (letter check) may be this far from the image (L1 at 256²), no more
 # the 64² stage: 12 steps. On 8 test fonts (the whole pipeline, the pool's 256² L1 to the truth,
 # turning error, letters whose parts/holes differ, seconds of refinement on 1 thread): 20 steps
@@ -334,7 +337,9 @@ def coarse_stage(res: Result, items: list) -> None:
 
 
 def fine_stage(res: Result, items: list) -> None:
-    """The fine stage (128², 256²) and overlap removal for (char, candidate) pairs, in place."""
+    """The fine stage (128², 256²) and overlap removal for (char, candidate) pairs, in place.
+    A candidate refined at 64² keeps that outline instead where it scores better at 256²
+    (``_better_of``: the fine steps toward a blurred image flatten serifs and brackets)."""
     frozen = [(c, x) for c, x in items if x.frozen]
     items = [(c, x) for c, x in items if not x.frozen] + frozen
     if not items:
@@ -347,6 +352,7 @@ def fine_stage(res: Result, items: list) -> None:
         start = [x.outline if x.stage == "coarse" else x.raw for _, x in free]
         fine, after, _ = refine_batch(start, t256[:len(free)], **FINE)
         fine = [remove_overlaps(o) for o in fine]
+        fine, after = _better_of(res, free, start, fine, list(after), t256[:len(free)])
     # a retrieved font's own glyph stays as drawn, only its overlaps removed (font hygiene)
     fine, after = list(fine) + [remove_overlaps(x.raw) for _, x in frozen], list(after) + list(raw_l1[len(free):])
     inks = render_outlines(fine, 64).sum((1, 2))
@@ -355,6 +361,19 @@ def fine_stage(res: Result, items: list) -> None:
         x.raw_l1, x.l1 = float(r), float(v)
         x.score = fine_score(res, c, x)
     res.check.mark(items, "fine")
+
+
+def _better_of(res: Result, free: list, start: list, fine: list, after: list, t256) -> tuple:
+    """Per candidate the fine outline or the one it started from (overlaps removed), whichever
+    has the better selection score at 256² → (outlines, their 256² L1)."""
+    before = [remove_overlaps(o) for o in start]
+    l1 = np.abs(render_outlines(before, 256) - t256.numpy()).mean((1, 2))
+    out, out_l1 = [], []
+    for (c, _), a, la, b, lb in zip(free, fine, after, before, l1):
+        keep = selection_score(res, c, float(lb), b) < selection_score(res, c, float(la), a)
+        out.append(b if keep else a)
+        out_l1.append(float(lb) if keep else float(la))
+    return out, out_l1
 
 
 def selection_score(res: Result, c: str, l1: float, outline) -> float:

@@ -24,6 +24,7 @@ from model.outline.fonts import open_font
 from model.outline.charset import DIGITS, FULL, LETTERS, PUNCTUATION
 from model.outline.glyph import GlyphError, command_count, encode
 from model.outline.files import read_bytes
+from model.outline import fontinfo
 from model.outline.fontinfo import FontInfo
 from model.outline.svg import DEFAULT_MAX_BYTES, read_svg_glyphs
 
@@ -39,9 +40,28 @@ class References:
     source: str = ""
     info: FontInfo | None = None  # the font file's metrics and style (None for SVG references)
     guessed: list = field(default_factory=list)  # SVG files that state no advance: where they sit across is assumed
+    monospace: bool | None = None  # a monospace design (None: judged by the advances, ``monospaced``)
 
     def tensors(self, max_commands):
         return {c: encode(self.outlines[c], max_commands) for c in self.chars}
+
+    @property
+    def monospaced(self) -> bool:
+        """Whether the references come from a monospace design: as their font file says, as
+        ``monospace`` says where it is set (SVG references: em-box exports that state one
+        advance), else whether two or more of them have advances that agree within
+        ``fontinfo.MONO_TOLERANCE`` of the widest."""
+        if self.info is not None:
+            return bool(self.info.fixed_pitch)
+        if self.monospace is not None:
+            return self.monospace
+        return one_cell([a for a in self.advances.values() if a])
+
+
+def one_cell(advances: list) -> bool:
+    """Two or more advances that agree within ``fontinfo.MONO_TOLERANCE`` of the widest."""
+    known = [float(a) for a in advances]
+    return len(known) >= 2 and max(known) - min(known) <= fontinfo.MONO_TOLERANCE * max(known)
 
 
 def check_count(n: int, what: str = "glyphs") -> None:
@@ -118,9 +138,12 @@ def from_svg(files: list, chars: str | None, max_commands: int, allowed: str = F
     items = [(os.path.basename(p), read_bytes(p, "SVG file", DEFAULT_MAX_BYTES)) if isinstance(p, str) else p
              for p in files]
     check_count(len(items), "SVG files")
-    outlines, notes, advances, guessed = read_svg_glyphs(items, list(chars) if chars else None, scale=scale,
-                                                         shift_em=shift_em)
+    outlines, notes, advances, guessed, stated = read_svg_glyphs(items, list(chars) if chars else None, scale=scale,
+                                                                 shift_em=shift_em)
     check_chars("".join(outlines), allowed)
     check_commands(outlines, max_commands)
     order = [c for c in allowed if c in outlines]
-    return References(order, outlines, advances, notes, source="SVG references", guessed=list(guessed))
+    # monospace only where every file states its advance (a font editor's em-box export)
+    mono = len(stated) == len(outlines) and one_cell([advances[c] for c in stated])
+    return References(order, outlines, advances, notes, source="SVG references", guessed=list(guessed),
+                      monospace=mono)

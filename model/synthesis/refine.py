@@ -26,6 +26,7 @@ import torch
 
 from model.outline.glyph import CURVE, LINE, OutlinePen, canonicalize, command_count, draw_outline
 from model.synthesis import raster
+from model.outline.turning import despeck
 from model.synthesis.structure import Projection, Structure, angle, off_axis, tangent
 
 
@@ -34,6 +35,7 @@ from model.synthesis.structure import Projection, Structure, angle, off_axis, ta
 # nearest fonts 0.176 → 0.153, traces 0.192 → 0.167, model samples 0.286 → 0.243, with the
 # same 256² L1 to the image (0.0135, 0.0128; model 0.0312 → 0.0313); 0.3 and 3 fit worse
 ORDER = 0.03
+END_LR = 0.1  # the optimiser's step size falls linearly from lr to END_LR × lr over the steps
 
 
 @dataclass
@@ -135,7 +137,7 @@ def disorder(seg: torch.Tensor) -> torch.Tensor:
 
 
 def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), sizes=(64, 128, 256),
-                 lr: float = 0.004, drift: float = 0.5, handle: float = 0.05, keep_structure: bool = True,
+                 lr: float = 0.002, drift: float = 0.5, handle: float = 0.05, keep_structure: bool = True,
                  measure: int | None = None, order: float = ORDER):
     """Refine several outlines at once against their target images (B, H, W) in [0, 1].
     ``keep_structure``: each outline's smooth nodes stay smooth and its extrema stay on their
@@ -165,6 +167,7 @@ def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), size
         project(pts0)  # nearly smooth (rounded font units, a sample) becomes exactly smooth
     pts = pts0.clone().requires_grad_(True)
     opt = torch.optim.Adam([pts], lr=lr)
+    total, done = sum(steps), 0
     curve = (seg_mask & ~is_line).float()
 
     def segments():
@@ -198,6 +201,9 @@ def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), size
             loss = (l1 + drift * move + handle * collapse + order * lumps).sum()
             opt.zero_grad()
             loss.backward()
+            for g in opt.param_groups:
+                g["lr"] = lr * (1 - (1 - END_LR) * done / max(total - 1, 1))
+            done += 1
             opt.step()
             if project is not None:
                 project(pts)
@@ -210,17 +216,19 @@ def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), size
 
 def remove_overlaps(outline, max_growth: float = 1.5):
     """Resolve self-intersections and overlapping contours with skia-pathops (nonzero fill
-    kept), then back to a canonical outline. Pathops splits curves where they cross; when
-    that would grow the glyph past ``max_growth`` × its commands (+4), the refined outline
-    is kept as it is (its fill is the same under nonzero; only the compactness differs).
-    Falls back to the input if pathops fails."""
+    kept), then back to a canonical outline, without the specks two crossing strokes cut off
+    (``model.outline.turning.despeck``: parts and holes under 20 px at 256²; a thin serif
+    pulled onto an image without it crosses its neighbour). Pathops splits curves where they
+    cross; when that would grow the glyph past ``max_growth`` × its commands (+4), the refined
+    outline is kept as it is (its fill is the same under nonzero; only the compactness
+    differs). Falls back to the input if pathops fails."""
     try:
         path = pathops.Path()
         draw_outline(outline, path.getPen())
         path.simplify(fix_winding=True, keep_starting_points=False)
         pen = OutlinePen()
         path.draw(pen)
-        result = canonicalize(pen.outline())
+        result = canonicalize(despeck(pen.outline()))
         if not result or command_count(result) > max_growth * command_count(outline) + 4:
             return outline
         return result

@@ -28,6 +28,9 @@ from model.outline.glyph import render_outlines
 
 SIZE = 64  # the resolution references are compared at
 SHORTLIST = 128  # fonts nearest in code that are ranked by their references
+# a monospace design is ranked among the monospace training fonts only: their narrow letters
+# (i, l, I, j, r) fill the cell with slabs and tails that a proportional font's do not draw
+MIN_MONOSPACED = 5
 TWIN = 0.01  # references this close to a training font's are that font's design (model.data.twins)
 
 
@@ -78,13 +81,25 @@ def reference_distances(nearest, style_map, idx, chars: list, images: np.ndarray
     return np.abs(drawn - images[None]).mean((1, 2, 3))
 
 
+def shortlist_of(style_map, z: np.ndarray, k: int, monospaced: bool = False) -> np.ndarray:
+    """The ``k`` fonts nearest in code; for a monospace design, the ``k`` nearest of the
+    monospace fonts (where the map holds at least ``MIN_MONOSPACED`` of them)."""
+    if monospaced:
+        mono = np.flatnonzero(style_map.monospaced())
+        if len(mono) >= MIN_MONOSPACED:
+            d = np.linalg.norm(style_map.latents[mono] - np.asarray(z, np.float32)[None], axis=1)
+            return mono[np.argsort(d, kind="stable")[:k]]
+    return style_map.nearest(z, k)[0]
+
+
 def by_references(nearest, style_map, refs, z: np.ndarray, shortlist: int = SHORTLIST) -> Retrieval:
-    """The ``shortlist`` fonts nearest in code, ranked by their references (module text);
-    by code alone where the nearest-font asset does not hold the reference characters."""
+    """The ``shortlist`` fonts nearest in code (of the monospace ones for references of a
+    monospace design), ranked by their references (module text); by code alone where the
+    nearest-font asset does not hold the reference characters."""
     chars = [c for c in refs.chars if nearest.holds(c)]
     if not chars:
         return by_code(style_map, z, shortlist)
-    idx, _ = style_map.nearest(z, shortlist)
+    idx = shortlist_of(style_map, z, shortlist, refs.monospaced)
     images = reference_images(refs, SIZE)[[refs.chars.index(c) for c in chars]]
     d = reference_distances(nearest, style_map, idx, chars, images)
     order = np.argsort(d, kind="stable")

@@ -28,8 +28,10 @@ import os
 import numpy as np
 import torch
 
-from model import DEFAULT_ANALOGY, DEFAULT_CHECKPOINT, DEFAULT_LETTER_BANK, DEFAULT_NEAREST, DEFAULT_STYLE_MAP
+from model import (DEFAULT_ANALOGY, DEFAULT_CHECKPOINT, DEFAULT_LETTER_BANK, DEFAULT_LETTER_TURNING, DEFAULT_NEAREST,
+                   DEFAULT_STYLE_MAP)
 from model.data.letter_bank import LetterBank
+from model.data.letter_turning import LetterTurning
 from model.data.nearest import NearestOutlines
 from model.data.style_map import StyleMap
 from model.nets import analogy
@@ -69,6 +71,21 @@ def _load_model(path: str, device: str):
     return cfg, mods, extra
 
 
+def _load_asset(path: str | None, what: str, load) -> tuple:
+    """An optional asset file → (``load(path)`` or None, why it is None or None): missing, not a
+    regular file, or unreadable (a damaged .npz fails in zipfile or numpy, a damaged net in
+    torch's weights-only unpickler or in load_state_dict, an asset in its own checks)."""
+    if not path or not os.path.exists(path):
+        return None, f"{path or 'the ' + what} is missing"
+    try:
+        regular_file(path, what)
+        return load(path), None
+    except GlyphError as e:
+        return None, str(e)
+    except Exception as e:
+        return None, f"{path} is unreadable ({type(e).__name__})"
+
+
 def _load_style_map(path: str) -> StyleMap:
     regular_file(path, "style map")
     try:
@@ -82,7 +99,8 @@ class Studio:
 
     def __init__(self, checkpoint: str = DEFAULT_CHECKPOINT, style_map: str | None = DEFAULT_STYLE_MAP,
                  device: str = "cpu", nearest: str | None = DEFAULT_NEAREST,
-                 letter_bank: str | None = DEFAULT_LETTER_BANK, analogy_net: str | None = DEFAULT_ANALOGY):
+                 letter_bank: str | None = DEFAULT_LETTER_BANK, analogy_net: str | None = DEFAULT_ANALOGY,
+                 letter_turning: str | None = DEFAULT_LETTER_TURNING):
         if not os.path.exists(checkpoint):
             raise FileNotFoundError(f"no checkpoint at {checkpoint}")
         self.checkpoint = checkpoint
@@ -101,22 +119,24 @@ class Studio:
         # still refuses empty and noisy draws
         self.letter_bank = LetterBank.load(letter_bank) if letter_bank and os.path.isfile(letter_bank) else None
         self.analogy, self.analogy_problem = self._load_analogy(analogy_net)
+        self.letter_turning, self.letter_turning_problem = self._load_letter_turning(letter_turning)
+
+    def _load_letter_turning(self, path: str | None) -> tuple:
+        """The corpus' letter-turning table (``model.data.letter_turning``) → (table or None, why
+        it is None or None); without it the letter check expects the retrieved fonts' turning."""
+        table, why = _load_asset(path, "letter-turning table", LetterTurning.load)
+        if table is not None and (self.style_map is None or not table.matches(self.style_map.meta)):
+            return None, f"{path} holds other fonts than the style map"
+        return table, why
 
     def _load_analogy(self, path: str | None) -> tuple:
         """The retrieval-conditioned synthesis net (``model.nets.analogy``) → (net or None, why
         it is None or None); without it the target is the blend (``model.synthesis.target``)."""
-        if not path or not os.path.exists(path):
-            return None, f"{path or 'the synthesis net'} is missing"
-        try:
-            regular_file(path, "synthesis net")
-            net, _ = analogy.load(path)
-        except GlyphError as e:
-            return None, str(e)
-        except Exception as e:  # a damaged file fails in torch's unpickler (weights only) or in load_state_dict
-            return None, f"{path} is unreadable ({type(e).__name__})"
-        if net.cfg.chars != self.chars:
+        # a damaged file fails in torch's unpickler (weights only) or in load_state_dict
+        net, why = _load_asset(path, "synthesis net", lambda p: analogy.load(p)[0])
+        if net is not None and net.cfg.chars != self.chars:
             return None, f"{path} was trained for other characters than this checkpoint's"
-        return net, None
+        return net, why
 
     @property
     def chars(self) -> str:
@@ -125,18 +145,10 @@ class Studio:
 
     def _load_nearest(self, path: str | None) -> tuple:
         """The nearest-font outline asset → (asset or None, why it is None or None)."""
-        if not path or not os.path.exists(path):
-            return None, f"{path or 'the nearest-font outline asset'} is missing"
-        try:
-            regular_file(path, "nearest-font asset")
-            asset = NearestOutlines.load(path)
-        except GlyphError as e:
-            return None, str(e)
-        except Exception as e:  # a damaged .npz fails in zipfile, numpy or the asset's own checks
-            return None, f"{path} is unreadable ({type(e).__name__})"
-        if self.style_map is not None and not asset.matches(self.style_map.meta):
+        asset, why = _load_asset(path, "nearest-font asset", NearestOutlines.load)
+        if asset is not None and self.style_map is not None and not asset.matches(self.style_map.meta):
             return None, f"{path} holds other fonts than the style map"
-        return asset, None
+        return asset, why
 
     # ------------------------------------------------------------------ references
 

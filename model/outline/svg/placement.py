@@ -56,6 +56,7 @@ class SvgGlyphs(NamedTuple):
     notes: list  # one-line remarks for a person
     advances: dict  # char -> assumed advance width, em
     guessed: tuple = ()  # the chars whose file states no advance: centred on their box, advance assumed
+    stated: tuple = ()  # the chars whose file states its advance (an em-box export's viewBox width)
 
 
 def _place(svg: SvgOutline, char, p: Placement):
@@ -168,7 +169,7 @@ def read_svg_glyphs(items: Sequence, chars: Sequence[str | None] | None = None,
     notes: list[str] = [n for svg in svgs for n in svg.notes]
     placement, found = plan(svgs, letters, legacy)
     notes.extend(found)
-    outlines, advances, guessed = {}, {}, []
+    outlines, advances, guessed, said = {}, {}, [], []
     for i, svg in enumerate(svgs):
         char = letters[i]
         if svg.on_canvas:
@@ -184,6 +185,7 @@ def read_svg_glyphs(items: Sequence, chars: Sequence[str | None] | None = None,
         if not stated and not svg.on_canvas:
             guessed.append(char)
         if stated:
+            said.append(char)
             note = f"{svg.name}: '{char}' {how}; advance {advance:.4g} em (the viewBox width)"
         else:
             note = f"{svg.name}: '{char}' {how}; advance assumed {advance:.2f} em"
@@ -196,4 +198,4 @@ def read_svg_glyphs(items: Sequence, chars: Sequence[str | None] | None = None,
     by_hand = _adjustment_note(scale, shift_em)
     if by_hand:
         notes.append(by_hand)
-    return SvgGlyphs(outlines, notes, advances, tuple(guessed))
+    return SvgGlyphs(outlines, notes, advances, tuple(guessed), tuple(said))
