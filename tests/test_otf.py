@@ -265,12 +265,20 @@ def _cff_font(path: str, glyphs: dict) -> str:
     return save_cff(path, 1000, names, {ord(c): n for c, n in zip(glyphs, names[1:])}, charstrings, metrics, "Zig")
 
 
+def _ink_area(rec) -> float:
+    """|area| of a RecordingPen glyph (fontTools' AreaPen)."""
+    from fontTools.pens.areaPen import AreaPen
+
+    pen = AreaPen()
+    rec.replay(pen)
+    return abs(pen.value)
+
+
 def test_a_zigzag_rounding_left_is_cleaned_until_fontforge_finds_no_crossing(tmp_path):
     """A generated c that rounding turned into a 3-unit zigzag FontForge reads as self-intersecting
     (skia-pathops finds nothing to resolve in it): the hygiene knows it by its chords
     (``SPIKE_CHORD``), cleans and rounds again, and FontForge then finds nothing; the ink stays."""
     from fontTools.misc.roundTools import otRound
-    from fontTools.pens.areaPen import AreaPen
     from fontTools.pens.recordingPen import RecordingPen
 
     from model.outline.hygiene import _spiky, clean_rounded
@@ -282,12 +290,7 @@ def test_a_zigzag_rounding_left_is_cleaned_until_fontforge_finds_no_crossing(tmp
     counts = fontforge_counts(_cff_font(str(tmp_path / "c.otf"), {"c": clean}))
     assert counts is not None, "FontForge did not run"
     assert counts["self_intersecting"] == 0 and counts["wrong_direction"] == 0, counts
-    areas = []
-    for rec in (exact, clean):
-        pen = AreaPen()
-        rec.replay(pen)
-        areas.append(abs(pen.value))
-    assert abs(areas[1] - areas[0]) < 0.01 * areas[0], areas
+    assert abs(_ink_area(clean) - _ink_area(exact)) < 0.01 * _ink_area(exact)
 
 
 def test_a_thinned_arm_touching_its_own_contour_is_moved_off_and_kept(tmp_path):
@@ -296,7 +299,6 @@ def test_a_thinned_arm_touching_its_own_contour_is_moved_off_and_kept(tmp_path):
     self-intersecting and skia-pathops leaves. The hygiene moves that corner off the line
     (``hygiene._unstick``); FontForge then finds nothing, and the arm is still there."""
     from fontTools.misc.roundTools import otRound
-    from fontTools.pens.areaPen import AreaPen
     from fontTools.pens.recordingPen import RecordingPen
 
     from model.outline.hygiene import _touching, clean_rounded
@@ -316,9 +318,4 @@ def test_a_thinned_arm_touching_its_own_contour_is_moved_off_and_kept(tmp_path):
     after = fontforge_counts(_cff_font(str(tmp_path / "t.otf"), {"T": clean}))
     assert after["self_intersecting"] == 0 and after["wrong_direction"] == 0, after
     assert min(p[0] for _, a in clean.value for p in a) == 40  # the arm reaches as far as it did
-    areas = []
-    for rec in (t, clean):
-        pen = AreaPen()
-        rec.replay(pen)
-        areas.append(abs(pen.value))
-    assert abs(areas[1] - areas[0]) < 0.01 * areas[0], areas
+    assert abs(_ink_area(clean) - _ink_area(t)) < 0.01 * _ink_area(t)

@@ -58,10 +58,14 @@ class StyleMap:
             return min(hits, key=lambda i: len(names[i]))
         raise KeyError(f"no font named '{name}' on the style map")
 
-    def nearest(self, z: np.ndarray, k: int = 3):
-        """k nearest training fonts to latent code z: (indices, distances)."""
+    def nearest(self, z: np.ndarray, k: int = 3, among: np.ndarray | None = None):
+        """k nearest training fonts to latent code z (of those ``among`` marks, where given):
+        (indices, distances)."""
         d = np.linalg.norm(self.latents - np.asarray(z, np.float32)[None], axis=1)
+        if among is not None:
+            d = np.where(among, d, np.inf)
         idx = np.argsort(d)[:k]
+        idx = idx[np.isfinite(d[idx])]
         return idx, d[idx]
 
     def place(self, z: np.ndarray, k: int = 3) -> np.ndarray:

@@ -278,17 +278,24 @@ def _line_touches(body: list) -> tuple | None:
     return None
 
 
+def _closed_body(contour) -> tuple:
+    """(the contour's moveTo and segments with its closing line drawn, whether that line was
+    added), or (None, False) for what is no closed contour of three or more segments."""
+    body = [item for item in contour if item[0] not in ("closePath", "endPath")]
+    if len(body) < 3 or body[0][0] != "moveTo":
+        return None, False
+    closing = body[-1][1][-1] != body[0][1][0]
+    return (body + [("lineTo", (body[0][1][0],))] if closing else body), closing
+
+
 def _unstick(contour) -> list:
     """A contour with each on-curve point that touches one of its own lines moved ``NUDGE``
     units towards the middle of its two neighbours, off that line (a stroke refined into a
     sliver keeps its ink: a T's thinned arm stays an arm)."""
-    body = [item for item in contour if item[0] not in ("closePath", "endPath")]
-    if len(body) < 3 or body[0][0] != "moveTo":
+    body, closing = _closed_body(contour)
+    if body is None:
         return contour
     tail = [item for item in contour if item[0] in ("closePath", "endPath")]
-    closing = body[-1][1][-1] != body[0][1][0]
-    if closing:
-        body.append(("lineTo", (body[0][1][0],)))  # the closing line, drawn
     for _ in range(len(body)):
         hit = _line_touches(body)
         if hit is None:
@@ -309,14 +316,8 @@ def _unstick(contour) -> list:
 
 def _touching(rec: RecordingPen) -> bool:
     """Whether a contour of ``rec`` has an on-curve point on one of its own lines."""
-    for contour in _contours(rec):
-        body = [item for item in contour if item[0] not in ("closePath", "endPath")]
-        if len(body) >= 3 and body[0][0] == "moveTo":
-            if body[-1][1][-1] != body[0][1][0]:
-                body = body + [("lineTo", (body[0][1][0],))]
-            if _line_touches(body) is not None:
-                return True
-    return False
+    return any(body is not None and _line_touches(body) is not None
+               for body, _ in map(_closed_body, _contours(rec)))
 
 
 def _end(item) -> tuple:

@@ -154,11 +154,14 @@ def _median(turns: dict, rows: list) -> dict:
     return {c: float(np.median(t)) for c, t in out.items() if len(t) >= AGREE}
 
 
-def _ratio(turns: dict, row: int, refs) -> float | None:
-    """The median ratio of the references' turning to the font of ``row``'s same letters."""
-    q = [turning(refs.outlines[c]) / turns[c, row] for c in refs.chars
-         if turns.get((c, row), 0) > 0 and refs.outlines.get(c)]
-    q = [v for v in q if v > 0]
+def reference_turning(refs) -> dict:
+    """char → the turning of each reference glyph that has ink."""
+    return {c: turning(refs.outlines[c]) for c in refs.chars if refs.outlines.get(c)} if refs else {}
+
+
+def _ratio(turns: dict, row: int, mine: dict) -> float | None:
+    """The median ratio of the references' turning (``mine``) to the font of ``row``'s same letters."""
+    q = [t / turns[c, row] for c, t in mine.items() if turns.get((c, row), 0) > 0 and t > 0]
     return float(np.median(q)) if q else None
 
 
@@ -172,7 +175,8 @@ def styled(turns: dict, rows: list, refs) -> dict:
     ratio 0.119 / 0.142, the closest-turning font's 0.082 / 0.071: a serif design's nearest five
     mix serif and sans fonts, and their median is a sans.)"""
     median = _median(turns, rows)
-    ratios = {r: q for r in rows if refs and (q := _ratio(turns, r, refs))}
+    mine = reference_turning(refs)
+    ratios = {r: q for r in rows if (q := _ratio(turns, r, mine))}
     if not ratios:
         return median
     best = min(ratios, key=lambda r: abs(np.log(ratios[r])))
@@ -185,12 +189,10 @@ def expectation(studio, turns: dict, rows: list, refs) -> dict:
     """char → the expected turning (the module text): ``styled`` mixed with the letter-turning
     table's fonts that turn like the references, where the studio has it and there are any."""
     mine = styled(turns, rows, refs)
-    table = getattr(studio, "letter_turning", None)
-    if table is None or not refs:
+    if studio.letter_turning is None or not refs:
         return mine
     among = studio.style_map.monospaced() if refs.monospaced else None
-    like = table.like({c: turning(refs.outlines[c]) for c in refs.chars if refs.outlines.get(c)},
-                      TURN_NEIGHBOURS, among)
+    like = studio.letter_turning.like(reference_turning(refs), TURN_NEIGHBOURS, among)
     return {c: float(np.exp(TURN_LIKE * np.log(like[c]) + (1 - TURN_LIKE) * np.log(t))) if c in like else t
             for c, t in mine.items()}
 

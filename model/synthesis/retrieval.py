@@ -84,11 +84,9 @@ def reference_distances(nearest, style_map, idx, chars: list, images: np.ndarray
 def shortlist_of(style_map, z: np.ndarray, k: int, monospaced: bool = False) -> np.ndarray:
     """The ``k`` fonts nearest in code; for a monospace design, the ``k`` nearest of the
     monospace fonts (where the map holds at least ``MIN_MONOSPACED`` of them)."""
-    if monospaced:
-        mono = np.flatnonzero(style_map.monospaced())
-        if len(mono) >= MIN_MONOSPACED:
-            d = np.linalg.norm(style_map.latents[mono] - np.asarray(z, np.float32)[None], axis=1)
-            return mono[np.argsort(d, kind="stable")[:k]]
+    mono = style_map.monospaced() if monospaced else None
+    if mono is not None and mono.sum() >= MIN_MONOSPACED:
+        return style_map.nearest(z, k, mono)[0]
     return style_map.nearest(z, k)[0]
 
 
