@@ -8,10 +8,10 @@ import sys
 
 from model.data.corpus import build, export_svg, format_summary
 from model.data.dataset import load_index
-from model.outline.charset import FULL, LETTERS
+from model.outline.charset import DRAWN, FULL, LETTERS
 from model.outline.glyph import DEFAULT_MAX_COMMANDS, GlyphError
 
-CHARSETS = {"letters": LETTERS, "full": FULL}
+CHARSETS = {"letters": LETTERS, "full": FULL, "drawn": DRAWN}
 
 
 def parser() -> argparse.ArgumentParser:
@@ -26,7 +26,8 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--packages", help="keep only files installed by the Debian packages listed in this file")
     b.add_argument("--fontsource", help="a folder written by scripts/fetch_fontsource.py (Google Fonts)")
     b.add_argument("--chars", choices=sorted(CHARSETS), default="full",
-                   help="the 52 letters, or the letters, digits and punctuation (75)")
+                   help="the 52 letters; the letters, digits and punctuation (75); or every character of GF Latin "
+                        "Core that is drawn rather than composed (158)")
     s = sub.add_parser("stats", help="print a dataset's build summary")
     s.add_argument("dir")
     e = sub.add_parser("export-svg", help="write a font's glyphs as the model sees them")

@@ -17,7 +17,7 @@ from fontTools.t1Lib import T1Font
 from fontTools.ttLib import TTCollection, TTFont
 
 from model.outline import fontinfo, type1
-from model.outline.charset import FULL, glyph_name
+from model.outline.charset import DRAWN, glyph_name
 from model.outline.files import MAX_FONT_BYTES, regular_file
 from model.outline.fontinfo import FontInfo
 from model.outline.glyph import CHARS, GlyphError, canonicalize, canvas_transform, outline_from_drawable
@@ -215,7 +215,7 @@ def _open_sfnt(path: str, index: int, font) -> FontFace:
         raise GlyphError("missing-letters", f"{path}: no Unicode cmap")
     if pan_family == 5:
         raise GlyphError("symbol-cmap", f"{path}: symbol font (PANOSE family 'pictorial')")
-    names = {c: best[ord(c)] for c in FULL if ord(c) in best}
+    names = {c: best[ord(c)] for c in DRAWN if ord(c) in best}
     hmtx = font["hmtx"].metrics if "hmtx" in font else {}
     advances = {n: float(hmtx[n][0]) for n in names.values() if n in hmtx}
     family = _name(font, 16, 1)
@@ -251,7 +251,7 @@ def _open_type1(path: str) -> FontFace:
     matrix = font["FontMatrix"]
     upm = 1.0 / float(matrix[0]) if matrix and matrix[0] else 1000.0
     info = font["FontInfo"] if "FontInfo" in font.font else {}
-    names = {c: glyph_name(c) for c in FULL if glyph_name(c) in charstrings}
+    names = {c: glyph_name(c) for c in DRAWN if glyph_name(c) in charstrings}
     advances = {}
     family = str(info.get("FamilyName", "") or font["FontName"])
     full = str(info.get("FullName", "") or font["FontName"])
