@@ -10,15 +10,17 @@ import re
 
 from model.outline.charset import LETTERS
 from model.outline.glyph import GlyphError
-from model.synthesis.references import MAX_REFERENCES
+from model.synthesis.settings import LIMITS
 
 MAX_UPLOAD_BYTES = 5 * 1024 * 1024
-MAX_SAMPLES = 64
-MAX_TEMPERATURE = 3.0
-MAX_SEED = 2**32 - 1
+# the model's ranges (``model.synthesis.settings.LIMITS``): the sliders' bounds and the handlers' checks
+MAX_SAMPLES = LIMITS.max_samples
+MAX_TEMPERATURE = LIMITS.max_temperature
+MAX_SEED = LIMITS.max_seed
+MAX_REFERENCES = LIMITS.max_references
 # the longest text each free-text input takes (the UI's max_length and the handlers' check alike)
-MAX_TEXT = 2000  # the type tester
-MAX_WORD = 64  # the interpolation's preview word
+MAX_TEXT = LIMITS.max_text  # the type tester
+MAX_WORD = LIMITS.max_word  # the interpolation's preview word
 MAX_QUERY = 100  # the map's search box
 MAX_NAME = 200  # a font's name (Font A / B, the selected font)
 MAX_LETTERS = 64  # "which letter each file is"

@@ -1,5 +1,8 @@
 """The page's callbacks: each turns the page's inputs into calls of ``Studio`` or
-``model.report.preview`` and formats what comes back with ``app.html``.
+``model.report.preview`` and formats what comes back with ``app.html``. A font is made through
+the command line's door: ``Studio.design`` (or ``Studio.interpolation`` for the session's own
+fonts, ``Design`` for a code re-drawn), then ``Studio.font_stages``, whose raw font is shown
+before the refined one.
 
 A callback that updates only some of its outputs returns (or yields) a dict keyed by the
 output's name in ``app.layout`` ("status", "grid", …); the layout maps the names to its
@@ -16,7 +19,7 @@ import gradio as gr
 
 from model.outline.charset import LETTERS
 from model.report import preview as P
-from model.synthesis.draws import checked_random_latent
+from model.synthesis.studio import Design, options
 
 from . import checks, html, session
 from .downloads import Downloads
@@ -65,10 +68,10 @@ class Generate:
         def run():
             settings = checks.settings(refine, seed, samples, text)
             checks.svg_files(paths)
-            refs = self.studio.references_from_svg(paths, checks.letters_per_file(chars, len(paths)), scale, shift)
-            extra = {"references_from": "svg", "svg_placement": {"scale": float(scale), "shift_em": float(shift)}}
-            yield from self._generate(state, self.studio.code(refs), refs, "Few-shot (SVG)",
-                                      f"{len(paths)} SVG file(s)", extra, settings, progress,
+            d = self.studio.design("few-shot", svg=paths, chars=checks.letters_per_file(chars, len(paths)),
+                                   svg_scale=scale, svg_shift=shift)
+            d.extra["references_from"] = "svg"
+            yield from self._generate(state, d, "Few-shot (SVG)", f"{len(paths)} SVG file(s)", settings, progress,
                                       keep_references=not checks.flag(regenerate))
 
         yield from _guarded(run(), paths)
@@ -110,26 +113,27 @@ class Generate:
         yield from _guarded(run())
 
     def _from_font(self, path, label, ticked, settings, state, progress, keep_references=True):
-        refs = self.studio.references_from_font(path, checks.ticked_letters(ticked, self.studio.chars))
-        yield from self._generate(state, self.studio.code(refs), refs, f"Few-shot ({refs.source})", label,
-                                  {"references_from": label}, settings, progress, keep_references=keep_references)
+        d = self.studio.design("few-shot", font=path, chars=checks.ticked_letters(ticked, self.studio.chars))
+        d.extra["references_from"] = label
+        yield from self._generate(state, d, f"Few-shot ({d.refs.source})", label, settings, progress,
+                                  keep_references=keep_references)
 
     def reconstruct(self, font, refine, seed, samples, text, state, progress=gr.Progress()):
         def run():
             settings = checks.settings(refine, seed, samples, text)
             z = self.fonts.latent(font, state)
             short = font[len(GENERATED):] if font.startswith(GENERATED) else font
-            yield from self._generate(state, z, None, f"{short} (re-drawn)", "its code on the style map",
-                                      {"reconstruct": short}, settings, progress)
+            d = Design(z, None, f"{short} DVF", {"reconstruct": short})
+            yield from self._generate(state, d, f"{short} (re-drawn)", "its code on the style map", settings,
+                                      progress)
 
         yield from _guarded(run())
 
     def interpolate(self, a, b, t, refine, seed, samples, text, state, progress=gr.Progress()):
         def run():
             settings, t_ = checks.settings(refine, seed, samples, text), checks.mix(t)
-            z = P.interpolate(self.fonts.latent(a, state), self.fonts.latent(b, state), t_)
-            yield from self._generate(state, z, None, f"Interpolation λ={t_:.2f}", f"{a} → {b}",
-                                      {"interpolation": {"a": a, "b": b, "t": t_}}, settings, progress)
+            d = self.studio.interpolation(self.fonts.latent(a, state), self.fonts.latent(b, state), t_, a, b)
+            yield from self._generate(state, d, f"Interpolation λ={t_:.2f}", f"{a} → {b}", settings, progress)
 
         yield from _guarded(run())
 
@@ -138,10 +142,9 @@ class Generate:
         def run():
             settings, temp = checks.settings(refine, seed, samples, text), checks.temperature(temperature)
             s = settings[1]
-            z, draws = checked_random_latent(self.studio, s, temp, self.studio.letter_bank)
-            yield from self._generate(state, z, None, f"Random seed {s} T={temp:g}", "the latent prior",
-                                      {"random": {"seed": s, "temperature": temp, "draws": draws["draws"],
-                                                  "passed_check": draws["passed"]}}, settings, progress)
+            d = self.studio.design("random", seed=s, temperature=temp)
+            yield from self._generate(state, d, f"Random seed {s} T={temp:g}", "the latent prior", settings,
+                                      progress)
 
         yield from _guarded(run())
 
@@ -152,22 +155,25 @@ class Generate:
         except checks.Refused:
             return 0
 
-    def _generate(self, state, z, refs, name, source, extra, settings, progress, keep_references=True):
+    def _generate(self, state, d: Design, name, source, settings, progress, keep_references=True):
         """Raw glyphs first (shown at once), then refinement with progress, then the downloads.
         ``settings``: as ``checks.settings`` returns them; ``keep_references``: the user's
         reference glyphs come back as given (False: drawn anew, the app's checkbox)."""
         refine, seed, samples, text = settings
+        extra = d.extra
         state, name = session.numbered(state, name)
         t0 = time.perf_counter()
         progress(0.05, desc="drawing glyphs")
-        res = self.studio.generate(z, refs, samples=samples, refine=False, seed=seed, keep_references=keep_references)
-        state = session.with_font(state, name, z, self.fonts.place(z), res, source, extra)
+        stages = self.studio.font_stages(d, options(samples=samples, seed=seed, keep_references=keep_references),
+                                         refine, progress=lambda f: progress(f, desc="refining glyphs"))
+        res = next(stages)
+        state = session.with_font(state, name, d.z, self.fonts.place(d.z), res, source, extra)
         if refine:
             out = self._shown(state, text, refining=True,
                               status=f"Raw glyphs of **{name}** shown; refining the vectors…")
             out["download"] = gr.update(visible=False)  # the zip on show is the previous font's
             yield out
-            self.studio.refine(res, progress=lambda f: progress(f, desc="refining glyphs"))  # in place
+            res = next(stages)  # the same result, refined in place
         progress(0.98, desc="writing the font and the zip")
         files = self.downloads.write(self.studio, res, name, extra, state["id"])
         done = "refined" if refine else "raw, unrefined"
@@ -224,7 +230,7 @@ class Generate:
         """The λ slider's live view: greedy raw glyphs at λ, no refinement."""
         try:
             t, word = checks.mix(t), checks.limited(word, checks.MAX_WORD, "the preview word")
-            z = P.interpolate(self.fonts.latent(a, state), self.fonts.latent(b, state), t)
+            z = self.studio.interpolation(self.fonts.latent(a, state), self.fonts.latent(b, state), t, a, b).z
             chars = _word_chars(word, self.studio.chars)
             images, outlines = self.studio.preview(z, chars)
             sheet = P.preview_sheet(images, outlines, chars, columns=13 if len(chars) > 13 else len(chars))

@@ -97,7 +97,7 @@ def grid(res, refining: bool = False) -> str:
 def info(name: str, source: str, res) -> str:
     """The current font's heading (Markdown): where it came from, timing, nearest training fonts."""
     by_refs = res.retrieval is not None and res.retrieval.by == "references"
-    near = ", ".join(f"**{n}** ({d:.4f})" if by_refs else f"**{n}** ({d:.2f})" for n, d in res.nearest) or "—"
+    near = ", ".join(f"**{n}** ({d:.4f})" if by_refs else f"**{n}** ({d:.2f})" for n, d in res.closest) or "—"
     refs = " ".join(res.references) if res.references else "none (its own code)"
     secs = res.seconds
     timing = f"{secs.get('total', 0):.1f} s" + (f" (refinement {secs['refine']:.1f} s)" if secs.get("refine") else "")

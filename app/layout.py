@@ -32,8 +32,7 @@ import gradio as gr
 
 from model.outline.charset import LETTERS
 from model.outline.svg.placement import SCALE_RANGE, SHIFT_RANGE_EM
-from model.synthesis.references import MAX_REFERENCES
-from model.synthesis.studio import RANDOM_TEMPERATURE
+from model.synthesis.settings import DEFAULTS, LIMITS
 
 from . import html, inputs, session
 from . import map as stylemap
@@ -43,6 +42,8 @@ from .downloads import Downloads
 from .expiry import DEFAULT_TTL_S, Expiry
 from .fonts import FONT_TYPES, Fonts
 from .handlers import TARGETS, Generate, StyleMap
+
+MAX_REFERENCES, RANDOM_TEMPERATURE = LIMITS.max_references, DEFAULTS.random_temperature
 
 DEFAULT_TEXT = "Hamburgefonstiv\nThe quick brown fox jumps over the lazy dog"
 DEFAULT_REFERENCES = list("ABab")

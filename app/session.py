@@ -49,7 +49,7 @@ def numbered(state, name: str) -> tuple[dict, str]:
 def with_font(state, name: str, z, xy, res, source: str, extra: dict) -> dict:
     """``res`` becomes the current font and a point ``xy`` of the map's generated fonts."""
     state = dict(state)
-    entry = {"name": name, "z": [float(v) for v in z], "x": xy[0], "y": xy[1], "nearest": [n for n, _ in res.nearest]}
+    entry = {"name": name, "z": [float(v) for v in z], "x": xy[0], "y": xy[1], "nearest": [n for n, _ in res.closest]}
     state["generated"] = ([g for g in state["generated"] if g["name"] != name] + [entry])[-MAX_GENERATED:]
     state["current"] = {"name": name, "source": source, "result": res, "extra": extra}
     return state

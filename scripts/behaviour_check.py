@@ -56,7 +56,7 @@ def record(out: str) -> None:
     svg_dir = os.path.join(out, "svg-input")
     subprocess.run([sys.executable, "-m", "model.data", "export-svg", f"{DEJAVU}/DejaVuSerif.ttf", "--out", svg_dir],
                    check=True, capture_output=True)
-    files = [os.path.join(svg_dir, n) for n in ("A_.svg", "B_.svg", "a.svg", "b.svg")]
+    files = [os.path.join(svg_dir, "svg", n) for n in ("A_.svg", "B_.svg", "a.svg", "b.svg")]
     cases = dict(CASES, svg=["few-shot", "--svg", *files])
     result = {}
     for name, args in cases.items():

@@ -256,8 +256,8 @@ def test_fewshot_from_a_font_file(app, client, dejavu_sans):
     names = re.findall(r"\*\*([^*]+)\*\* \((\d+\.\d+)\)", out["info"].split("closest existing fonts**")[1])
     assert len(names) == 3 and all(n in studio.style_map.names() for n, _ in names)
     refs = studio.references_from_font(dejavu_sans, "ABab")
-    rank = retrieval.by_references(studio.nearest, studio.style_map, refs, studio.encode(refs))
-    assert [n for n, _ in names] == [n for n, _ in rank.named(studio.style_map, 3)]
+    rank = retrieval.by_references(studio.library, refs, studio.encode(refs))
+    assert [n for n, _ in names] == [n for n, _ in rank.named(studio.library, 3)]
     assert names[0][0] == "DejaVu Sans" and float(names[0][1]) < 0.001
     with _zip(url, out) as z:
         assert json.loads(z.read("summary.json"))["references"] == list("ABab")

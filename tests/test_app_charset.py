@@ -19,7 +19,7 @@ from PIL import Image
 
 from model.outline.charset import FULL, LETTERS, svg_filename
 from model.outline.glyph import path_data, svg_document
-from model.report.preview import interpolate
+from model.synthesis.latent import interpolate
 
 gradio_client = pytest.importorskip("gradio_client")
 Client, handle_file = gradio_client.Client, gradio_client.handle_file

@@ -27,7 +27,7 @@ from model.outline.glyph import canvas_transform, path_data, render, svg_documen
 from model.report import spacing
 from model.report.preview import bundle
 from model.synthesis import pipeline
-from model.synthesis.studio import Studio
+from model.synthesis.studio import Studio, options
 from tests.conftest import find_font
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -188,9 +188,9 @@ def test_style_names_follow_weight_and_slope(tmp_path, dejavu_sans, weight, ital
 
 def _generate(studio, font, tmp_path, name):
     refs = studio.references_from_font(font, "ABab")
-    res = pipeline.generate(studio, studio.encode(refs), refs, samples=2, refine=False)
+    res = studio.generate(studio.encode(refs), refs, samples=2, refine=False)
     out = tmp_path / name
-    studio.write(res, str(out), pipeline.design(studio, "few-shot", font=font).name)
+    studio.write(res, str(out), studio.design("few-shot", font=font).name)
     return res, out
 
 
@@ -228,7 +228,7 @@ def test_weight_monospace_and_line_height_follow_a_bold_monospace_reference(tiny
 def test_provenance_names_the_fonts_that_lent_glyphs(tiny_checkpoint, tiny_nearest, dejavu_serif, tmp_path):
     studio = Studio(*tiny_checkpoint, nearest=tiny_nearest)
     refs = studio.references_from_font(dejavu_serif, "ABab")
-    res = pipeline.generate(studio, studio.encode(refs), refs, samples=2, refine=False, sources=("model", "nearest"))
+    res = studio.generate(studio.encode(refs), refs, samples=2, refine=False, sources=("model", "nearest"))
     for c, i in res.choice.items():  # no glyph of an existing font: the page shows no licence notice
         if res.pool[c][i].source == "nearest":
             pipeline.choose(res, c, next(j for j, x in enumerate(res.pool[c]) if x.source == "model"))
@@ -257,8 +257,8 @@ def test_svg_references_take_the_nearest_fonts_metrics(tiny_checkpoint, tiny_nea
         p.write_text(svg_document(path_data(face.outline(c))))
         files.append(str(p))
     studio = Studio(*tiny_checkpoint, nearest=tiny_nearest)
-    d = pipeline.design(studio, "few-shot", svg=files)
-    res = pipeline.make_font(studio, d, samples=2, refine=False)
+    d = studio.design("few-shot", svg=files)
+    res = studio.make_font(d, options(samples=2), refine=False)
     assert res.info.source.startswith("the 5 nearest training fonts") and res.info.ascender > 0.7
     out = tmp_path / "svgout"
     studio.write(res, str(out), d.name)
@@ -270,7 +270,7 @@ def test_svg_references_take_the_nearest_fonts_metrics(tiny_checkpoint, tiny_nea
 def test_the_app_zip_holds_every_format(tiny_checkpoint, tiny_nearest, dejavu_sans, tmp_path):
     studio = Studio(*tiny_checkpoint, nearest=tiny_nearest)
     refs = studio.references_from_font(dejavu_sans, "ABab")
-    res = pipeline.generate(studio, studio.encode(refs), refs, samples=2, refine=False)
+    res = studio.generate(studio.encode(refs), refs, samples=2, refine=False)
     bundle(studio, res, str(tmp_path / "f.zip"), "Zip Test")
     names = zipfile.ZipFile(tmp_path / "f.zip").namelist()
     for fn in ("font.otf", "font.ttf", "font.woff2", "PROVENANCE.txt", "summary.json", "contact_sheet.png",

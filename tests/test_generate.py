@@ -146,7 +146,7 @@ def test_refinement_lowers_l1_and_keeps_command_types(dejavu_serif):
                     start if i == len(segs) - 1 else jit(p)) for i, (k, c1, c2, p) in enumerate(segs)]
             contours.append((start, new))
         perturbed.append(contours)
-    refined, after, before = refine_batch(perturbed, targets)
+    refined, after, before = refine_batch(perturbed, targets, (30, 20, 10), (64, 128, 256))
     assert (after < 0.6 * before).all(), (before, after)
     for p, r in zip(perturbed, refined):
         assert [[k for k, *_ in s] for _, s in p] == [[k for k, *_ in s] for _, s in r]

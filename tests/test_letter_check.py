@@ -8,9 +8,13 @@ import pytest
 
 from model.outline.fonts import open_font
 from model.outline.glyph import path_data, render
-from model.synthesis import pipeline
+from dataclasses import replace
+from types import SimpleNamespace
+
+from model.synthesis import judge, selection, stages
 from model.synthesis import pool as P
 from model.synthesis.letter_check import LetterCheck, topology
+from model.synthesis.settings import DEFAULTS
 from model.synthesis.studio import Studio
 
 SANS = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"
@@ -22,7 +26,20 @@ def setup():
     face = open_font(SANS)[0]
     z = studio.encode(studio.references_from_font(SANS, "ABab"))
     _, img256 = studio.images(z)
-    return studio, face, LetterCheck.build(studio, z, studio.chars, img256)
+    return studio, face, LetterCheck.build(studio.library, z, studio.chars, img256)
+
+
+def _cand(source, detail, outline, raw_score):
+    """A pooled candidate with its raw score."""
+    x = P.Candidate(source, detail, outline)
+    x.attempt("raw", outline, score=raw_score)
+    return x
+
+
+def _refined(x, outline, score=0.05, l1=0.05, ink=100.0):
+    """``x`` as refinement would leave it: refined at 64² and at the fine stage to ``outline``."""
+    x.attempt("coarse", outline, l1=l1, score=score)
+    return x.attempt("fine", outline, l1=l1, score=score, ink=ink)
 
 
 def _cut(outline, y0, y1):
@@ -47,26 +64,26 @@ def test_an_o_offered_as_q_loses_to_a_q(setup):
     assert check.gaps["Q"] > 0.005  # the nearest fonts' Q have ink beyond their O: the tail
     o, q = face.outline("O"), face.outline("Q")
     assert check.broken(["Q", "Q"], [o, q]) == [True, False]
-    pool = {"Q": [P.Candidate("nearest", "an O", o, raw_score=0.01), P.Candidate("model", "sample 1", q, raw_score=0.05)]}
+    pool = {"Q": [_cand("nearest", "an O", o, 0.01), _cand("model", "sample 1", q, 0.05)]}
     check.mark([("Q", x) for x in pool["Q"]])
-    raw, choice = P.keep_best(pool, keep=3)
+    raw, choice = selection.keep_best(pool, keep=3)
     assert pool["Q"][choice["Q"]].detail == "sample 1" and raw["Q"] == q
     # where every candidate fails, the best score still wins (the glyph is never left empty)
-    pool = {"Q": [P.Candidate("nearest", "an O", o, raw_score=0.01), P.Candidate("trace", "O too", o, raw_score=0.02)]}
+    pool = {"Q": [_cand("nearest", "an O", o, 0.01), _cand("trace", "O too", o, 0.02)]}
     check.mark([("Q", x) for x in pool["Q"]])
-    assert P.keep_best(pool, keep=3)[1]["Q"] == 0
+    assert selection.keep_best(pool, keep=3)[1]["Q"] == 0
 
 
 def test_checking_only_what_can_be_kept_keeps_what_checking_all_keeps(setup):
-    """``mark_raw`` checks a glyph's lower model samples only where one of its best ``keep``
+    """``selection.check_raw`` checks a glyph's lower model samples only where one of its best ``keep``
     fails: the kept samples and the raw winner are those of checking every candidate."""
     studio, face, check = setup
     o, q = face.outline("O"), face.outline("Q")
 
     def pool():  # Q: the best two samples are O-shaped, the third a Q; B: all fine
-        return {"Q": [P.Candidate("model", f"sample {i}", o if i < 2 else q, raw_score=0.01 * (i + 1))
-                      for i in range(5)] + [P.Candidate("nearest", "an O", o, raw_score=0.001)],
-                "B": [P.Candidate("model", f"sample {i}", face.outline("B"), raw_score=0.01 * (i + 1))
+        return {"Q": [_cand("model", f"sample {i}", o if i < 2 else q, 0.01 * (i + 1))
+                      for i in range(5)] + [_cand("nearest", "an O", o, 0.001)],
+                "B": [_cand("model", f"sample {i}", face.outline("B"), 0.01 * (i + 1))
                       for i in range(5)]}
 
     every, lazy = pool(), pool()
@@ -75,11 +92,11 @@ def test_checking_only_what_can_be_kept_keeps_what_checking_all_keeps(setup):
     original = check.broken
     check.broken = lambda chars, outlines: calls.append(len(chars)) or original(chars, outlines)
     try:
-        pipeline.mark_raw(check, lazy, keep=2)
+        selection.check_raw(SimpleNamespace(settings=replace(DEFAULTS, keep=2), check=check), lazy)
     finally:
         del check.broken
     assert sum(calls) == 2 + 1 + 2 + 3  # Q's best two and its nearest glyph, B's best two; then Q's other three
-    want, got = P.keep_best(every, 2), P.keep_best(lazy, 2)
+    want, got = selection.keep_best(every, 2), selection.keep_best(lazy, 2)
     assert [x.detail for x in every["Q"]] == [x.detail for x in lazy["Q"]] == ["sample 2", "sample 3", "an O"]
     assert want[1] == got[1] and lazy["Q"][got[1]["Q"]].detail == "sample 2"
     assert [x.detail for x in lazy["B"]] == ["sample 0", "sample 1"]
@@ -101,7 +118,7 @@ def test_expected_structures_are_the_nearest_fonts_majority(setup):
     # a studio without the asset and the bank expects nothing and fails nothing
     bare = Studio(nearest=None, letter_bank=None)
     z = bare.encode(bare.references_from_font(SANS, "ABab"))
-    none = LetterCheck.build(bare, z, bare.chars, bare.images(z)[1])
+    none = LetterCheck.build(bare.library, z, bare.chars, bare.images(z)[1])
     assert none.expected == {} and none.gaps == {}
     assert none.broken(["Q"], [face.outline("O")]) == [False]
 
@@ -109,13 +126,13 @@ def test_expected_structures_are_the_nearest_fonts_majority(setup):
 def test_structures_two_of_the_nearest_fonts_share_are_allowed_once_three_agree(setup):
     """Q drawn as B (tail closing a second counter) by three fonts and as O by two: both are
     Q; a g drawn one way by four and another by one: only the four's; a 2–2–1 split: nothing."""
-    from model.synthesis.letter_check import SIZE, _expected
+    from model.synthesis.letter_check import _expected
 
     studio, face, check = setup
-    look = dict(zip("OBil", render([path_data(face.outline(c)) for c in "OBil"], SIZE)))
+    look = dict(zip("OBil", render([path_data(face.outline(c)) for c in "OBil"], DEFAULTS.check_size)))
     fonts = {"Q": "BBBOO", "g": "OOOOB", "x": "OOBBi"}
     renders = {(c, row): look[shape] for c, shapes in fonts.items() for row, shape in enumerate(shapes)}
-    assert _expected(renders) == {"Q": {(1, 2), (1, 1)}, "g": {(1, 1)}}
+    assert _expected(renders, DEFAULTS.agree, DEFAULTS.also, DEFAULTS.speck) == {"Q": {(1, 2), (1, 1)}, "g": {(1, 1)}}
 
 
 def test_a_glyph_whose_refined_candidates_all_broke_takes_the_intact_one(setup):
@@ -129,10 +146,10 @@ def test_a_glyph_whose_refined_candidates_all_broke_takes_the_intact_one(setup):
     res.check.mark([("J", x) for x in res.pool["J"]])
     assert [x.broken for x in res.pool["J"]] == [True, False] and res.pool["J"][1].intact == ("raw", j)
     for x in res.pool["J"]:  # as refinement would leave them: both split, the split one better
-        x.outline, x.stage, x.coarse_score, x.score, x.l1, x.ink = two, "fine", 0.05, 0.05, 0.05, 100.0
+        _refined(x, two)
     res.check.mark([("J", x) for x in res.pool["J"]], "fine")
     assert [x.broken for x in res.pool["J"]] == [True, True]
-    pipeline._pick(res, "J")
+    selection.pick(res, "J")
     assert res.pool["J"][res.choice["J"]].detail == "whole" and res.final["J"] == j
     assert any("letter check: 'J'" in n for n in res.notes)
 
@@ -148,16 +165,16 @@ def test_a_glyph_no_candidate_ever_drew_whole_takes_a_checked_fonts_own(setup):
     res.pool["J"] = [P.Candidate("trace", "split", two)]
     res.check.mark([("J", x) for x in res.pool["J"]])
     x = res.pool["J"][0]
-    x.outline, x.stage, x.coarse_score, x.score, x.l1, x.ink = two, "fine", 0.05, 0.05, 0.05, 100.0
+    _refined(x, two)
     res.check.mark([("J", x)], "fine")
     assert x.broken and x.intact is None
-    pipeline._pick(res, "J")
+    selection.pick(res, "J")
     won = res.pool["J"][res.choice["J"]]
     names = [name for _, name, _ in res.check.fonts]
     assert won.source == "nearest" and won.detail in names and res.final["J"] is won.outline
     drawn = render([path_data(won.outline)], 256)[0]
     assert topology(drawn, 20) == (1, 0)  # one piece
-    assert np.abs(drawn - res.images256[res.slot("J")]).mean() < pipeline.FALLBACK_L1
+    assert np.abs(drawn - res.images256[res.slot("J")]).mean() < DEFAULTS.fallback_l1
     assert won.detail in res.licences and any(f"'J' is {won.detail}'s own" in n for n in res.notes)
 
 
@@ -165,16 +182,14 @@ def test_fonts_far_from_every_training_font_are_not_checked(setup):
     """A random draw sits 8–9 latent units from its nearest training fonts: their structure
     is not this design's, so nothing is expected of it (and nothing fails)."""
     studio, face, _ = setup
-    from model.synthesis.draws import checked_random_latent
-
-    z, _ = checked_random_latent(studio, 5, 0.8, studio.letter_bank)
+    z, _ = studio.random_code(5, 0.8)
     assert float(np.median(studio.style_map.nearest(z, 5)[1])) > 5.0
-    far = LetterCheck.build(studio, z, studio.chars, studio.images(z)[1])
+    far = LetterCheck.build(studio.library, z, studio.chars, studio.images(z)[1])
     assert far.expected == {} and far.gaps == {} and far.turning == {}
     # with references, how much the letters turn is still expected (from the font whose
     # references turn most like them), of the structure only what all five fonts agree on
     refs = studio.references_from_font(SANS, "ABab")
-    far = LetterCheck.build(studio, z, studio.chars, studio.images(z)[1], refs=refs)
+    far = LetterCheck.build(studio.library, z, studio.chars, studio.images(z)[1], refs=refs)
     assert far.gaps == {} and far.broken(["Q"], [face.outline("O")]) == [False]
     assert far.expected and all(len(v) == 1 for v in far.expected.values())
     assert far.expected.get("o") == {(1, 1)} and far.broken(["o", "o"], [face.outline("o"), face.outline("c")]) == \
@@ -204,10 +219,10 @@ def test_a_lumpy_candidate_loses_to_a_clean_one_that_draws_nearly_as_close(setup
     res = studio.generate(studio.encode(refs), refs, samples=2, refine=False, seed=0)
     res.pool["o"] = [P.Candidate("trace", "lumpy", lumpy), P.Candidate("nearest", "clean", clean)]
     # the lumpy one draws closer to the image by half of what its lumps cost
-    for x, l1 in zip(res.pool["o"], (0.01, 0.01 + 0.5 * pipeline.TURN_WEIGHT * gap)):
-        x.outline, x.stage, x.l1, x.ink = x.raw, "fine", l1, 100.0
-        x.score = x.coarse_score = pipeline.fine_score(res, "o", x)  # the 64² score charges lumps too
-    pipeline._pick(res, "o")
+    for x, l1 in zip(res.pool["o"], (0.01, 0.01 + 0.5 * DEFAULTS.turn_weight * gap)):
+        a = x.attempt("fine", x.raw, l1=l1, ink=100.0)
+        a.score = judge.fine_score(res.brief, "o", x)  # its first score: the 64² score charges lumps too
+    selection.pick(res, "o")
     assert res.pool["o"][res.choice["o"]].detail == "clean"
 
 
@@ -218,13 +233,13 @@ def test_the_expected_turning_follows_how_much_the_references_turn(setup):
     bounded; and of two fonts, the letters of the one whose references turn like the user's
     are expected (a serif design's nearest fonts mixing serif and sans)."""
     from model.outline.turning import turning
-    from model.synthesis.letter_check import STYLE_RANGE, _median, _renders, styled
+    from model.synthesis.letter_check import _median, _renders, styled
     from model.synthesis.references import References
 
     studio, face, check = setup
     rows = [r for r, _, _ in check.fonts]
-    _, turns = _renders(studio, rows, studio.chars)
-    median = _median(turns, rows)
+    _, turns = _renders(studio.library, rows, studio.chars, DEFAULTS.check_size)
+    median = _median(turns, rows, DEFAULTS.agree)
     plain = studio.references_from_font(SANS, "ABab")
     assert styled(turns, rows, None) == median
     same = styled(turns, rows, plain)
@@ -233,11 +248,11 @@ def test_the_expected_turning_follows_how_much_the_references_turn(setup):
     up = styled(turns, rows, wiggly)
     ratios = [float(np.median([turning(wiggly.outlines[c]) / turns[c, r] for c in "ABab"])) for r in rows]
     best = int(np.argmin(np.abs(np.log(ratios))))
-    assert min(ratios) > 1.15 and up["o"] == pytest.approx(turns["o", rows[best]] * min(ratios[best], STYLE_RANGE[1]))
+    assert min(ratios) > 1.15 and up["o"] == pytest.approx(turns["o", rows[best]] * min(ratios[best], DEFAULTS.style_range[1]))
     far = References(list("ABab"), {c: _wiggled(face.outline(c), 0.05, seed=i) for i, c in enumerate("ABab")})
     assert styled(turns, rows, far)["o"] / turns["o", rows[int(np.argmin([
         abs(np.log(np.median([turning(far.outlines[c]) / turns[c, r] for c in "ABab"]))) for r in rows]))]] \
-        == pytest.approx(STYLE_RANGE[1])
+        == pytest.approx(DEFAULTS.style_range[1])
     # two fonts, DejaVu Serif's letters under row 1 and Sans's under row 2: Serif references expect Serif's
     serif = open_font("/usr/share/fonts/truetype/dejavu/DejaVuSerif.ttf")[0]
     two = {(c, r): turning(f.outline(c)) for c in "ABabHI" for r, f in ((1, serif), (2, face))}
@@ -250,7 +265,7 @@ def test_a_lumpy_trace_that_fits_best_at_64_does_not_take_the_fine_stage_alone(s
     """The 64² score charges lumps as the fine score does: against an image of the lumpy o
     itself, which it fits exactly, the lumpy o still scores behind a clean o that fits it less
     well by less than its lumps cost, and the fine stage takes the clean one
-    (``pipeline.coarse_stage``, ``pipeline._survivors``; both judged as they are)."""
+    (``stages.coarse``, ``selection.survivors``; both judged as they are)."""
     from model.outline.glyph import render_outlines
 
     studio, face, _ = setup
@@ -261,11 +276,11 @@ def test_a_lumpy_trace_that_fits_best_at_64_does_not_take_the_fine_stage_alone(s
     res.images256[res.slot("o")] = render_outlines([lumpy], 256)[0]
     res.images64[res.slot("o")] = render_outlines([lumpy], 64)[0]
     res.pool["o"] = [P.Candidate("trace", "lumpy", lumpy, frozen=True), P.Candidate("nearest", "clean", clean, frozen=True)]
-    pipeline.coarse_stage(res, [("o", x) for x in res.pool["o"]])
+    stages.coarse(res.brief, [("o", x) for x in res.pool["o"]])
     x = {c.detail: c for c in res.pool["o"]}
-    assert x["lumpy"].l1 < x["clean"].l1 < x["lumpy"].l1 + pipeline.TURN_WEIGHT * gap
+    assert x["lumpy"].l1 < x["clean"].l1 < x["lumpy"].l1 + DEFAULTS.turn_weight * gap
     assert x["clean"].coarse_score < x["lumpy"].coarse_score
-    assert [c.detail for ch, c in pipeline._survivors(res, False) if ch == "o"] == ["clean"]
+    assert [c.detail for ch, c in selection.survivors(res, False) if ch == "o"] == ["clean"]
 
 
 def test_the_expected_turning_asks_the_corpus_fonts_that_turn_like_the_references(setup):
@@ -274,10 +289,10 @@ def test_the_expected_turning_asks_the_corpus_fonts_that_turn_like_the_reference
     left out, find among the 20 fonts whose A B a b turn most like them a sans i, l and I (the
     i 4π) unless only monospace fonts are asked, whose slab i turns 7π as DejaVu Sans Mono's
     own does (mean |log| over its other letters 0.05 → 0.005). The check's expectation is the
-    retrieved fonts' (``styled``) mixed with the table's by ``TURN_LIKE``; a studio without the
+    retrieved fonts' (``styled``) mixed with the table's by ``turn_like``; a studio without the
     table expects the retrieved fonts' alone."""
     from model.outline.turning import turning
-    from model.synthesis.letter_check import TURN_LIKE, TURN_NEIGHBOURS, _renders, expectation, styled
+    from model.synthesis.letter_check import _renders, expectation, styled
 
     studio, _, check = setup
     table, sm = studio.letter_turning, studio.style_map
@@ -296,13 +311,14 @@ def test_the_expected_turning_asks_the_corpus_fonts_that_turn_like_the_reference
     # the check's expectation: the two mixed, monospace fonts asked for monospace references
     mono_refs = studio.references_from_font("/usr/share/fonts/truetype/dejavu/DejaVuSansMono.ttf", "ABab")
     rows = [r for r, _, _ in check.fonts]
-    _, turns = _renders(studio, rows, studio.chars)
+    _, turns = _renders(studio.library, rows, studio.chars, DEFAULTS.check_size)
     mine = styled(turns, rows, mono_refs)
-    like = table.like({c: turning(mono_refs.outlines[c]) for c in "ABab"}, TURN_NEIGHBOURS, sm.monospaced())
-    mixed = expectation(studio, turns, rows, mono_refs)
+    like = table.like({c: turning(mono_refs.outlines[c]) for c in "ABab"}, DEFAULTS.turn_neighbours, sm.monospaced())
+    mixed = expectation(studio.library, turns, rows, mono_refs)
+    k = DEFAULTS.turn_like
     for c in "ilo":
-        assert mixed[c] == pytest.approx(like[c] ** TURN_LIKE * mine[c] ** (1 - TURN_LIKE), rel=1e-6)
-    assert expectation(Studio(letter_turning=None), turns, rows, mono_refs) == mine
+        assert mixed[c] == pytest.approx(like[c] ** k * mine[c] ** (1 - k), rel=1e-6)
+    assert expectation(Studio(letter_turning=None).library, turns, rows, mono_refs) == mine
 
 
 def test_the_letter_turning_table_is_made_from_the_nearest_font_asset(tiny_checkpoint, tiny_nearest, tmp_path):
@@ -333,7 +349,7 @@ def test_the_letter_turning_table_is_made_from_the_nearest_font_asset(tiny_check
 def test_a_candidate_whose_fine_steps_flatten_it_keeps_its_64_outline(setup):
     """Of a candidate's outline after 64² (here DejaVu Serif's n) and after the fine steps (here
     as if they had flattened it into DejaVu Sans's n, which the image shows: L1 0), the one with
-    the better selection score at 256² is kept (``pipeline._better_of``): the serif n where the
+    the better selection score at 256² is kept (``stages.better_of``): the serif n where the
     design is expected to turn as it does (its L1 costs less than the flat n's missing turning),
     the flat n where nothing is expected."""
     import torch
@@ -350,10 +366,10 @@ def test_a_candidate_whose_fine_steps_flatten_it_keeps_its_64_outline(setup):
     x = P.Candidate("nearest", "DejaVu Serif", start)
     lumps = abs(np.log(turning(flat) / turning(start)))
     l1_start = float(np.abs(render([path_data(start)], 256)[0] - res.images256[res.slot("n")]).mean())
-    assert pipeline.TURN_WEIGHT * lumps > l1_start > 0.02  # the turning it lacks costs more than the L1
+    assert DEFAULTS.turn_weight * lumps > l1_start > 0.02  # the turning it lacks costs more than the L1
     res.check.turning = {"n": turning(start)}
-    (kept,), (l1,) = pipeline._better_of(res, [("n", x)], [start], [flat], [0.0], t256)
+    (kept,), (l1,) = stages.better_of(res.brief, [("n", x)], [start], [flat], [0.0], t256)
     assert turning(kept) == pytest.approx(turning(start), rel=1e-3) and l1 == pytest.approx(l1_start, abs=1e-4)
     res.check.turning = {}
-    (kept,), (l1,) = pipeline._better_of(res, [("n", x)], [start], [flat], [0.0], t256)
+    (kept,), (l1,) = stages.better_of(res.brief, [("n", x)], [start], [flat], [0.0], t256)
     assert turning(kept) == pytest.approx(turning(flat), rel=1e-3) and l1 == 0.0

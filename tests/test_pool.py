@@ -323,7 +323,9 @@ def test_budgets_of_characters_the_asset_lacks(dejavu_dataset, tmp_path, dejavu_
     scaled as the design's letters compare with the corpus; the letters keep theirs."""
     from model.data.nearest import NearestOutlines, pack
     from model.outline.fonts import open_font
-    from model.synthesis.pool import TYPICAL_COMMANDS, TYPICAL_LETTER, budgets
+    from model.data.library import Library
+    from model.synthesis.budgets import budgets
+    from model.synthesis.settings import DEFAULTS
     from model.synthesis.references import References
 
     path = str(tmp_path / "letters.npz")
@@ -331,16 +333,16 @@ def test_budgets_of_characters_the_asset_lacks(dejavu_dataset, tmp_path, dejavu_
     asset = NearestOutlines.load(path)
     face = open_font(dejavu_serif)[0]
     refs = References(list("ABab"), {c: face.outline(c) for c in "ABab"})
-    letters_only = budgets(asset, None, np.zeros(4), refs, LETTERS)
-    full = budgets(asset, None, np.zeros(4), refs, FULL)
+    letters_only = budgets(Library(outlines=asset), np.zeros(4), refs, LETTERS)
+    full = budgets(Library(outlines=asset), np.zeros(4), refs, FULL)
     assert list(full) == list(FULL) and all(v >= 5 for v in full.values())
     assert {c: full[c] for c in LETTERS} == letters_only  # the letters as before
     ratio = np.median([command_count(refs.outlines[c]) / asset.typical(c) for c in "ABab"])
     for c in "0&?":
-        assert full[c] == round(TYPICAL_COMMANDS[c] * ratio), c
+        assert full[c] == round(DEFAULTS.typical_commands[c] * ratio), c
     assert full["."] < full["0"] < full["&"]
     # without the asset: the references' mean for the letters, the table scaled to it for the rest
-    bare = budgets(None, None, np.zeros(4), refs, FULL)
+    bare = budgets(Library(), np.zeros(4), refs, FULL)
     mean = np.mean([command_count(o) for o in refs.outlines.values()])
-    assert bare["A"] == round(mean) and bare["&"] == round(TYPICAL_COMMANDS["&"] * mean / TYPICAL_LETTER)
-    assert budgets(None, None, np.zeros(4), None, FULL)["-"] == 7  # 5.8 × 25 / 20.7
+    assert bare["A"] == round(mean) and bare["&"] == round(DEFAULTS.typical_commands["&"] * mean / DEFAULTS.typical_letter)
+    assert budgets(Library(), np.zeros(4), None, FULL)["-"] == 7  # 5.8 × 25 / 20.7

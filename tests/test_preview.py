@@ -17,6 +17,12 @@ from model.report import preview as P
 from model.outline.fonts import open_font
 from model.outline.charset import FULL, svg_filename
 from model.outline.glyph import CHARS, LINE, path_data, render
+from model.synthesis.latent import interpolate, random_latent
+
+
+def _typeset_png(outlines: dict, advances: dict, text: str, em: float = 48.0) -> bytes:
+    """A text set in the glyphs, as a PNG (the tester's SVG through cairosvg)."""
+    return P.svg_png(P.typeset(outlines, advances, text, em).svg)
 
 
 def _rgb(png: bytes) -> np.ndarray:
@@ -81,9 +87,9 @@ def test_preview_sheet_embeds_the_images_it_is_given(serif):
 def test_typeset_moves_the_pen_by_the_advances(serif):
     outlines, advances = serif
     em = 50
-    one = _rgb(P.typeset_png(outlines, advances, "l", em))
-    two = _rgb(P.typeset_png(outlines, advances, "ll", em))
-    spaced = _rgb(P.typeset_png(outlines, advances, " l", em))
+    one = _rgb(_typeset_png(outlines, advances, "l", em))
+    two = _rgb(_typeset_png(outlines, advances, "ll", em))
+    spaced = _rgb(_typeset_png(outlines, advances, " l", em))
 
     def ink_cols(img):
         return np.nonzero((img.mean(2) < 128).any(0))[0]
@@ -116,11 +122,11 @@ def test_thumb_png_puts_the_glyphs_side_by_side():
 
 def test_interpolate_and_random_latent_follow_the_cli():
     za, zb = np.zeros(8, np.float32), np.ones(8, np.float32)
-    assert np.array_equal(P.interpolate(za, zb, 0.0), za)
-    assert np.array_equal(P.interpolate(za, zb, 1.0), zb)
-    assert np.allclose(P.interpolate(za, zb, 0.25), 0.25)
+    assert np.array_equal(interpolate(za, zb, 0.0), za)
+    assert np.array_equal(interpolate(za, zb, 1.0), zb)
+    assert np.allclose(interpolate(za, zb, 0.25), 0.25)
     want = np.random.default_rng(5).standard_normal(8).astype(np.float32) * 0.7
-    assert np.array_equal(P.random_latent(8, 5, 0.7), want)
+    assert np.array_equal(random_latent(8, 5, 0.7), want)
 
 
 @pytest.fixture(scope="module")
@@ -193,7 +199,7 @@ def test_interpolation_steps_run_from_a_to_b(studio):
     ib, _ = studio.preview(zb, "Ab")
     assert np.allclose(steps[0][1], ia, atol=1e-5) and np.allclose(steps[-1][1], ib, atol=1e-5)
     for t, images, outlines, advances in steps:  # each step is the code on the straight line
-        want, _ = studio.preview(P.interpolate(za, zb, t), "Ab")
+        want, _ = studio.preview(interpolate(za, zb, t), "Ab")
         assert np.allclose(images, want, atol=1e-5), t
         assert set(outlines) == {"A", "b"} and set(advances) >= {"A", "b"}
     svg = P.strip_svg(steps, "Ab")

@@ -1,6 +1,8 @@
 """Random fonts: the letter bank that checks a draw, the check itself (noise, empty ink and
 shapeless letters refused; real fonts pass), the bounded redraw, the latent density, and
 tesseract as the outside reader of a font set in text."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import torch
@@ -10,7 +12,8 @@ from model.data.dataset import load_split
 from model.data.density import LatentDensity
 from model.data.letter_bank import LetterBank, build
 from model.report import ocr
-from model.synthesis.draws import MAX_TRIES, check_images, checked_random_latent
+from model.synthesis.draws import check_images
+from model.synthesis.settings import DEFAULTS
 from model.synthesis.latent import random_latent
 from model.synthesis.studio import Studio
 
@@ -54,15 +57,15 @@ def test_the_check_refuses_noise_empty_ink_and_copies(bank, dejavu_dataset):
 def test_the_redraw_is_bounded_and_reproducible(tiny_checkpoint, bank):
     ckpt, smap = tiny_checkpoint
     studio = Studio(ckpt, smap, nearest=None)
-    z1, r1 = checked_random_latent(studio, 3, 0.8, bank)
-    z2, r2 = checked_random_latent(studio, 3, 0.8, bank)
+    z1, r1 = studio.random_code(3, 0.8, bank=bank)
+    z2, r2 = studio.random_code(3, 0.8, bank=bank)
     assert np.array_equal(z1, z2) and r1 == r2
-    assert 1 <= r1["draws"] <= MAX_TRIES and len(r1["attempts"]) == r1["draws"]
+    assert 1 <= r1["draws"] <= DEFAULTS.max_draws and len(r1["attempts"]) == r1["draws"]
     if r1["chosen_attempt"] == 0:
         assert np.array_equal(z1, random_latent(studio.cfg.latent, 3, 0.8))
     # a bank that reads nothing: every draw fails, the bound holds, the best one is returned
     blind = LetterBank(bank.centroids[:1] * 0 + 1, bank.labels[:1] * 0 + 25)
-    z, r = checked_random_latent(studio, 3, 0.8, blind, max_tries=3)
+    z, r = studio.random_code(3, 0.8, replace(DEFAULTS, max_draws=3), bank=blind)
     assert r["draws"] == 3 and not r["passed"] and z.shape == (studio.cfg.latent,)
 
 

@@ -2,6 +2,8 @@
 its training data (issue "closer to the target style than the most similar existing font")."""
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import torch
@@ -12,7 +14,7 @@ from model.outline.charset import LETTERS
 from model.outline.fonts import open_font
 from model.outline.glyph import path_data, render, render_outlines
 from model.synthesis import fontmeta, retrieval, target
-from model.synthesis.pipeline import design, make_font
+from model.synthesis.settings import DEFAULTS
 from model.synthesis.references import References
 from model.synthesis.studio import Studio
 from model.training.analogy import _family, _retrieve_train
@@ -42,16 +44,16 @@ def test_render_outlines_draws_as_cairosvg_does(studio):
 @pytest.mark.parametrize("i", [3, 1000, 2500, 4000])
 def test_a_training_font_given_its_own_references_ranks_first(studio, i):
     refs = _font_refs(studio, i)
-    rank = retrieval.by_references(studio.nearest, studio.style_map, refs, studio.encode(refs))
+    rank = retrieval.by_references(studio.library, refs, studio.encode(refs))
     assert rank.by == "references"
     first = studio.style_map.meta[int(rank.order[0])]["full_name"]
     own = studio.style_map.meta[i]["full_name"]
     # the font itself, or a font that draws the same A B a b (a twin under another name)
     assert first == own or rank.distance[0] < 1e-4
-    assert rank.distance[0] < 1e-4 and rank.twin
+    assert rank.distance[0] < 1e-4 < DEFAULTS.twin
     assert np.all(np.diff(rank.distance) >= 0)  # closest first
     # another font's references put it further away
-    other = retrieval.reference_distances(studio.nearest, studio.style_map, [i], list("ABab"),
+    other = retrieval.reference_distances(studio.library, [i], list("ABab"),
                                           retrieval.reference_images(_font_refs(studio, (i + 7) % 4000)))
     assert other[0] > 0.005
 
@@ -70,11 +72,11 @@ def test_a_monospace_design_is_ranked_among_monospace_fonts(studio, dejavu_sans)
     assert not mono_flags[_named(studio, "DejaVu Sans")]
     mono = _font_refs(studio, _named(studio, "DejaVu Sans Mono"))
     assert mono.monospaced
-    rank = retrieval.by_references(studio.nearest, studio.style_map, mono, studio.encode(mono))
-    assert mono_flags[rank.order].all() and len(rank.order) == retrieval.SHORTLIST
+    rank = retrieval.by_references(studio.library, mono, studio.encode(mono))
+    assert mono_flags[rank.order].all() and len(rank.order) == DEFAULTS.shortlist
     sans = _font_refs(studio, _named(studio, "DejaVu Sans"))
     assert not sans.monospaced
-    rank = retrieval.by_references(studio.nearest, studio.style_map, sans, studio.encode(sans))
+    rank = retrieval.by_references(studio.library, sans, studio.encode(sans))
     assert not mono_flags[rank.order].all()
     assert not References(mono.chars, mono.outlines, {"A": 0.6, "B": 0.6, "a": 0.55, "b": 0.6}).monospaced
     # references read from a font file: as the file says
@@ -85,18 +87,18 @@ def test_a_monospace_design_is_ranked_among_monospace_fonts(studio, dejavu_sans)
 def test_fonts_without_the_reference_glyphs_rank_behind(studio):
     refs = _font_refs(studio, 10)
     images = retrieval.reference_images(refs)
-    d = retrieval.reference_distances(studio.nearest, studio.style_map, [10, 11], list("ABab"), images)
+    d = retrieval.reference_distances(studio.library, [10, 11], list("ABab"), images)
     blank = float(images.mean())  # a font drawing nothing scores the references' own ink
     assert d[0] < 1e-4 < blank
-    assert retrieval.reference_distances(studio.nearest, studio.style_map, [10], list("ABab"), images * 0)[0] \
+    assert retrieval.reference_distances(studio.library, [10], list("ABab"), images * 0)[0] \
         == pytest.approx(float(render_outlines([refs.outlines[c] for c in "ABab"], 64).mean()), abs=1e-6)
 
 
 def test_the_blend_follows_the_reference_distances(studio):
     refs = _font_refs(studio, 1200)
-    rank = retrieval.by_references(studio.nearest, studio.style_map, refs, studio.encode(refs))
+    rank = retrieval.by_references(studio.library, refs, studio.encode(refs))
     img64, img256 = studio.images(studio.encode(refs))
-    tgt = target.blend(studio.nearest, studio.style_map, rank, studio.chars, img64, img256, synth_distance=0.03)
+    tgt = target.blend(studio.library, rank, studio.chars, img64, img256, synth_distance=0.03)
     # the twin (distance 0) carries the weight: the target is its own glyph, not the image
     assert tgt.weights[1][1] > 0.99
     row = int(studio.style_map.meta[int(rank.order[0])]["row"])
@@ -141,10 +143,10 @@ def test_training_retrieval_never_returns_the_fonts_own_family(dejavu_dataset):
 def test_a_twins_glyphs_win_when_the_references_are_the_twins(studio, dejavu_serif):
     """DejaVu Serif is a training font: given its A B a b, the pool's winners are its own
     glyphs as they are, and the font comes back as DejaVu Serif draws it."""
-    d = design(studio, "few-shot", font=dejavu_serif, chars="ABab")
-    res = make_font(studio, d, samples=4)
-    assert res.retrieval.by == "references" and res.retrieval.twin
-    assert res.nearest[0][0] == "DejaVu Serif"
+    d = studio.design("few-shot", font=dejavu_serif, chars="ABab")
+    res = studio.make_font(d, replace(DEFAULTS, samples=4))
+    assert res.retrieval.by == "references" and res.retrieval.distance[0] < DEFAULTS.twin
+    assert res.closest[0][0] == "DejaVu Serif"
     others = [c for c in LETTERS if c not in "ABab"]
     won = [c for c in others if res.pool[c][res.choice[c]].detail == "DejaVu Serif" and res.pool[c][res.choice[c]].frozen]
     assert len(won) >= 0.9 * len(others), sorted(set(others) - set(won))
@@ -170,12 +172,12 @@ def test_the_untrained_net_in_the_product_returns_the_blend(studio, tmp_path):
     net, _ = load(path)
     refs = _font_refs(studio, 2200)
     far = float(studio.encode(refs).std())  # any distance: the same for both
-    rank = retrieval.by_references(studio.nearest, studio.style_map, refs, studio.encode(refs))
+    rank = retrieval.by_references(studio.library, refs, studio.encode(refs))
     img64, img256 = studio.images(studio.encode(refs))
-    via_net = target.synthesize(net, studio.nearest, studio.style_map, rank, refs, studio.chars, img64, img256,
+    via_net = target.synthesize(net, studio.library, rank, refs, studio.chars, img64, img256,
                                 0.02, retrieval.reference_images(refs))
     tau = float(net.log_tau.detach().exp())
-    plain = target.blend(studio.nearest, studio.style_map, rank, studio.chars, img64, img256, 0.02, tau=tau, k=4)
+    plain = target.blend(studio.library, rank, studio.chars, img64, img256, 0.02, replace(DEFAULTS, tau=tau, blend_fonts=4))
     assert far > 0 and np.abs(via_net.images64 - plain.images64).max() < 1e-3
     assert np.abs(via_net.images256 - plain.images256).max() < 1e-3
     assert via_net.weights[-1][0] == "retrieval-conditioned synthesis"

@@ -9,8 +9,8 @@ import torch
 from model.outline.fonts import open_font
 from model.outline.glyph import path_data, render
 from model.synthesis import refine
-from model.synthesis.refine import parametrise, refine_batch, smooth_nodes
-from model.synthesis.structure import Structure
+from model.synthesis.refine import parametrise, refine_batch
+from model.synthesis.structure import Structure, angle, off_axis, tangent
 
 SERIF = "/usr/share/fonts/truetype/dejavu/DejaVuSerif.ttf"
 BOLD = "/usr/share/fonts/truetype/dejavu/DejaVuSans-Bold.ttf"
@@ -25,6 +25,23 @@ def refined():
     kept, after, before = refine_batch(start, target, steps=(30, 20), sizes=(64, 128))
     free, after_free, _ = refine_batch(start, target, steps=(30, 20), sizes=(64, 128), keep_structure=False)
     return start, kept, free, after, before, after_free
+
+
+def smooth_nodes(before, after=None) -> list:
+    """For every smooth node of outline ``before`` (as ``Structure.of`` finds them): (degrees
+    between its two tangents, its tangent's angle to the node's axis or None where it is no
+    extremum), measured in ``after`` — the same outline refined (the same commands), by default
+    ``before`` itself. What the tests hold refinement to."""
+    par = parametrise(before)
+    s = Structure.of(par)
+    pts = par.points if after is None else parametrise(after).points
+    out = []
+    for p, hi, ho, axis in s.curves:
+        t_in, t_out = pts[p] - pts[hi], pts[ho] - pts[p]
+        out.append((angle(t_in, t_out), off_axis(tangent(t_in, t_out), axis) if axis else None))
+    for p, h, q in s.lines:
+        out.append((angle(pts[p] - pts[h], pts[q] - pts[p]), None))
+    return out
 
 
 def test_the_letters_have_smooth_nodes_and_extrema_to_keep():
@@ -62,7 +79,7 @@ def _disorder(outline) -> float:
     return float((disorder(seg) * torch.from_numpy(p.segs[:, 1] >= 0)).sum())
 
 
-def test_curves_keep_their_handles_in_order_and_do_not_loop(monkeypatch):
+def test_curves_keep_their_handles_in_order_and_do_not_loop():
     """DejaVu Sans's a, g and Q pulled onto DejaVu Serif's images at 64² (the pool's first
     stage): without the order term their handles cross along the chord (how a nearly straight
     curve becomes a loop, which the outline's turning then counts); with it they stay in order,
@@ -75,9 +92,8 @@ def test_curves_keep_their_handles_in_order_and_do_not_loop(monkeypatch):
     assert sum(map(_disorder, start)) == 0.0
     target = torch.from_numpy(render([path_data(serif.outline(c)) for c in chars], 256))
     # steps twice the pipeline's and constant (its 64² stage when this term was made)
-    monkeypatch.setattr(refine, "END_LR", 1.0)
-    loose, l1_loose, _ = refine_batch(start, target, steps=(20,), sizes=(64,), order=0.0, lr=0.004)
-    kept, l1_kept, _ = refine_batch(start, target, steps=(20,), sizes=(64,), lr=0.004)
+    loose, l1_loose, _ = refine_batch(start, target, steps=(20,), sizes=(64,), order=0.0, lr=0.004, end_lr=1.0)
+    kept, l1_kept, _ = refine_batch(start, target, steps=(20,), sizes=(64,), lr=0.004, end_lr=1.0)
     assert sum(map(_disorder, loose)) > 0.05
     assert sum(map(_disorder, kept)) < 0.2 * sum(map(_disorder, loose))
     assert l1_kept.mean() < 1.1 * l1_loose.mean()
@@ -111,12 +127,12 @@ def test_an_outline_refined_toward_its_own_image_stays_as_it_is(path):
     the optimiser's steps a constant quarter pixel at 64² (lr 0.004, no decay) the points
     jitter around the fit: L1 0.0028 → 0.0048 and 1–4 % more turning on these letters."""
     from model.outline.turning import turning
-    from model.synthesis.pipeline import COARSE
+    from model.synthesis.settings import DEFAULTS
 
     face = open_font(path)[0]
     start = [face.outline(c) for c in "aegkRSWQ"]
     target = torch.from_numpy(render([path_data(o) for o in start], 256))
-    kept, after, before = refine_batch(start, target, **COARSE)
+    kept, after, before = refine_batch(start, target, DEFAULTS.coarse_steps, DEFAULTS.coarse_sizes)
     assert after.mean() <= before.mean(), (before.mean(), after.mean())
     change = np.mean([abs(np.log(turning(o) / turning(s))) for o, s in zip(kept, start)])
     assert change < 0.02, change

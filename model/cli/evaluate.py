@@ -24,7 +24,7 @@ from model.data.letter_bank import LetterBank
 from model.report import unseen
 from model.report.evaluate import evaluate, prior_markdown, prior_report, write_report
 from model.report.random_fonts import interpolation_report, markdown, random_font_report
-from model.synthesis.latent import RANDOM_TEMPERATURE
+from model.synthesis.settings import DEFAULTS
 from model.synthesis.studio import Studio
 
 
@@ -41,7 +41,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--prior-only", action="store_true",
                    help="only how letter-like random codes are (printed; --out is left alone)")
     p.add_argument("--ocr-seeds", type=int, default=64, help="random fonts read by tesseract (--prior-only)")
-    p.add_argument("--temperature", type=float, default=RANDOM_TEMPERATURE)
+    p.add_argument("--temperature", type=float, default=DEFAULTS.random_temperature)
     p.add_argument("--pairs", nargs="*", default=[], help="style-map font pairs 'A|B' to interpolate")
     p.add_argument("--letter-bank", default=DEFAULT_LETTER_BANK)
     p.add_argument("--fonts", nargs="+", help="font files of families the corpus never held: the product against "

@@ -19,8 +19,8 @@ per glyph, the winning candidate's source, its L1 to the synthesized image befor
 refinement and its command count, and the whole candidate pool), plus ``font.ttf``,
 ``font.woff2``, ``font.ufo/``, ``svg-em/`` and ``PROVENANCE.txt`` (``model.outline.fontfiles``).
 
-This module is the argument parser only: the design comes from
-``model.synthesis.pipeline.design``, the font from ``make_font``, the folder from
+This module is the argument parser only: the design comes from ``Studio.design``, the font
+from ``Studio.make_font`` with the ``Settings`` the options name, the folder from
 ``Studio.write`` (``model.synthesis.output``). A bad input is one line on stderr, exit 2.
 """
 from __future__ import annotations
@@ -35,21 +35,21 @@ from model.outline.files import MAX_FONT_BYTES, regular_file
 from model.outline.glyph import GlyphError
 from model.outline.svg import DEFAULT_MAX_BYTES
 from model.outline.svg.placement import SCALE_RANGE, SHIFT_RANGE_EM
-from model.synthesis.fitting import MAX_STEPS as MAX_FIT_STEPS, STEPS as FIT_STEPS
-from model.synthesis.latent import RANDOM_TEMPERATURE
-from model.synthesis.pipeline import design, make_font
 from model.synthesis.limits import check_generation, check_int, check_range, check_temperature
 from model.synthesis.output import check_out
-from model.synthesis.pool import COMPACTNESS, DEFAULT_SOURCES, check_source_names
 from model.synthesis.references import check_chars
-from model.synthesis.studio import Studio
+from model.synthesis.settings import DEFAULTS, LIMITS
+from model.synthesis.sources import check_names
+from model.synthesis.studio import Studio, options
+
+FIT_STEPS, RANDOM_TEMPERATURE = DEFAULTS.fit_steps, DEFAULTS.random_temperature
 
 
 def _common(sp):
     sp.add_argument("--out", required=True)
     sp.add_argument("--checkpoint", default=DEFAULT_CHECKPOINT)
     sp.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
-    sp.add_argument("--samples", type=int, default=20, help="candidates per glyph (N_s)")
+    sp.add_argument("--samples", type=int, default=DEFAULTS.samples, help="candidates per glyph (N_s)")
     sp.add_argument("--no-refine", action="store_true")
     sp.add_argument("--no-letter-check", action="store_true",
                     help="choose each glyph by L1 alone, not first among the candidates that keep their letter's "
@@ -57,13 +57,13 @@ def _common(sp):
     sp.add_argument("--regenerate-references", action="store_true",
                     help="draw the reference glyphs with the model too, instead of keeping them as given")
     sp.add_argument("--name", default=None, help="family name of the OpenType font")
-    sp.add_argument("--seed", type=int, default=0)
-    sp.add_argument("--seq-temperature", type=float, default=0.6)
-    sp.add_argument("--sources", default=",".join(DEFAULT_SOURCES),
+    sp.add_argument("--seed", type=int, default=DEFAULTS.seed)
+    sp.add_argument("--seq-temperature", type=float, default=DEFAULTS.seq_temperature)
+    sp.add_argument("--sources", default=",".join(DEFAULTS.sources),
                     help="candidate sources for refinement, of model,nearest,trace (the paper's own "
                          "setting: --sources model --compactness 0)")
-    sp.add_argument("--k-nearest", type=int, default=1, help="nearest training fonts in the pool")
-    sp.add_argument("--compactness", type=float, default=COMPACTNESS,
+    sp.add_argument("--k-nearest", type=int, default=DEFAULTS.k_nearest, help="nearest training fonts in the pool")
+    sp.add_argument("--compactness", type=float, default=DEFAULTS.compactness,
                     help="selection weight of commands over the letter's budget")
     sp.add_argument("--nearest", default=DEFAULT_NEAREST, help="the nearest-font outline asset")
 
@@ -103,8 +103,8 @@ def check(a) -> None:
     every number, the reference characters and the files named."""
     check_out(a.out)
     check_generation(a.samples, a.seq_temperature, a.k_nearest, a.compactness, a.seed, a.name)
-    check_int(a.fit_steps, "--fit-steps", 0, MAX_FIT_STEPS)
-    check_source_names(a.sources)
+    check_int(a.fit_steps, "--fit-steps", 0, LIMITS.max_fit_steps)
+    check_names(a.sources)
     if a.cmd == "few-shot":
         if a.chars is not None:
             if not a.chars.strip():
@@ -133,12 +133,14 @@ def main(argv=None):
         check(a)
         torch.set_num_threads(cpu_threads())
         studio = Studio(a.checkpoint, a.style_map, nearest=a.nearest)
-        d = design(studio, a.cmd, font=a.font, svg=a.svg, chars=a.chars, a=a.a, b=a.b, t=a.t, seed=a.seed,
-                   temperature=a.temperature, fit_steps=a.fit_steps, svg_scale=a.svg_scale, svg_shift=a.svg_shift)
-        res = make_font(studio, d, samples=a.samples, refine=not a.no_refine, seed=a.seed,
-                        temperature=a.seq_temperature, sources=[s.strip() for s in a.sources.split(",") if s.strip()],
-                        k_nearest=a.k_nearest, compactness=a.compactness,
-                        keep_references=not a.regenerate_references, check_letters=not a.no_letter_check)
+        d = studio.design(a.cmd, font=a.font, svg=a.svg, chars=a.chars, a=a.a, b=a.b, t=a.t, seed=a.seed,
+                          temperature=a.temperature, fit_steps=a.fit_steps, svg_scale=a.svg_scale,
+                          svg_shift=a.svg_shift)
+        settings = options(samples=a.samples, seed=a.seed, temperature=a.seq_temperature,
+                           sources=[s.strip() for s in a.sources.split(",") if s.strip()], k_nearest=a.k_nearest,
+                           compactness=a.compactness, keep_references=not a.regenerate_references,
+                           check_letters=not a.no_letter_check)
+        res = studio.make_font(d, settings, refine=not a.no_refine)
         studio.write(res, a.out, a.name or d.name, d.extra)
     except (GlyphError, FileNotFoundError) as e:
         print(f"error: {' '.join(str(e).split())}", file=sys.stderr)

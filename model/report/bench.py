@@ -35,10 +35,9 @@ from model.outline.fonts import open_font
 from model.outline.glyph import CHARS, encode, path_data, render
 from model.report.preview import preview_sheet
 from model.synthesis.latent import interpolate
-from model.synthesis.pipeline import design, make_font
 from model.synthesis.raster import (DEFAULT_SAMPLES, DEFAULT_SOFTNESS, batch_segments, compiled_in_use, rasterize,
                                     render_tensor_glyphs, segments_from_tensor)
-from model.synthesis.studio import Studio
+from model.synthesis.studio import Studio, options
 
 DEJAVU_DIR = "/usr/share/fonts/truetype/dejavu"
 INTERPOLATE_TARGET_MS = 150  # the slider's target per update, reported next to the numbers
@@ -115,10 +114,10 @@ def bench_generate(checkpoint: str, style_map: str, font: str, samples: int, rep
     runs = []
     for i in range(repeats + 1):  # the first run warms up
         if random_seed is None:
-            d = design(studio, "few-shot", font=font, chars="ABab")
+            d = studio.design("few-shot", font=font, chars="ABab")
         else:
-            d = design(studio, "random", seed=random_seed)
-        res = make_font(studio, d, samples=samples, refine=True, seed=i, sources=sources)
+            d = studio.design("random", seed=random_seed)
+        res = studio.make_font(d, options(samples=samples, seed=i, sources=sources))
         if i:
             runs.append(dict(res.seconds))
     return {k: round(float(np.mean([r[k] for r in runs])), 3) for k in runs[0]}

@@ -46,10 +46,10 @@ from model.data.twins import TWIN_L1  # the same design under two names: model.d
 from model.nets.deepvecfont import aggregate_kl, aggregate_moments
 from model.outline.glyph import CHARS, GlyphTensor, command_count, decode, path_data, render
 from model.report import outline_quality as Q
-from model.synthesis.latent import RANDOM_TEMPERATURE, random_latent
-from model.synthesis.pipeline import fine_stage
-from model.synthesis import retrieval
-from model.synthesis.pool import SOURCES
+from model.synthesis.latent import random_latent
+from model.synthesis import stages
+from model.synthesis.settings import DEFAULTS
+from model.synthesis.sources import NAMES as SOURCES
 from model.synthesis.references import References
 from model.synthesis.studio import Studio
 from model.synthesis.trace import trace
@@ -136,7 +136,7 @@ def _generate_font(studio, split, row: int, tally: _Tally, samples: int, k_neare
     missing = [(c, min(mine, key=lambda x: x.coarse_score)) for c in OTHERS for s in sources
                if (mine := [x for x in res.pool[c] if x.source == s]) and
                min(mine, key=lambda x: x.coarse_score).stage != "fine"]
-    fine_stage(res, missing)
+    stages.fine(res.brief, missing)
     font_wins = {s: 0 for s in sources}
     for c in OTHERS:
         if c in res.choice:
@@ -159,7 +159,7 @@ def _retrieved(studio, res) -> list:
     """The closest font of the product's retrieval, as it is ([] where it lacks a glyph)."""
     if res.retrieval is None or studio.nearest is None:
         return [[] for _ in OTHERS]
-    return retrieval.font_glyphs(studio.nearest, studio.style_map, res.retrieval.order[0], OTHERS)
+    return studio.library.glyphs(res.retrieval.order[0], OTHERS)
 
 
 def _groups(entry: dict, advances: np.ndarray) -> list:
@@ -326,7 +326,7 @@ def prior_legibility(studio, train, codes: dict, n: int = 64, seed: int = 0, ban
     flat = torch.from_numpy(imgs.reshape(len(train), -1))
     reader = LetterReader(imgs, bank_fonts)
     draws = random_latent(studio.cfg.latent, seed, 1.0, n=n)
-    t = RANDOM_TEMPERATURE
+    t = DEFAULTS.random_temperature
     sets = {"random N(0, I)": draws, f"random N(0, {t:g}² I) (the app's default)": draws * t, **codes}
     out = {}
     for name, zs in sets.items():

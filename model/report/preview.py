@@ -1,7 +1,9 @@
-"""Previews of generated fonts: what a person looks at and takes away, as pure functions.
+"""Previews of generated fonts: what a person looks at and takes away.
 
 This module owns every picture and bundle made *from* a generated alphabet, never the
-generation itself (``model.synthesis``) nor the page around it (``app/``):
+generation itself (``model.synthesis``) nor the page around it (``app/``). Most are functions
+of outlines and images; ``interpolation_steps`` asks the studio for its cheap previews and
+``bundle`` has the studio write the output folder it zips:
 
 - ``command_svg``: one glyph with each drawing command stroked in its own colour of a
   periodic palette and its points marked (the paper's "detailed graphics" figure);
@@ -10,10 +12,9 @@ generation itself (``model.synthesis``) nor the page around it (``app/``):
   coloured vector glyph, for every character asked for), cheap enough for a slider.
 - ``contact_sheet``: a PNG of a whole result, synthesized | raw coloured | refined per
   glyph of the result's ``chars`` (the checkpoint's set), references marked.
-- ``typeset`` / ``typeset_png``: a text set in the generated glyphs with their advances.
-- ``interpolation_steps``, ``strip_svg``: the paper's interpolation figure, along
-  ``interpolate`` (owned, with ``random_latent``, by ``model.synthesis.latent`` and
-  importable from here for the app).
+- ``typeset``: a text set in the generated glyphs with their advances.
+- ``interpolation_steps``, ``strip_svg``: the paper's interpolation figure, along the line of
+  ``model.synthesis.latent.interpolate``.
 - ``bundle``: the download, a zip of the output-contract folder (written by
   ``model.synthesis.output`` through ``Studio.write``) plus the contact sheet.
 - ``thumb_png``: the style map's hover thumbnails.
@@ -42,7 +43,7 @@ from PIL import Image
 from model.outline.charset import svg_filename
 from model.outline.glyph import CANVAS_EM, CURVE, TOP_EM, path_data
 from model.outline.svg.extents import CAP_EM, DESCENDER_EM, XHEIGHT_EM
-from model.synthesis.latent import interpolate, random_latent  # noqa: F401  (random_latent: for app/)
+from model.synthesis.latent import interpolate
 
 # A periodic palette of ten colours that stay apart from each other on white and from the
 # grey glyph body, so that neighbouring commands never share a hue.
@@ -393,10 +394,6 @@ def typeset(outlines: dict, advances: dict, text: str, em: float = 48.0, max_wid
     svg = (f'<svg {SVG_NS} class="dvf-typeset" viewBox="0 0 {_n(W)} {_n(H)}" width="{_n(W * em)}" '
            f'height="{_n(H * em)}">{inner}</svg>')
     return Typeset(svg, W, H, missing, inner)
-
-
-def typeset_png(outlines: dict, advances: dict, text: str, em: float = 48.0, max_width_em: float | None = None) -> bytes:
-    return svg_png(typeset(outlines, advances, text, em, max_width_em).svg)
 
 
 # ---------------------------------------------------------------------- interpolation

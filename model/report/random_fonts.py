@@ -16,7 +16,6 @@ import time
 import numpy as np
 
 from model.report import ocr
-from model.synthesis.draws import checked_random_latent
 from model.synthesis.latent import interpolate
 
 GOOD_CER = 0.05
@@ -41,7 +40,7 @@ def summarise(rows: list) -> dict:
 def random_font_report(studio, seeds, temperature: float, bank, samples: int = 20, refine: bool = True) -> dict:
     rows = []
     for seed in seeds:
-        z, draw = checked_random_latent(studio, seed, temperature, bank)
+        z, draw = studio.random_code(seed, temperature, bank=bank)
         cer, secs = _font_cer(studio, z, samples, refine, f"DVF Random {seed}")
         idx, dist = studio.style_map.nearest(z, 1) if studio.style_map is not None else ([None], [None])
         rows.append({"seed": seed, "cer": round(cer, 4), "draws": draw["draws"], "passed": draw["passed"],

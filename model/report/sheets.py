@@ -7,7 +7,7 @@
 - ``random_fonts.png``: 8 fonts drawn from N(0, I), synthesized image over vector glyph, each
   labelled with how many of its 52 images a nearest-neighbour reader reads as the right letter;
   ``random_fonts_t<T>.png``: the same seeds at the app's default scale T, N(0, T² I)
-  (the checked draw of ``model.synthesis.draws``, ``RANDOM_TEMPERATURE``).
+  (the checked draw of ``model.synthesis.draws``, ``Settings.random_temperature``).
 
 ``write_sheets`` makes all three; the reader is ``model.report.evaluate.LetterReader``.
 """
@@ -22,8 +22,7 @@ from model.data.dataset import load_split
 from model.outline.fonts import display_names
 from model.outline.glyph import CHARS, path_data, render
 from model.report.evaluate import REF_CHARS, LetterReader, font_outlines
-from model.synthesis.draws import checked_random_latent
-from model.synthesis.latent import RANDOM_TEMPERATURE
+from model.synthesis.settings import DEFAULTS
 from model.synthesis.references import References
 
 SHOW = "ABabcdefghRSgjkpqyWxz"
@@ -70,11 +69,11 @@ def random_sheet(studio, n=8, refine=False, chars=SHOW, reader=None, temperature
     each draw with how many of its 52 synthesized images read as the right letter."""
     blocks = []
     for seed in range(n):
-        z, _ = checked_random_latent(studio, seed, temperature, studio.letter_bank)
+        z, _ = studio.random_code(seed, temperature)
         res = studio.generate(z, None, samples=6, refine=refine, seed=seed)
         idx = [CHARS.index(c) for c in chars]
         vec = render([path_data(res.final.get(c) or []) for c in chars], 64)
-        near = res.nearest[0][0] if res.nearest else ""
+        near = res.closest[0][0] if res.closest else ""
         read = f", {round(reader.rate(res.images64[:52]) * 52)}/52 read" if reader is not None else ""
         blocks += [_label(_tile(res.images64[idx]), f"seed {seed} T={temperature:g} (near {near})"),
                    _label(_tile(vec), f"  vector{read}"), np.full((10, 190 + 48 * len(chars)), 255, np.uint8)]
@@ -88,10 +87,10 @@ def write_sheets(studio, data: str, out: str, fonts: int = 8, refine: bool = Tru
     rows = np.linspace(0, len(split) - 1, fonts).astype(int)
     os.makedirs(out, exist_ok=True)
     paths = [os.path.join(out, "test_fonts.png"), os.path.join(out, "random_fonts.png"),
-             os.path.join(out, f"random_fonts_t{RANDOM_TEMPERATURE:g}.png")]
+             os.path.join(out, f"random_fonts_t{DEFAULTS.random_temperature:g}.png")]
     Image.fromarray(test_sheet(studio, split, rows, refine)).save(paths[0])
     reader = LetterReader.from_split(load_split(data, "train"))
     Image.fromarray(random_sheet(studio, 8, refine, reader=reader)).save(paths[1])
     # the app's default scale too
-    Image.fromarray(random_sheet(studio, 8, refine, reader=reader, temperature=RANDOM_TEMPERATURE)).save(paths[2])
+    Image.fromarray(random_sheet(studio, 8, refine, reader=reader, temperature=DEFAULTS.random_temperature)).save(paths[2])
     return paths

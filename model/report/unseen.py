@@ -27,6 +27,8 @@ import sys
 import tempfile
 import time
 
+from dataclasses import replace
+
 import numpy as np
 from fontTools.ttLib import TTFont
 from tqdm import tqdm
@@ -37,8 +39,8 @@ from model.outline.fonts import open_font
 from model.outline.glyph import command_count, render_outlines
 from model.report import outline_quality as Q
 from model.report.evaluate import iou
+from model.synthesis.settings import DEFAULTS
 from model.synthesis import retrieval
-from model.synthesis.pipeline import design, make_font
 
 REFS = "ABab"
 OTHERS = [c for c in LETTERS if c not in REFS]
@@ -49,7 +51,7 @@ def lookup(studio, refs, batch: int = 256) -> tuple[int, float]:
     over the whole training split (64² L1), and that distance."""
     images = retrieval.reference_images(refs)
     every = np.arange(len(studio.style_map))
-    d = np.concatenate([retrieval.reference_distances(studio.nearest, studio.style_map, every[s:s + batch],
+    d = np.concatenate([retrieval.reference_distances(studio.library, every[s:s + batch],
                                                       list(refs.chars), images)
                         for s in range(0, len(every), batch)])
     return int(np.argmin(d)), float(d.min())
@@ -62,15 +64,15 @@ def evaluate_font(studio, path: str, samples: int = 20) -> dict:
     truth_outlines = [face.outline(c) for c in OTHERS]
     truth = render_outlines(truth_outlines, 256)
     t0 = time.perf_counter()
-    d = design(studio, "few-shot", font=path, chars=REFS)
-    res = make_font(studio, d, samples=samples)
+    d = studio.design("few-shot", font=path, chars=REFS)
+    res = studio.make_font(d, replace(DEFAULTS, samples=samples))
     seconds = time.perf_counter() - t0
     found, dist = lookup(studio, d.refs)
     retrieved = int(res.retrieval.order[0])
     slots = [studio.chars.index(c) for c in OTHERS]
     imgs = {"pool": render_outlines([res.final[c] for c in OTHERS], 256),
-            "lookup": render_outlines(retrieval.font_glyphs(studio.nearest, studio.style_map, found, OTHERS), 256),
-            "retrieved": render_outlines(retrieval.font_glyphs(studio.nearest, studio.style_map, retrieved, OTHERS),
+            "lookup": render_outlines(studio.library.glyphs(found, OTHERS), 256),
+            "retrieved": render_outlines(studio.library.glyphs(retrieved, OTHERS),
                                          256),
             "synthesized": res.synthesized[1][slots] if res.synthesized else res.images256[slots],
             "target": res.images256[slots]}
@@ -89,7 +91,7 @@ def evaluate_font(studio, path: str, samples: int = 20) -> dict:
         row["l1_extras"] = float(np.abs(render_outlines([res.final.get(c) or [] for c in extras], 256)
                                         - ex_truth).mean())
     row["source_monospace"] = bool(face.info().fixed_pitch)
-    looked_up = retrieval.font_glyphs(studio.nearest, studio.style_map, found, OTHERS)
+    looked_up = studio.library.glyphs(found, OTHERS)
     for m, glyphs in (("pool", [res.final[c] for c in OTHERS]), ("lookup", looked_up)):
         row[f"turning_{m}"] = Q.turning_error(glyphs, truth_outlines)
         row[f"topology_{m}"] = Q.topology_mismatches(imgs[m], truth)

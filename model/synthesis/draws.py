@@ -7,14 +7,13 @@ style map's codes reads a little better on average (draws that read as a font: 8
 80 % at T = 1, 94 % against 92 % at the default T = 0.8), but its worst draw reads 4 % of its
 letters at every T (one component sits on an odd font), and its draws lie ~2 latent units
 from a training font's code against ~9 for N(0, T² I): they are near-copies. So the prior
-stays, and this check removes its bad draws instead (``model.data.density`` is kept for the
-measurement).
+stays, and this check removes its bad draws instead.
 
 The check, on the 52 synthesized 64² images (``check_images``):
-- letters: at least ``MIN_LETTERS`` of them read as their letter by the shipped letter bank
+- letters: at least ``Settings.min_letters`` of them read as their letter by the shipped letter bank
   (``model.data.letter_bank``) — catches near-empty and shapeless draws;
-- empty: at most ``MAX_EMPTY`` of them without ink (coverage > 0.5 nowhere);
-- parts: on average at most ``MAX_PARTS`` ink parts of ≥ 4 px per glyph — catches noise,
+- empty: at most ``max_empty`` of them without ink (coverage > 0.5 nowhere);
+- parts: on average at most ``max_parts`` ink parts of ≥ 4 px per glyph — catches noise,
   which the letter reader alone accepts (seed 4 at T = 0.8 reads 85 % of its letters but
   breaks every glyph into 4 parts; clean draws have 1.0–1.8);
 - not a copy: the code at least the map's median gap between neighbouring training fonts
@@ -31,12 +30,7 @@ import torch
 from scipy import ndimage
 
 from model.synthesis.latent import random_latent
-
-MAX_TRIES = 8
-MIN_LETTERS = 0.8
-MAX_EMPTY = 0.02
-MAX_PARTS = 2.0
-MIN_PART_PX = 4
+from model.synthesis.settings import DEFAULTS, Settings
 
 
 @dataclass
@@ -64,20 +58,20 @@ def copy_radius(style_map) -> float:
 
 
 def check_images(images52: torch.Tensor, bank, nearest_distance: float | None = None,
-                 radius: float | None = None) -> DrawCheck:
+                 radius: float | None = None, s: Settings = DEFAULTS) -> DrawCheck:
     x = images52.detach().float().numpy()
     parts = []
     for g in x:
         labels, _ = ndimage.label(g > 0.5)
-        parts.append(int((np.bincount(labels.ravel())[1:] >= MIN_PART_PX).sum()))
+        parts.append(int((np.bincount(labels.ravel())[1:] >= s.min_part_px).sum()))
     parts = np.array(parts)
     c = DrawCheck(bank.rate(images52) if bank is not None else 1.0, float((parts == 0).mean()),
                   float(parts.mean()), nearest_distance)
-    if c.letters < MIN_LETTERS:
+    if c.letters < s.min_letters:
         c.why.append(f"only {c.letters:.0%} of the letters read as letters")
-    if c.empty > MAX_EMPTY:
+    if c.empty > s.max_empty:
         c.why.append(f"{c.empty:.0%} of the glyphs are empty")
-    if c.parts > MAX_PARTS:
+    if c.parts > s.max_parts:
         c.why.append(f"{c.parts:.1f} ink parts per glyph (noise)")
     if nearest_distance is not None and radius is not None and nearest_distance < radius:
         c.why.append(f"a near-copy of a training font (latent distance {nearest_distance:.2f} < {radius:.2f})")
@@ -92,16 +86,19 @@ def draw(seed: int, attempt: int, latent: int, temperature: float) -> np.ndarray
 
 
 @torch.no_grad()
-def checked_random_latent(studio, seed: int, temperature: float, bank, max_tries: int = MAX_TRIES) -> tuple:
-    """(z, report): the first draw of the seed that passes the check, or, if none of
-    ``max_tries`` does, the one that read best; ``report`` lists every attempt."""
-    radius = copy_radius(studio.style_map) if studio.style_map is not None else None
+def checked_random_latent(model, library, latent: int, seed: int, temperature: float, s: Settings = DEFAULTS,
+                          bank=None) -> tuple:
+    """(z, report): the first draw of the seed that passes the check (the image decoder
+    ``model``'s 52 letters, read by ``bank``, by default the library's letter bank where it has
+    one), or, if none of ``s.max_draws`` does, the one that read best; ``report`` lists every attempt."""
+    sm = library.style_map
+    radius = copy_radius(sm) if sm is not None else None
     attempts, best = [], None
-    for attempt in range(max_tries):
-        z = draw(seed, attempt, studio.cfg.latent, temperature)
-        images = studio.model.decode_image(torch.from_numpy(z)[None].expand(52, -1), torch.arange(52))
-        dist = float(studio.style_map.nearest(z, 1)[1][0]) if studio.style_map is not None else None
-        check = check_images(images, bank, dist, radius)
+    for attempt in range(s.max_draws):
+        z = draw(seed, attempt, latent, temperature)
+        images = model.decode_image(torch.from_numpy(z)[None].expand(52, -1), torch.arange(52))
+        dist = float(sm.nearest(z, 1)[1][0]) if sm is not None else None
+        check = check_images(images, bank if bank is not None else library.bank, dist, radius, s)
         attempts.append(check.row())
         if best is None or (check.passed, check.letters) > (best[1].passed, best[1].letters):
             best = (z, check, attempt)

@@ -1,7 +1,7 @@
 """Test-time fitting of a font's code (issue "closer to the target style than the most
 similar existing font", item 2): from the encoder's z = μ, a few Adam steps on z so the
 image decoder redraws the user's own references — their 64² L1 plus a pull towards μ
-(``REG`` × ‖z − μ‖²) that keeps z where the encoder put it when the references say little.
+(``Settings.fit_reg`` × ‖z − μ‖²) that keeps z where the encoder put it when the references say little.
 
 ``fit(model, mu, images, chars)`` → the fitted code and the references' L1 before and after.
 A probe on the shipped checkpoint (12 fonts of unseen families, 60 steps, lr 0.03) lowered the
@@ -13,14 +13,11 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-STEPS = 60
-MAX_STEPS = 1000  # what a command line may ask for
-LR = 0.03
-REG = 1e-3
+from model.synthesis.settings import DEFAULTS
 
 
-def fit(model, mu: np.ndarray, images: np.ndarray, chars: list, steps: int = STEPS, lr: float = LR,
-        reg: float = REG) -> tuple:
+def fit(model, mu: np.ndarray, images: np.ndarray, chars: list, steps: int = DEFAULTS.fit_steps,
+        lr: float = DEFAULTS.fit_lr, reg: float = DEFAULTS.fit_reg) -> tuple:
     """``images``: the references at the model's image size (R, S, S), ink = 1; ``chars``:
     their slots. → (z, L1 at μ, L1 at z). ``steps`` = 0 returns μ."""
     target = torch.from_numpy(np.asarray(images, np.float32))

@@ -10,15 +10,13 @@ slider and strip).
   (n, latent) with ``n``. A seed is a font: the same seed gives the same code.
 - ``interpolate(za, zb, t)``: (1 − t) · za + t · zb in float32.
 
-``RANDOM_TEMPERATURE`` is the default T: at T = 1 (the prior itself) 80 % of the shipped
+``Settings.random_temperature`` is the default T: at T = 1 (the prior itself) 80 % of the shipped
 checkpoint's draws read as a font, at T = 0.8 91 % (``docs/measurements.md``), so the
 default trades a little variety for fewer misses.
 """
 from __future__ import annotations
 
 import numpy as np
-
-RANDOM_TEMPERATURE = 0.8
 
 
 def random_latent(latent: int, seed: int, temperature: float, n: int | None = None) -> np.ndarray:

@@ -4,38 +4,39 @@ plus a stroke, for having that stroke; a candidate that fails may win its glyph 
 every candidate fails at every stage (``model.synthesis.pipeline`` then falls back to the
 stage at which one passed: an unrefined candidate with its tail beats a refined one without).
 
-``LetterCheck.build(studio, z, chars, images256, ranking, refs)`` gathers, once per font, from the
-``K`` training fonts closest to the design (``ranking``, ``model.synthesis.retrieval``: by the
+``LetterCheck.build(library, z, chars, images256, ranking, refs, settings)`` gathers, once per font, from the
+``Settings.neighbours`` training fonts closest to the design (``ranking``, ``model.synthesis.retrieval``: by the
 references where there are any; else nearest to the code; their outlines, from the nearest-font asset; nothing
-when they are not near, ``NEAR``: a random draw's nearest fonts are other designs):
+when they are not near, ``Settings.near``: a random draw's nearest fonts are other designs):
 - the structures allowed for each character (``topology`` of a rendering: ink parts and
-  holes, specks ignored): where at least ``AGREE`` of them share one, each shared by at least
-  ``ALSO``; none where they disagree (a double-storey g beside single-storey ones says
+  holes, specks ignored): where at least ``agree`` of them share one, each shared by at least
+  ``also``; none where they disagree (a double-storey g beside single-storey ones says
   nothing). An i or j has two parts, a J
   one, an O one hole, a B two;
-- for each letter of ``PAIRS`` (Q and O, G and C, R and P, E and F, h and n, j and i, y and
+- for each letter of ``Settings.pairs`` (Q and O, G and C, R and P, E and F, h and n, j and i, y and
   v), how much ink the stroke that tells it from its partner has: ``extra_ink``, the ink
-  outside the partner grown by ``REACH`` pixels, median over those fonts. A candidate with
-  less than ``PAIR_SHARE`` of that beyond this font's own partner (its synthesized image) is
+  outside the partner grown by ``reach`` pixels, median over those fonts. A candidate with
+  less than ``pair_share`` of that beyond this font's own partner (its synthesized image) is
   the partner, not the letter: a Q without its tail is an O ("QUICK" read as "OUICK"), a G
   without its spur a C. (On DejaVu Sans and Serif, Abhaya Libre, Bree Serif and Acme the
   synthesized Q image itself has no ink beyond the O image, where the fonts' own Q have
   0.008–0.025: refinement toward it removes a tail, hence the pipeline's fall-back.)
 - how much each character's outline turns (``model.outline.turning``) in the one of those
   fonts whose A B a b turn most like the references (``styled``), scaled by how much more or
-  less the references turn than its same letters (the median ratio, within ``STYLE_RANGE``: a
+  less the references turn than its same letters (the median ratio, within ``style_range``: a
   design with more serifs or wigglier strokes turns more in every letter), and, where the
-  studio has the corpus' letter-turning table (``model.data.letter_turning``), the median of
-  the ``TURN_NEIGHBOURS`` training fonts whose reference letters turn most like the user's
-  (monospace ones for a monospace design), the two mixed (``TURN_LIKE`` of the log on the
+  library has the corpus' letter-turning table (``model.data.letter_turning``), the median of
+  the ``turn_neighbours`` training fonts whose reference letters turn most like the user's
+  (monospace ones for a monospace design), the two mixed (``turn_like`` of the log on the
   table's side: ``expectation``); without references, the fonts' median (of at least
-  ``AGREE``): ``lumpiness`` of a
+  ``agree``): ``lumpiness`` of a
   candidate is |log| of its turning over that, which the pipeline's 64² and fine scores
-  charge (``pipeline.TURN_WEIGHT``): lumpy traces turn more, traces that melted serifs less.
+  charge (``Settings.turn_weight``): lumpy traces turn more, traces that melted serifs less.
 The letter bank was tried as a reader here and dropped: on the training fonts' own glyphs it
 reads Q right 63 % of the time, l 64 %, I 69 % (``docs/measurements.md``).
 
-Structures are taken at 256², the evaluation's size (``SIZE``). ``check.designs(char)`` gives the
+Structures are taken at 256², the evaluation's size (``check_size``): at 128² a stroke's 1 px gap
+at 256² closes. ``check.designs(char)`` gives the
 asked fonts' own glyphs of a character, for the pipeline's last fall-back.
 
 ``check.broken(chars, outlines)`` → for each (char, outline) whether it fails.
@@ -52,35 +53,10 @@ from scipy import ndimage
 from model.outline.glyph import render_outlines
 from model.outline.turning import SPECK_AREA, turning
 from model.synthesis import retrieval
-
-K = 5  # nearest training fonts asked for a character's structure
-# ... and only where they are near: the median latent distance of the K. Few-shot codes of
-# fonts not trained on lie 1.0–3.2 from theirs, random draws at T = 0.8 8–9.3; with the check
-# on random draws, tesseract read seeds 0–15 worse (mean CER 0.5 % → 1.2 %), the far fonts'
-# glyphs standing in for well-drawn traces
-NEAR = 5.0
-AGREE = 3  # how many of them must share a structure before any is expected
-ALSO = 2  # then every structure this many of them share is allowed (Accanthis Italic's nearest
-# fonts: Q (1, 2) three times, (1, 1) twice — and the font's own Q is (1, 1))
-SAME_DESIGN = 0.02  # references' 64² L1 to the first retrieved font's under which its structures are allowed
-# rendering side for the structure: the evaluation's (``model.report.outline_quality``). At 128²
-# a stroke's 1 px gap at 256² closes (half a pixel), so a J in two pieces or an x whose hairline
-# parts passed: 16 test fonts, letters whose parts/holes differ from the truth 2.44 → 2.12 a font
-SIZE = 256
-SPECK = 20  # pixels at SIZE²: smaller ink parts and holes are noise
-PAIRS = {"Q": "O", "G": "C", "R": "P", "E": "F", "h": "n", "j": "i", "y": "v"}  # letter: itself less a stroke
-PAIR_SHARE = 0.3  # less ink beyond its partner than this share of what the nearest fonts' have: the partner
-REACH = 6  # pixels at SIZE² the partner is grown by before the extra ink is counted
-STYLE_RANGE = (0.6, 1.7)  # the references' turning over their nearest fonts' is taken within this
-# the expected turning, mixed from the corpus' fonts that turn like the references: |log| of
-# the estimate over the truth's turning, per letter (16 test fonts / 5 unseen families): the
-# retrieved fonts' (``styled``) 0.088 / 0.059, the 20 fonts nearest in turning 0.052 / 0.057,
-# mixed at 0.7 0.052 / 0.054 (at 0.5 0.061 / 0.054)
-TURN_NEIGHBOURS = 20
-TURN_LIKE = 0.7
+from model.synthesis.settings import DEFAULTS, Settings
 
 
-def topology(image: np.ndarray, speck: int = SPECK) -> tuple:
+def topology(image: np.ndarray, speck: int = DEFAULTS.speck) -> tuple:
     """(ink parts, holes) of a coverage image (ink > 0.5), parts and holes under ``speck``
     pixels ignored (scipy's ``ndimage.label``)."""
     ink = image > 0.5
@@ -98,24 +74,23 @@ def topology(image: np.ndarray, speck: int = SPECK) -> tuple:
     return parts, int((sizes >= speck).sum())
 
 
-def _renders(studio, rows: list, chars: str) -> tuple:
-    """(char, row) → the SIZE² rendering of that glyph of the training font of ``row``, for
+def _renders(library, rows: list, chars: str, size: int) -> tuple:
+    """(char, row) → the size² rendering of that glyph of the training font of ``row``, for
     every character the nearest-font asset holds and the font has (rendered once per font),
     and (char, row) → the ``turning`` of that glyph."""
-    near = studio.nearest
-    items = [(c, r) for c in chars if near.holds(c) for r in rows if near.has(r, c)]
-    outlines = [near.outline(r, c) for c, r in items]
-    images = render_outlines(outlines, SIZE) if items else []
+    items = [(c, r) for c in chars if library.holds(c) for r in rows if library.has(r, c)]
+    outlines = [library.glyph(r, c) for c, r in items]
+    images = render_outlines(outlines, size) if items else []
     return dict(zip(items, images)), {item: turning(o) for item, o in zip(items, outlines)}
 
 
-def _expected(renders: dict, agree: int = AGREE, also: int = ALSO) -> dict:
+def _expected(renders: dict, agree: int, also: int, speck: int) -> dict:
     """char → the set of (parts, holes) a candidate may have: where at least ``agree`` of the
     rendered fonts share one, every structure at least ``also`` of them have (a Q whose tail
     closes a second counter and one whose tail does not are both Q)."""
     seen: dict = {}
     for (c, _), img in renders.items():
-        seen.setdefault(c, []).append(topology(img))
+        seen.setdefault(c, []).append(topology(img, speck))
     out = {}
     for c, tops in seen.items():
         counts = Counter(tops)
@@ -124,7 +99,7 @@ def _expected(renders: dict, agree: int = AGREE, also: int = ALSO) -> dict:
     return out
 
 
-def grow(partner: np.ndarray, reach: int = REACH) -> np.ndarray:
+def grow(partner: np.ndarray, reach: int = DEFAULTS.reach) -> np.ndarray:
     """``partner`` grown by ``reach`` pixels (its size and weight errors absorbed)."""
     return ndimage.maximum_filter(partner, size=2 * reach + 1)
 
@@ -135,23 +110,23 @@ def extra_ink(image: np.ndarray, grown: np.ndarray) -> float:
     return float(np.clip(image - grown, 0.0, 1.0).mean())
 
 
-def _pair_gaps(renders: dict, rows: list, chars: str) -> dict:
+def _pair_gaps(renders: dict, rows: list, chars: str, s: Settings) -> dict:
     """letter → the median extra ink of it over its partner in the rendered fonts."""
     out = {}
-    for c, partner in PAIRS.items():
+    for c, partner in s.pairs.items():
         both = [r for r in rows if (c, r) in renders and (partner, r) in renders]
-        if c in chars and partner in chars and len(both) >= AGREE:
-            out[c] = float(np.median([extra_ink(renders[c, r], grow(renders[partner, r])) for r in both]))
+        if c in chars and partner in chars and len(both) >= s.agree:
+            out[c] = float(np.median([extra_ink(renders[c, r], grow(renders[partner, r], s.reach)) for r in both]))
     return out
 
 
-def _median(turns: dict, rows: list) -> dict:
-    """char → the median turning of it over the fonts of ``rows`` (at least ``AGREE`` have it)."""
+def _median(turns: dict, rows: list, agree: int) -> dict:
+    """char → the median turning of it over the fonts of ``rows`` (at least ``agree`` have it)."""
     out: dict = {}
     for (c, r), t in turns.items():
         if r in rows:
             out.setdefault(c, []).append(t)
-    return {c: float(np.median(t)) for c, t in out.items() if len(t) >= AGREE}
+    return {c: float(np.median(t)) for c, t in out.items() if len(t) >= agree}
 
 
 def reference_turning(refs) -> dict:
@@ -165,90 +140,96 @@ def _ratio(turns: dict, row: int, mine: dict) -> float | None:
     return float(np.median(q)) if q else None
 
 
-def styled(turns: dict, rows: list, refs) -> dict:
+def styled(turns: dict, rows: list, refs, s: Settings = DEFAULTS) -> dict:
     """char → the turning a letter is expected to have, from the (char, row) turnings of the
     nearest fonts. Without references: their median. With: the letters of the font among them
     whose own references' letters turn most like the user's (the median ratio closest to 1),
-    × that ratio (within ``STYLE_RANGE``); a letter that font lacks, the median × the same ratio.
+    × that ratio (within ``style_range``); a letter that font lacks, the median × the same ratio.
     (16 test fonts and 5 unseen, |log| of the estimate over the truth's turning: the median × the
     references' ratio to the median 0.122 / 0.145, the median of the fonts' letters each × its own
     ratio 0.119 / 0.142, the closest-turning font's 0.082 / 0.071: a serif design's nearest five
     mix serif and sans fonts, and their median is a sans.)"""
-    median = _median(turns, rows)
+    median = _median(turns, rows, s.agree)
     mine = reference_turning(refs)
     ratios = {r: q for r in rows if (q := _ratio(turns, r, mine))}
     if not ratios:
         return median
     best = min(ratios, key=lambda r: abs(np.log(ratios[r])))
-    k = float(np.clip(ratios[best], *STYLE_RANGE))
+    k = float(np.clip(ratios[best], *s.style_range))
     chars = set(median) | {c for c, r in turns if r == best}
     return {c: k * (turns[c, best] if (c, best) in turns else median[c]) for c in chars}
 
 
-def expectation(studio, turns: dict, rows: list, refs) -> dict:
+def expectation(library, turns: dict, rows: list, refs, s: Settings = DEFAULTS) -> dict:
     """char → the expected turning (the module text): ``styled`` mixed with the letter-turning
-    table's fonts that turn like the references, where the studio has it and there are any."""
-    mine = styled(turns, rows, refs)
-    if studio.letter_turning is None or not refs:
+    table's fonts that turn like the references, where the library has it and there are any."""
+    mine = styled(turns, rows, refs, s)
+    if library.turning is None or not refs:
         return mine
-    among = studio.style_map.monospaced() if refs.monospaced else None
-    like = studio.letter_turning.like(reference_turning(refs), TURN_NEIGHBOURS, among)
-    return {c: float(np.exp(TURN_LIKE * np.log(like[c]) + (1 - TURN_LIKE) * np.log(t))) if c in like else t
+    among = library.monospaced() if refs.monospaced else None
+    like = library.turning.like(reference_turning(refs), s.turn_neighbours, among)
+    return {c: float(np.exp(s.turn_like * np.log(like[c]) + (1 - s.turn_like) * np.log(t))) if c in like else t
             for c, t in mine.items()}
 
 
-def _small(images256: np.ndarray) -> np.ndarray:
+def _small(images256: np.ndarray, size: int) -> np.ndarray:
     x = torch.from_numpy(np.asarray(images256, np.float32))[:, None]
-    return torch.nn.functional.avg_pool2d(x, x.shape[-1] // SIZE)[:, 0].numpy()
+    return torch.nn.functional.avg_pool2d(x, x.shape[-1] // size)[:, 0].numpy()
 
 
 @dataclass
 class LetterCheck:
     expected: dict = field(default_factory=dict)  # char → the set of (parts, holes) allowed
     gaps: dict = field(default_factory=dict)  # letter → its partner's distance in the nearest fonts
-    partners: dict = field(default_factory=dict)  # letter → its partner's synthesized image at SIZE², grown
+    partners: dict = field(default_factory=dict)  # letter → its partner's synthesized image at check_size², grown
     turning: dict = field(default_factory=dict)  # char → the turning expected of it (``styled``)
     fonts: list = field(default_factory=list)  # (dataset row, name, licence) of the fonts it asked
-    near: object = field(default=None, repr=False, compare=False)  # the nearest-font asset they came from
+    near: object = field(default=None, repr=False, compare=False)  # the library their outlines came from
+
+    settings: Settings = field(default=DEFAULTS, repr=False, compare=False)
 
     @classmethod
-    def build(cls, studio, z, chars: str, images256: np.ndarray, ranking=None, refs=None) -> "LetterCheck":
-        sm, near = studio.style_map, studio.nearest
-        if sm is None or near is None:
-            return cls()
-        idx, _ = retrieval.nearest(sm, z, K, ranking)
+    def build(cls, library, z, chars: str, images256: np.ndarray, ranking=None, refs=None,
+              s: Settings = DEFAULTS) -> "LetterCheck":
+        if not library.ready:
+            return cls(settings=s)
+        sm = library.style_map
+        idx, _ = retrieval.nearest(library, z, s.neighbours, ranking)
         dist = np.linalg.norm(sm.latents[idx] - np.asarray(z, np.float32)[None], axis=1)
-        rows = [int(sm.meta[int(i)]["row"]) for i in idx]
-        far = float(np.median(dist)) > NEAR
+        rows = [library.row(i) for i in idx]
+        # only where they are near: a random draw's nearest fonts are other designs (few-shot
+        # codes of unseen fonts lie 1.0–3.2 from theirs, random draws at T = 0.8 8–9.3)
+        far = float(np.median(dist)) > s.near
         if far and not refs:
-            return cls()  # a random draw's nearest fonts are other designs
-        renders, turns = _renders(studio, rows, chars)
-        fonts = [(r, sm.meta[int(i)]["full_name"], sm.meta[int(i)].get("license") or "") for r, i in zip(rows, idx)]
+            return cls(settings=s)
+        renders, turns = _renders(library, rows, chars, s.check_size)
+        fonts = [(r, library.name(i), library.licence(i)) for r, i in zip(rows, idx)]
         if far:
             # fonts this far from the references' code say little of this style's structure:
             # only what all of them agree on (an R's one counter, an h's none); how much its
-            # letters turn, the one whose A B a b turn like the references still says (16 test
-            # fonts, the 3 this far: |log| of the expectation over the truth's 0.12, 0.06, 0.07)
-            return cls(_expected(renders, K, K), turning=expectation(studio, turns, rows, refs), fonts=fonts,
-                       near=near)
-        gaps = _pair_gaps(renders, rows, chars)
-        partners = {c: grow(img) for c, img in zip(gaps, _small(images256[[chars.index(PAIRS[c]) for c in gaps]]))} \
+            # letters turn, the one whose A B a b turn like the references still says
+            k = s.neighbours
+            return cls(_expected(renders, k, k, s.speck), turning=expectation(library, turns, rows, refs, s),
+                       fonts=fonts, near=library, settings=s)
+        gaps = _pair_gaps(renders, rows, chars, s)
+        partners = {c: grow(img, s.reach) for c, img in
+                    zip(gaps, _small(images256[[chars.index(s.pairs[c]) for c in gaps]], s.check_size))} \
             if gaps else {}
-        expected = _expected(renders)
+        expected = _expected(renders, s.agree, s.also, s.speck)
         if ranking is not None and ranking.by == "references" and len(ranking.distance) and \
-                float(ranking.distance[0]) < SAME_DESIGN:
+                float(ranking.distance[0]) < s.same_design:
             # the first font draws the references nearly as given: its own structures are this
             # design's too (Mallanna's nearest, NATS at 0.013: its R's open bowl, its Q's tail)
             for c in expected:
                 if (c, rows[0]) in renders:
-                    expected[c].add(topology(renders[c, rows[0]]))
-        return cls(expected, gaps, partners, expectation(studio, turns, rows, refs), fonts, near)
+                    expected[c].add(topology(renders[c, rows[0]], s.speck))
+        return cls(expected, gaps, partners, expectation(library, turns, rows, refs, s), fonts, library, s)
 
     def designs(self, char: str) -> list:
         """(font name, licence, outline) of ``char`` in the fonts the check asked, each as drawn."""
         if self.near is None or not self.near.holds(char):
             return []
-        return [(name, lic, self.near.outline(r, char)) for r, name, lic in self.fonts if self.near.has(r, char)]
+        return [(name, lic, self.near.glyph(r, char)) for r, name, lic in self.fonts if self.near.has(r, char)]
 
     def lumpiness(self, char: str, outline) -> float:
         """|log| of how much more (or less) the outline turns than the nearest fonts' same
@@ -263,19 +244,21 @@ class LetterCheck:
         out = [False] * len(chars)
         if not todo:
             return out
-        for i, img in zip(todo, render_outlines([outlines[i] for i in todo], SIZE)):
+        s = self.settings
+        for i, img in zip(todo, render_outlines([outlines[i] for i in todo], s.check_size)):
             c = chars[i]
-            wrong = c in self.expected and topology(img) not in self.expected[c]
+            wrong = c in self.expected and topology(img, s.speck) not in self.expected[c]
             if c in self.gaps and not wrong:
-                wrong = extra_ink(img, self.partners[c]) < PAIR_SHARE * self.gaps[c]
+                wrong = extra_ink(img, self.partners[c]) < s.pair_share * self.gaps[c]
             out[i] = bool(wrong)
         return out
 
     def mark(self, items: list, stage: str = "raw") -> None:
-        """Set ``broken`` on (char, Candidate) pairs from their outline at ``stage`` (raw: the
-        outline as pooled; else the refined one), and keep the latest outline that passed."""
+        """The verdict on (char, Candidate) pairs at ``stage``, on each one's attempt there (raw:
+        the outline as pooled; else its latest, refined one)."""
+        for _, x in items:
+            if not x.attempts:
+                x.attempt("raw", x.raw)
         outs = [x.raw if stage == "raw" else x.outline for _, x in items]
-        for (_, x), o, bad in zip(items, outs, self.broken([c for c, _ in items], outs)):
-            x.broken = bad
-            if not bad:
-                x.intact = (stage, o)
+        for (_, x), bad in zip(items, self.broken([c for c, _ in items], outs)):
+            x.last.broken, x.last.checked = bad, True

@@ -1,26 +1,28 @@
 """The ranges every generation setting must lie in, checked before any work starts — the one
-owner of them for the command line and the app alike.
+checker of them for the command line and the app alike (the ranges themselves are
+``model.synthesis.settings.LIMITS``).
 
-Each ``check_*`` returns the value or raises ``GlyphError("options", …)`` naming the
-setting (by its command-line flag) and the range. The ranges are what the pipeline was
-built and measured for: 1–64 candidates per glyph (the app's slider; 20 is the paper's
-N_s), sampling temperatures in (0, 3] (the decoder and the prior are untested beyond), at
-most 10 nearest fonts in the pool, a compactness weight in [0, 1], interpolation at t in
-[0, 1], seeds in [0, 2³²).
+Each ``check_*`` returns the value or raises ``GlyphError("options", …)`` naming the setting
+(by its command-line flag) and the range; ``check_settings`` checks a whole ``Settings``. The
+ranges are what the pipeline was built and measured for: 1–64 candidates per glyph (the app's
+slider; 20 is the paper's N_s), sampling temperatures in (0, 3] (the decoder and the prior are
+untested beyond), at most 10 nearest fonts in the pool, a compactness weight in [0, 1],
+interpolation at t in [0, 1], seeds in [0, 2³²).
 """
 from __future__ import annotations
 
 import math
 
 from model.outline.glyph import GlyphError
+from model.synthesis.settings import LIMITS
 
-MAX_SAMPLES = 64
-MAX_TEMPERATURE = 3.0
-MAX_K_NEAREST = 10
-MAX_SEED = 2 ** 32 - 1
-MAX_NAME = 64  # characters of a family name
-MAX_TEXT = 2000  # characters of text set in a generated font (the type tester)
-MAX_WORD = 64  # characters of a live-preview word
+MAX_SAMPLES = LIMITS.max_samples
+MAX_TEMPERATURE = LIMITS.max_temperature
+MAX_K_NEAREST = LIMITS.max_k_nearest
+MAX_SEED = LIMITS.max_seed
+MAX_NAME = LIMITS.max_name
+MAX_TEXT = LIMITS.max_text
+MAX_WORD = LIMITS.max_word
 
 
 def _finite(value, flag: str) -> float:
@@ -49,7 +51,7 @@ def check_int(value, flag: str, low: int, high: int) -> int:
 
 
 def check_temperature(value, flag: str = "--temperature") -> float:
-    return check_range(value, flag, 0.0, MAX_TEMPERATURE, low_open=True)
+    return check_range(value, flag, 0.0, LIMITS.max_temperature, low_open=True)
 
 
 def check_text(value: str, flag: str, limit: int) -> str:
@@ -59,13 +61,21 @@ def check_text(value: str, flag: str, limit: int) -> str:
 
 
 def check_generation(samples=20, seq_temperature=0.6, k_nearest=1, compactness=0.005, seed=0, name=None) -> None:
-    """The settings of one generated font, as ``make_font`` takes them."""
-    check_int(samples, "--samples", 1, MAX_SAMPLES)
+    """The settings of one generated font, as the command line names them."""
+    check_int(samples, "--samples", 1, LIMITS.max_samples)
     check_temperature(seq_temperature, "--seq-temperature")
-    check_int(k_nearest, "--k-nearest", 1, MAX_K_NEAREST)
+    check_int(k_nearest, "--k-nearest", 1, LIMITS.max_k_nearest)
     check_range(compactness, "--compactness", 0.0, 1.0)
-    check_int(seed, "--seed", 0, MAX_SEED)
+    check_int(seed, "--seed", 0, LIMITS.max_seed)
     if name is not None:
-        check_text(name, "--name", MAX_NAME)
+        check_text(name, "--name", LIMITS.max_name)
         if not name.strip() or not name.isprintable():
             raise GlyphError("options", "--name must be printable text")
+
+
+def check_settings(s):
+    """A whole ``Settings`` (the ranges a person may ask for) → ``s``."""
+    check_generation(s.samples, s.seq_temperature, s.k_nearest, s.compactness, s.seed)
+    check_int(s.fit_steps, "--fit-steps", 0, LIMITS.max_fit_steps)
+    check_temperature(s.random_temperature)
+    return s

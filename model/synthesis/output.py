@@ -127,7 +127,7 @@ def _write_into(res, out: str, checkpoint: str, name: str, extra: dict | None) -
         "glyphs": glyphs, "raw": raw, "references": list(res.references), "seconds": res.seconds,
         "checkpoint": _checkpoint_name(checkpoint), "font": "font.otf", "family": name,
         "commands": {c: command_count(res.final.get(c) or []) for c in chars},
-        "scores": res.scores, "nearest_fonts": [{"name": n, "distance": round(d, 4)} for n, d in res.nearest],
+        "scores": res.scores, "nearest_fonts": [{"name": n, "distance": round(d, 4)} for n, d in res.closest],
         "nearest_by": res.retrieval.by if res.retrieval is not None else None,
         "target": [{"source": n, "weight": round(w, 4)} for n, w in res.target],
         "advances_em": {c: round(v, 4) for c, v in advances.items()},

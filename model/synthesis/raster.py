@@ -42,8 +42,10 @@ import torch
 
 from model.outline.glyph import CURVE, END, LINE, MOVE
 
-DEFAULT_SAMPLES = 16  # per cubic; 8, 16, 24 match cairo equally on DejaVu: 16 is margin
-DEFAULT_SOFTNESS = 0.18  # pixels; the best match to cairo's antialiasing (model.report.bench.bench_raster)
+from model.synthesis.settings import DEFAULTS
+
+DEFAULT_SAMPLES = DEFAULTS.raster_samples  # per cubic; 8, 16, 24 match cairo equally on DejaVu: 16 is margin
+DEFAULT_SOFTNESS = DEFAULTS.raster_softness  # pixels; the best match to cairo's antialiasing (bench_raster)
 _SATURATION = 12.0  # softnesses; beyond, coverage is 0 or 1 (sigmoid(-12) ≈ 6e-6), no gradient
 _Y_BANDS = 1024  # horizontal bands filing edges for point-in-glyph queries
 _CHUNK = 1 << 21  # pairs per no-grad pass: bounds memory whatever the batch or outline

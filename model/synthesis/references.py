@@ -27,8 +27,9 @@ from model.outline.files import read_bytes
 from model.outline import fontinfo
 from model.outline.fontinfo import FontInfo
 from model.outline.svg import DEFAULT_MAX_BYTES, read_svg_glyphs
+from model.synthesis.settings import LIMITS
 
-MAX_REFERENCES = 8  # the most reference glyphs the encoder reads
+MAX_REFERENCES = LIMITS.max_references  # the most reference glyphs the encoder reads
 
 
 @dataclass

@@ -12,8 +12,8 @@ nodes' handles are put back on their common tangent, an extremum's on its axis
 most steps at a low resolution, the last ones at the target's. Afterwards skia-pathops
 removes self-intersections and overlaps, keeping the fill.
 
-The step counts and sizes a caller asks for are the pipeline's (``model.synthesis.pipeline``);
-the learning rate and penalty weights are ``refine_batch``'s defaults. ``merge_ends`` tidies
+The step counts and sizes a caller asks for are the stages' (``model.synthesis.stages``); the
+learning rate and penalty weights are ``model.synthesis.settings``'. ``merge_ends`` tidies
 the decoder's sampled contours before they enter the pool.
 """
 from __future__ import annotations
@@ -27,15 +27,10 @@ import torch
 from model.outline.glyph import CURVE, LINE, OutlinePen, canonicalize, command_count, draw_outline
 from model.synthesis import raster
 from model.outline.turning import despeck
-from model.synthesis.structure import Projection, Structure, angle, off_axis, tangent
+from model.synthesis.settings import DEFAULTS
+from model.synthesis.structure import Projection, Structure
 
 
-# weight of a curve's handles out of order beyond its start (``disorder``) in the loss. At 64²
-# (20 steps) on JetBrains Mono's pool, |log| of turning refined over unrefined, 0 → 0.03:
-# nearest fonts 0.176 → 0.153, traces 0.192 → 0.167, model samples 0.286 → 0.243, with the
-# same 256² L1 to the image (0.0135, 0.0128; model 0.0312 → 0.0313); 0.3 and 3 fit worse
-ORDER = 0.03
-END_LR = 0.1  # the optimiser's step size falls linearly from lr to END_LR × lr over the steps
 
 
 @dataclass
@@ -102,7 +97,7 @@ def to_outline(par: Parametrised, points: np.ndarray):
     return outline
 
 
-def merge_ends(outline, tol: float = 0.02):
+def merge_ends(outline, tol: float = DEFAULTS.merge_tol):
     """Sampled contours rarely end exactly on their start: when the last end point is near
     the start, move it there (dropping the closing line the decoder added)."""
     out = []
@@ -136,16 +131,16 @@ def disorder(seg: torch.Tensor) -> torch.Tensor:
     return torch.relu(-a1) + torch.relu(a2 - length) + torch.relu(a1 - a2)
 
 
-def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), sizes=(64, 128, 256),
-                 lr: float = 0.002, drift: float = 0.5, handle: float = 0.05, keep_structure: bool = True,
-                 measure: int | None = None, order: float = ORDER):
+def refine_batch(outlines: list, targets: torch.Tensor, steps: tuple, sizes: tuple, lr: float = DEFAULTS.refine_lr,
+                 drift: float = DEFAULTS.drift, handle: float = DEFAULTS.handle, keep_structure: bool = True,
+                 measure: int | None = None, order: float = DEFAULTS.order_weight, end_lr: float = DEFAULTS.end_lr):
     """Refine several outlines at once against their target images (B, H, W) in [0, 1].
     ``keep_structure``: each outline's smooth nodes stay smooth and its extrema stay on their
     axis (``model.synthesis.structure``: the handles are projected back after every step).
     ``measure``: the size the L1 before and after is taken at (default: the last of ``sizes``).
     ``order``: the weight of a curve's handles getting out of order beyond how they started
     (``disorder``): a nearly straight curve pulled into a loop or a kink is a lump, not the
-    image's shape.
+    image's shape. The step size falls linearly from ``lr`` to ``end_lr`` × ``lr``.
 
     Returns (refined outlines, final L1 per outline at that size, L1 before)."""
     measure = measure or sizes[-1]
@@ -202,7 +197,7 @@ def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), size
             opt.zero_grad()
             loss.backward()
             for g in opt.param_groups:
-                g["lr"] = lr * (1 - (1 - END_LR) * done / max(total - 1, 1))
+                g["lr"] = lr * (1 - (1 - end_lr) * done / max(total - 1, 1))
             done += 1
             opt.step()
             if project is not None:
@@ -214,7 +209,7 @@ def refine_batch(outlines: list, targets: torch.Tensor, steps=(30, 20, 10), size
     return result, final.numpy(), before.numpy()
 
 
-def remove_overlaps(outline, max_growth: float = 1.5):
+def remove_overlaps(outline, max_growth: float = DEFAULTS.max_growth):
     """Resolve self-intersections and overlapping contours with skia-pathops (nonzero fill
     kept), then back to a canonical outline, without the specks two crossing strokes cut off
     (``model.outline.turning.despeck``: parts and holes under 20 px at 256²; a thin serif
@@ -234,20 +229,3 @@ def remove_overlaps(outline, max_growth: float = 1.5):
         return result
     except Exception:
         return outline
-
-
-def smooth_nodes(before, after=None) -> list:
-    """For every smooth node of outline ``before`` (as ``Structure.of`` finds them): (degrees
-    between its two tangents, its tangent's angle to the node's axis or None where it is no
-    extremum), measured in ``after`` — the same outline refined (the same commands), by default
-    ``before`` itself. What the tests hold refinement to."""
-    par = parametrise(before)
-    s = Structure.of(par)
-    pts = par.points if after is None else parametrise(after).points
-    out = []
-    for p, hi, ho, axis in s.curves:
-        t_in, t_out = pts[p] - pts[hi], pts[ho] - pts[p]
-        out.append((angle(t_in, t_out), off_axis(tangent(t_in, t_out), axis) if axis else None))
-    for p, h, q in s.lines:
-        out.append((angle(pts[p] - pts[h], pts[q] - pts[p]), None))
-    return out

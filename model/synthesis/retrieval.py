@@ -10,8 +10,8 @@ metrics, the letter check's structures, and the names in summary.json and the ap
 
 ``by_references``: the user's references, placed on the canvas as they were given, against
 the same characters of training fonts (their outlines from the nearest-font asset) as mean L1
-at 64² (``SIZE``). Rendering every training font's references for every request costs too
-much (4,403 fonts × 4 letters: ~6 s), so the ``SHORTLIST`` fonts nearest in code (the
+at 64² (``Settings.retrieval_size``). Rendering every training font's references for every request costs too
+much (4,403 fonts × 4 letters: ~6 s), so the ``Settings.shortlist`` fonts nearest in code (the
 encoder's μ of the same references) are rendered and ranked; a font that lacks one of the
 reference characters counts that glyph as drawn empty. A font whose own A B a b are the
 references ranks first with distance 0 (its code is the references' code).
@@ -25,13 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from model.outline.glyph import render_outlines
-
-SIZE = 64  # the resolution references are compared at
-SHORTLIST = 128  # fonts nearest in code that are ranked by their references
-# a monospace design is ranked among the monospace training fonts only: their narrow letters
-# (i, l, I, j, r) fill the cell with slabs and tails that a proportional font's do not draw
-MIN_MONOSPACED = 5
-TWIN = 0.01  # references this close to a training font's are that font's design (model.data.twins)
+from model.synthesis.settings import DEFAULTS, Settings
 
 
 @dataclass
@@ -46,80 +40,71 @@ class Retrieval:
         """The ``k`` closest fonts: (style-map indices, distances)."""
         return self.order[:k], self.distance[:k]
 
-    def named(self, style_map, k: int = 3) -> list:
+    def named(self, library, k: int = 3) -> list:
         """[(full name, distance)] of the ``k`` closest fonts."""
-        return [(style_map.meta[int(i)]["full_name"], float(d)) for i, d in zip(*self.nearest(k))]
-
-    @property
-    def twin(self) -> bool:
-        """Whether the closest font draws the references themselves (a twin design)."""
-        return self.by == "references" and len(self.distance) > 0 and float(self.distance[0]) < TWIN
+        return [(library.name(i), float(d)) for i, d in zip(*self.nearest(k))]
 
 
-def by_code(style_map, z: np.ndarray, k: int = SHORTLIST) -> Retrieval:
+def by_code(library, z: np.ndarray, k: int = DEFAULTS.shortlist) -> Retrieval:
     """The ``k`` fonts nearest in code."""
-    idx, d = style_map.nearest(z, k)
+    idx, d = library.nearest(z, k)
     return Retrieval(np.asarray(idx, int), np.asarray(d, np.float64), "code")
 
 
-def reference_images(refs, size: int = SIZE) -> np.ndarray:
+def reference_images(refs, size: int = DEFAULTS.retrieval_size) -> np.ndarray:
     """The references as placed on the canvas, (R, size, size)."""
     return render_outlines([refs.outlines[c] for c in refs.chars], size)
 
 
-def reference_distances(nearest, style_map, idx, chars: list, images: np.ndarray) -> np.ndarray:
+def reference_distances(library, idx, chars: list, images: np.ndarray) -> np.ndarray:
     """Mean L1 at the images' size of each font's glyphs of ``chars`` to ``images`` (one per
     character); a glyph a font lacks counts as an empty drawing."""
     size = images.shape[-1]
-    rows = [int(style_map.meta[int(i)]["row"]) for i in idx]
-    todo = [(f, j) for f, row in enumerate(rows) for j, c in enumerate(chars) if nearest.has(row, c)]
+    rows = [library.row(i) for i in idx]
+    todo = [(f, j) for f, row in enumerate(rows) for j, c in enumerate(chars) if library.has(row, c)]
     drawn = np.zeros((len(rows), len(chars), size, size), np.float32)
     if todo:
-        rendered = render_outlines([nearest.outline(rows[f], chars[j]) for f, j in todo], size)
+        rendered = render_outlines([library.glyph(rows[f], chars[j]) for f, j in todo], size)
         for (f, j), img in zip(todo, rendered):
             drawn[f, j] = img
     return np.abs(drawn - images[None]).mean((1, 2, 3))
 
 
-def shortlist_of(style_map, z: np.ndarray, k: int, monospaced: bool = False) -> np.ndarray:
+def shortlist_of(library, z: np.ndarray, k: int, monospaced: bool = False,
+                 min_monospaced: int = DEFAULTS.min_monospaced) -> np.ndarray:
     """The ``k`` fonts nearest in code; for a monospace design, the ``k`` nearest of the
-    monospace fonts (where the map holds at least ``MIN_MONOSPACED`` of them)."""
-    mono = style_map.monospaced() if monospaced else None
-    if mono is not None and mono.sum() >= MIN_MONOSPACED:
-        return style_map.nearest(z, k, mono)[0]
-    return style_map.nearest(z, k)[0]
+    monospace fonts (where the map holds at least ``min_monospaced`` of them: their narrow
+    letters i, l, I, j, r fill the cell with slabs and tails that a proportional font's do not)."""
+    mono = library.monospaced() if monospaced else None
+    if mono is not None and mono.sum() >= min_monospaced:
+        return library.nearest(z, k, mono)[0]
+    return library.nearest(z, k)[0]
 
 
-def by_references(nearest, style_map, refs, z: np.ndarray, shortlist: int = SHORTLIST) -> Retrieval:
-    """The ``shortlist`` fonts nearest in code (of the monospace ones for references of a
+def by_references(library, refs, z: np.ndarray, s: Settings = DEFAULTS) -> Retrieval:
+    """The ``s.shortlist`` fonts nearest in code (of the monospace ones for references of a
     monospace design), ranked by their references (module text); by code alone where the
     nearest-font asset does not hold the reference characters."""
-    chars = [c for c in refs.chars if nearest.holds(c)]
+    chars = [c for c in refs.chars if library.holds(c)]
     if not chars:
-        return by_code(style_map, z, shortlist)
-    idx = shortlist_of(style_map, z, shortlist, refs.monospaced)
-    images = reference_images(refs, SIZE)[[refs.chars.index(c) for c in chars]]
-    d = reference_distances(nearest, style_map, idx, chars, images)
+        return by_code(library, z, s.shortlist)
+    idx = shortlist_of(library, z, s.shortlist, refs.monospaced, s.min_monospaced)
+    images = reference_images(refs, s.retrieval_size)[[refs.chars.index(c) for c in chars]]
+    d = reference_distances(library, idx, chars, images)
     order = np.argsort(d, kind="stable")
     return Retrieval(np.asarray(idx, int)[order], d[order].astype(np.float64), "references")
 
 
-def retrieve(studio, z: np.ndarray, refs=None) -> Retrieval | None:
+def retrieve(library, z: np.ndarray, refs=None, s: Settings = DEFAULTS) -> Retrieval | None:
     """The ranking a generation uses: by references where there are any and the assets allow,
     else by code; None without a style map."""
-    if studio.style_map is None:
+    if library.style_map is None:
         return None
-    if refs is not None and refs.outlines and studio.nearest is not None:
-        return by_references(studio.nearest, studio.style_map, refs, z)
-    return by_code(studio.style_map, z)
+    if refs is not None and refs.outlines and library.outlines is not None:
+        return by_references(library, refs, z, s)
+    return by_code(library, z, s.shortlist)
 
 
-def font_glyphs(nearest, style_map, i: int, chars) -> list:
-    """Style-map font ``i``'s own outlines of ``chars`` ([] for a glyph it lacks)."""
-    row = int(style_map.meta[int(i)]["row"])
-    return [nearest.outline(row, c) if nearest.has(row, c) else [] for c in chars]
-
-
-def nearest(style_map, z: np.ndarray, k: int, ranking: Retrieval | None = None) -> tuple[np.ndarray, np.ndarray]:
+def nearest(library, z: np.ndarray, k: int, ranking: Retrieval | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The ``k`` closest fonts of ``ranking`` where there is one, else the ``k`` nearest in code."""
-    return ranking.nearest(k) if ranking is not None else style_map.nearest(z, k)
+    return ranking.nearest(k) if ranking is not None else library.nearest(z, k)

@@ -2,9 +2,9 @@
 keeps", item 2): its smooth nodes, and the extrema among them.
 
 An on-curve point where two segments meet is *smooth* when its two tangents point the same
-way within ``SMOOTH_DEG`` in the candidate as it enters refinement — curve to curve (both
+way within ``Settings.smooth_deg`` in the candidate as it enters refinement — curve to curve (both
 handles on one line through the node) or curve to line (the handle on the line's extension).
-A smooth curve-to-curve node whose tangent lies within ``AXIS_DEG`` of the horizontal or the
+A smooth curve-to-curve node whose tangent lies within ``Settings.axis_deg`` of the horizontal or the
 vertical is an *extremum* (where a designer puts a point, so the curve's bounds sit on it).
 Corners are left free: they stay corners by themselves.
 
@@ -22,8 +22,10 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-SMOOTH_DEG = 4.0  # tangents this close are one smooth node (integer font units bend ~0.5°)
-AXIS_DEG = 2.0  # a smooth node's tangent this close to an axis is an extremum
+from model.synthesis.settings import DEFAULTS
+
+_SMOOTH_DEG = DEFAULTS.smooth_deg  # tangents this close are one smooth node (integer font units bend ~0.5°)
+_AXIS_DEG = DEFAULTS.axis_deg  # a smooth node's tangent this close to an axis is an extremum
 _TINY = 1e-9
 
 
@@ -48,8 +50,8 @@ def off_axis(t, axis: int) -> float:
 
 
 def _axis(t) -> int:
-    """0: no axis, 1: horizontal, 2: vertical, for a tangent within AXIS_DEG of one."""
-    return 1 if off_axis(t, 1) <= AXIS_DEG else 2 if off_axis(t, 2) <= AXIS_DEG else 0
+    """0: no axis, 1: horizontal, 2: vertical, for a tangent within _AXIS_DEG of one."""
+    return 1 if off_axis(t, 1) <= _AXIS_DEG else 2 if off_axis(t, 2) <= _AXIS_DEG else 0
 
 
 @dataclass
@@ -72,13 +74,13 @@ class Structure:
                 p = int(a[3])
                 if a[1] >= 0 and b[1] >= 0:  # curve → curve
                     t_in, t_out = pts[p] - pts[a[2]], pts[b[1]] - pts[p]
-                    if angle(t_in, t_out) <= SMOOTH_DEG:
+                    if angle(t_in, t_out) <= _SMOOTH_DEG:
                         curves.append((p, int(a[2]), int(b[1]), _axis(tangent(t_in, t_out))))
                 elif a[1] >= 0:  # curve → line: the curve's last handle before the line
-                    if angle(pts[p] - pts[a[2]], pts[b[3]] - pts[p]) <= SMOOTH_DEG:
+                    if angle(pts[p] - pts[a[2]], pts[b[3]] - pts[p]) <= _SMOOTH_DEG:
                         lines.append((p, int(a[2]), int(b[3])))
                 elif b[1] >= 0:  # line → curve: the curve's first handle after the line
-                    if angle(pts[p] - pts[a[0]], pts[b[1]] - pts[p]) <= SMOOTH_DEG:
+                    if angle(pts[p] - pts[a[0]], pts[b[1]] - pts[p]) <= _SMOOTH_DEG:
                         lines.append((p, int(b[1]), int(a[0])))
         return cls(np.asarray(curves, np.int64).reshape(-1, 4), np.asarray(lines, np.int64).reshape(-1, 3))
 

@@ -1,49 +1,51 @@
-"""The studio: a checkpoint loaded once, with its style map and nearest-font outlines, that
-turns references into codes and codes into images and outlines.
+"""The studio: a checkpoint's networks loaded once, beside the training library, and the one
+door through which the command line, the app and the evaluation make fonts.
 
-``Studio(checkpoint, style_map, device, nearest)`` owns
-- loading and checking the assets (paths from ``model``: ``DEFAULT_CHECKPOINT``,
-  ``DEFAULT_STYLE_MAP``, ``DEFAULT_NEAREST``): a missing checkpoint raises
-  ``FileNotFoundError``; a style map made for another latent size is ignored with a
-  warning; a missing, unreadable or mismatched nearest-font asset leaves ``nearest`` None
-  and says why in ``nearest_problem`` (the pool then runs without that source);
+``Studio(checkpoint, style_map, device, nearest, letter_bank, analogy_net, letter_turning)``
+loads the networks (a missing checkpoint raises ``FileNotFoundError``, a damaged one
+GlyphError "checkpoint"; the loader executes nothing) and the library
+(``model.data.library.Library``: style map, outlines, letter turning, letter bank; an
+optional asset that is missing or damaged is left out and named in the font's notes). It owns
 - encoding: ``references_from_font`` / ``references_from_svg`` (``model.synthesis.references``;
   SVG files that state no advance are set across it by ``model.synthesis.neighbours``),
-  ``posterior`` (the encoder's μ, log σ² for 1 to ``MAX_REFERENCES`` references),
-  ``encode`` (z = μ), ``latent_of`` (a style-map name or a font file);
+  ``posterior`` (the encoder's μ, log σ² for 1 to ``LIMITS.max_references`` references),
+  ``encode`` (z = μ), ``fitted`` / ``code`` (z fitted to the references,
+  ``model.synthesis.fitting``), ``latent_of`` (a style-map name or a font file),
+  ``random_code`` (a checked draw, ``model.synthesis.draws``);
 - decoding: ``images`` (one synthesized 64² image per character of the checkpoint's set,
-  ``chars`` = ``cfg.chars``, and their 256² super-resolution, bilinear ×4 without an SR
-  network), ``candidates`` (sampled sequences), ``preview`` (greedy sequences, temperature
-  0, for live sliders). A checkpoint made before the wider set draws the 52 letters, one of
-  the wider set all 75 characters; references may be any of them.
-
-The rest are thin entries to the modules that own them, kept for the app and the tests:
-``generate`` / ``refine`` / ``choose`` (``model.synthesis.pipeline``), ``advances``
-(``model.synthesis.spacing``), ``write`` (``model.synthesis.output``).
+  ``chars``, and their 256² super-resolution, bilinear ×4 without an SR network),
+  ``candidates`` (sampled sequences), ``preview`` (greedy sequences, for live sliders);
+- the door: ``design`` (where a font's code comes from: ``few-shot``, ``interpolate``,
+  ``random`` → a ``Design``), ``make_font`` (the brief from the networks, ``model.synthesis.brief``,
+  then ``model.synthesis.pipeline``; ``font_stages`` yields the raw font before the finished one),
+  ``choose``, ``write`` (``model.synthesis.output``). ``generate`` and ``refine`` are the same
+  door for a code without a design (the evaluation's and the tests').
 """
 from __future__ import annotations
 
 import os
+import time
+from dataclasses import dataclass, replace
 
 import numpy as np
 import torch
 
 from model import (DEFAULT_ANALOGY, DEFAULT_CHECKPOINT, DEFAULT_LETTER_BANK, DEFAULT_LETTER_TURNING, DEFAULT_NEAREST,
                    DEFAULT_STYLE_MAP)
-from model.data.letter_bank import LetterBank
-from model.data.letter_turning import LetterTurning
-from model.data.nearest import NearestOutlines
-from model.data.style_map import StyleMap
+from model.data.library import Library, load_optional
 from model.nets import analogy
 from model.nets.deepvecfont import load_checkpoint
+from model.outline import fontinfo
 from model.outline.files import regular_file
 from model.outline.glyph import (GlyphError, GlyphTensor, OutlinePen, canonicalize, draw, path_data, render,
                                  render_outlines)
-from model.synthesis import fitting, neighbours, output, pipeline, references, spacing
-from model.synthesis.latent import RANDOM_TEMPERATURE  # noqa: F401  (app/ imports it from here)
-from model.synthesis.pool import COMPACTNESS, DEFAULT_SOURCES
+from model.synthesis import brief as B, fitting, fontmeta, neighbours, output, pipeline, references, spacing
+from model.synthesis.draws import checked_random_latent
+from model.synthesis.latent import interpolate
+from model.synthesis.limits import check_int, check_range, check_settings, check_temperature
 from model.synthesis.references import References
 from model.synthesis.refine import merge_ends
+from model.synthesis.settings import DEFAULTS, LIMITS, Settings
 
 
 def _sequence_outline(types, args):
@@ -71,31 +73,30 @@ def _load_model(path: str, device: str):
     return cfg, mods, extra
 
 
-def _load_asset(path: str | None, what: str, load) -> tuple:
-    """An optional asset file → (``load(path)`` or None, why it is None or None): missing, not a
-    regular file, or unreadable (a damaged .npz fails in zipfile or numpy, a damaged net in
-    torch's weights-only unpickler or in load_state_dict, an asset in its own checks)."""
-    if not path or not os.path.exists(path):
-        return None, f"{path or 'the ' + what} is missing"
-    try:
-        regular_file(path, what)
-        return load(path), None
-    except GlyphError as e:
-        return None, str(e)
-    except Exception as e:
-        return None, f"{path} is unreadable ({type(e).__name__})"
+@dataclass
+class Design:
+    """A font's code and where it came from."""
+
+    z: np.ndarray
+    refs: References | None
+    name: str  # the family name unless one is given
+    extra: dict  # what summary.json records about the design
+    seconds: float = 0.0  # reading and encoding the references, or finding the codes
 
 
-def _load_style_map(path: str) -> StyleMap:
-    regular_file(path, "style map")
-    try:
-        return StyleMap.load(path)
-    except Exception as e:  # a damaged .npz fails in zipfile, numpy or json
-        raise GlyphError("style-map", f"style map {path}: unreadable ({type(e).__name__})") from None
+def options(base: Settings = DEFAULTS, **given) -> Settings:
+    """A ``Settings`` from the generation options as the command line names them (``samples``,
+    ``seed``, ``temperature`` for the decoder's sampling, ``keep``, ``sources``, ``k_nearest``,
+    ``compactness``, ``keep_references``, ``check_letters``, ``blend``); None leaves a value as it is."""
+    rename = {"temperature": "seq_temperature"}
+    values = {rename.get(k, k): v for k, v in given.items() if v is not None}
+    if "sources" in values:
+        values["sources"] = tuple(values["sources"])
+    return replace(base, **values)
 
 
 class Studio:
-    """Loads a checkpoint (and the style map) once and generates alphabets."""
+    """Loads a checkpoint and the training library once and makes fonts."""
 
     def __init__(self, checkpoint: str = DEFAULT_CHECKPOINT, style_map: str | None = DEFAULT_STYLE_MAP,
                  device: str = "cpu", nearest: str | None = DEFAULT_NEAREST,
@@ -107,48 +108,42 @@ class Studio:
         self.cfg, mods, self.extra = _load_model(checkpoint, device)
         self.model = mods["main"]
         self.sr = mods.get("sr")
-        self.style_map = _load_style_map(style_map) if style_map and os.path.exists(style_map) else None
-        self.warnings = []
-        if self.style_map is not None and self.style_map.latents.shape[1] != self.cfg.latent:
-            # a map made with another checkpoint would name the wrong neighbours
-            self.warnings.append(f"style map {style_map} was made for a {self.style_map.latents.shape[1]}-d "
-                                 f"latent, this checkpoint has {self.cfg.latent}: map ignored")
-            self.style_map = None
-        self.nearest, self.nearest_problem = self._load_nearest(nearest)
-        # the reader that checks random draws (model.synthesis.draws); without it the check
-        # still refuses empty and noisy draws
-        self.letter_bank = LetterBank.load(letter_bank) if letter_bank and os.path.isfile(letter_bank) else None
-        self.analogy, self.analogy_problem = self._load_analogy(analogy_net)
-        self.letter_turning, self.letter_turning_problem = self._load_letter_turning(letter_turning)
-
-    def _load_letter_turning(self, path: str | None) -> tuple:
-        """The corpus' letter-turning table (``model.data.letter_turning``) → (table or None, why
-        it is None or None); without it the letter check expects the retrieved fonts' turning."""
-        table, why = _load_asset(path, "letter-turning table", LetterTurning.load)
-        if table is not None and (self.style_map is None or not table.matches(self.style_map.meta)):
-            return None, f"{path} holds other fonts than the style map"
-        return table, why
-
-    def _load_analogy(self, path: str | None) -> tuple:
-        """The retrieval-conditioned synthesis net (``model.nets.analogy``) → (net or None, why
-        it is None or None); without it the target is the blend (``model.synthesis.target``)."""
-        # a damaged file fails in torch's unpickler (weights only) or in load_state_dict
-        net, why = _load_asset(path, "synthesis net", lambda p: analogy.load(p)[0])
-        if net is not None and net.cfg.chars != self.chars:
-            return None, f"{path} was trained for other characters than this checkpoint's"
-        return net, why
+        self.library = Library.load(style_map, nearest, letter_turning, letter_bank, self.cfg.latent)
+        self.warnings = self.library.warnings
+        # without the retrieval-conditioned synthesis net the target is the blend (``model.synthesis.target``)
+        self.analogy, self.analogy_problem = load_optional(analogy_net, "synthesis net", lambda p: analogy.load(p)[0])
+        if self.analogy is not None and self.analogy.cfg.chars != self.chars:
+            self.analogy, self.analogy_problem = None, f"{analogy_net} was trained for other characters than " \
+                                                       f"this checkpoint's"
+        if analogy_net and self.analogy_problem and "is missing" not in self.analogy_problem:
+            self.library.problems["synthesis net"] = self.analogy_problem
+            self.library.named.add("synthesis net")
 
     @property
     def chars(self) -> str:
         """The characters this checkpoint's networks draw, in slot order (``cfg.chars``)."""
         return self.cfg.chars
 
-    def _load_nearest(self, path: str | None) -> tuple:
-        """The nearest-font outline asset → (asset or None, why it is None or None)."""
-        asset, why = _load_asset(path, "nearest-font asset", NearestOutlines.load)
-        if asset is not None and self.style_map is not None and not asset.matches(self.style_map.meta):
-            return None, f"{path} holds other fonts than the style map"
-        return asset, why
+    @property
+    def style_map(self):
+        return self.library.style_map
+
+    @property
+    def nearest(self):
+        """The training fonts' outlines (``model.data.nearest``), or None."""
+        return self.library.outlines
+
+    @property
+    def nearest_problem(self) -> str | None:
+        return self.library.problems.get("nearest")
+
+    @property
+    def letter_bank(self):
+        return self.library.bank
+
+    @property
+    def letter_turning(self):
+        return self.library.turning
 
     # ------------------------------------------------------------------ references
 
@@ -158,7 +153,10 @@ class Studio:
     def references_from_svg(self, files: list, chars: str | None = None, scale: float = 1.0,
                             shift_em: float = 0.0) -> References:
         refs = references.from_svg(files, chars, self.cfg.max_commands, self.cfg.chars, scale, shift_em)
-        return neighbours.centre_by_neighbours(self, refs)  # the files that state no advance
+        if not [c for c in refs.guessed if c in self.chars] or not neighbours.usable(self.library, self.chars):
+            return refs
+        # the files that state no advance, set across it where the nearest fonts set that letter
+        return neighbours.centre_by_neighbours(self.library, refs, self.encode(refs), self.chars)
 
     # ---------------------------------------------------------------------- latent
 
@@ -166,11 +164,11 @@ class Studio:
         """The references' code z = μ."""
         return self.posterior(refs)[0]
 
-    def code(self, refs: References, steps: int = fitting.STEPS) -> np.ndarray:
+    def code(self, refs: References, steps: int = DEFAULTS.fit_steps) -> np.ndarray:
         """The code a few-shot font is made from: z fitted to the references (``fitted``)."""
         return self.fitted(refs, steps)[0]
 
-    def fitted(self, refs: References, steps: int = fitting.STEPS) -> tuple:
+    def fitted(self, refs: References, steps: int = DEFAULTS.fit_steps) -> tuple:
         """z fitted so the decoder redraws the references (``model.synthesis.fitting``), from
         z = μ → (z, the references' 64² L1 at μ, at z)."""
         mu, _ = self.posterior(refs)
@@ -257,29 +255,100 @@ class Studio:
             out.append([canonicalize(o) for o in outlines if o])
         return out
 
-    # ------------------------------------------------------ pipeline, spacing, output
+    # ------------------------------------------------------------------ the door
 
-    def generate(self, z: np.ndarray, refs: References | None = None, samples: int = 20, refine: bool = True,
-                 seed: int = 0, temperature: float = 0.6, keep: int = 3, sources=DEFAULT_SOURCES,
-                 k_nearest: int = 1, compactness: float = COMPACTNESS, progress=None,
-                 keep_references: bool = True, check_letters: bool = True) -> pipeline.Result:
-        """``model.synthesis.pipeline.generate`` with this studio."""
-        return pipeline.generate(self, z, refs, samples=samples, refine=refine, seed=seed, temperature=temperature,
-                                 keep=keep, sources=sources, k_nearest=k_nearest, compactness=compactness,
-                                 progress=progress, keep_references=keep_references, check_letters=check_letters)
+    def random_code(self, seed: int, temperature: float, s: Settings = DEFAULTS, bank=None) -> tuple:
+        """A random font's code: the first draw of ``seed`` that passes the check (read by ``bank``,
+        by default the library's letter bank) → (z, report)."""
+        return checked_random_latent(self.model, self.library, self.cfg.latent, seed, temperature, s, bank)
+
+    def design(self, cmd: str, font: str | None = None, svg: list | None = None, chars: str | None = None,
+               a: str | None = None, b: str | None = None, t: float = 0.5, seed: int = 0,
+               temperature: float = DEFAULTS.random_temperature, fit_steps: int = DEFAULTS.fit_steps,
+               svg_scale: float = 1.0, svg_shift: float = 0.0) -> Design:
+        """The code of ``few-shot`` (``font`` or ``svg``, ``chars``; ``svg_scale``, ``svg_shift``:
+        a person's correction of the SVG files' placement), ``interpolate`` (``a``, ``b``, ``t``)
+        or ``random`` (``seed``, ``temperature``)."""
+        refs, extra = None, {}
+        t0 = time.perf_counter()
+        if cmd == "few-shot":
+            if bool(font) == bool(svg):
+                raise GlyphError("references", "give either --font FILE or --svg FILE …")
+            if chars is not None and not chars.strip():
+                raise GlyphError("references", "--chars is empty: name 1 to 8 reference characters, e.g. ABab")
+            refs = self.references_from_font(font, chars or "ABab") if font else self.references_from_svg(
+                svg, chars, svg_scale, svg_shift)
+            z, before, after = self.fitted(refs, check_int(fit_steps, "--fit-steps", 0, LIMITS.max_fit_steps))
+            name = fontmeta.family_name(refs, refs.info or fontinfo.DEFAULT)
+            extra = {"fit": {"steps": fit_steps, "reference_l1_at_mu": round(before, 5),
+                             "reference_l1_fitted": round(after, 5)}}
+            if svg:
+                extra["svg_placement"] = {"scale": float(svg_scale), "shift_em": float(svg_shift)}
+        elif cmd == "interpolate":
+            check_range(t, "--t", 0.0, 1.0)
+            return self.interpolation(self.latent_of(a), self.latent_of(b), t, a, b, time.perf_counter() - t0)
+        else:
+            check_temperature(temperature)
+            z, draws = self.random_code(seed, temperature)
+            name = f"DVF Random {seed}"
+            extra = {"random": {"seed": seed, "temperature": temperature, "draws": draws["draws"],
+                                "passed_check": draws["passed"], "checks": draws["attempts"]}}
+        return Design(z, refs, name, extra, time.perf_counter() - t0)
+
+    def interpolation(self, za: np.ndarray, zb: np.ndarray, t: float, a: str, b: str, seconds: float = 0.0) -> Design:
+        """The design at λ = ``t`` between the codes of fonts ``a`` and ``b``."""
+        return Design(interpolate(za, zb, t), None, "DVF Interpolated", {"interpolation": {"a": a, "b": b, "t": t}},
+                      seconds)
+
+    def brief(self, z: np.ndarray, refs: References | None, s: Settings = DEFAULTS) -> tuple:
+        """The brief of a code (``model.synthesis.brief``) and the model source's samples, from
+        the networks → (brief, samples, seconds)."""
+        t0 = time.perf_counter()
+        synthesized = self.images(z)
+        tr = time.perf_counter()
+        mu = self.encode(refs) if refs else None
+        far = self.reference_l1(z, refs) if refs and s.blend else None
+        brief = B.prepare(self.library, z, refs, self.chars, synthesized, mu, far, self.analogy, s)
+        t1 = time.perf_counter()
+        samples = self.candidates(z, s.samples, s.seq_temperature, s.seed) if "model" in s.sources else None
+        t2 = time.perf_counter()
+        return brief, samples, {"encode": 0.0, "retrieve": t1 - tr, "decode": (tr - t0) + (t2 - t1)}
+
+    def font_stages(self, d: Design, s: Settings = DEFAULTS, refine: bool = True, progress=None):
+        """The font of a design with settings ``s``, as it is made: yields the raw font (before
+        refinement, when ``refine``: the app shows it at once) and then the finished one — the
+        brief, the pool, the stages and the pick (``model.synthesis.pipeline``)."""
+        check_settings(s)
+        brief, samples, seconds = self.brief(d.z, d.refs, s)
+        seconds["encode"] = d.seconds
+        res = pipeline.generate(self.library, brief, samples, s.sources, seconds)
+        if refine:
+            yield res
+        yield pipeline.finish(res, refine, progress)
+
+    def make_font(self, d: Design, s: Settings = DEFAULTS, refine: bool = True, progress=None) -> pipeline.Result:
+        """The finished font of a design (``font_stages``)."""
+        for res in self.font_stages(d, s, refine, progress):
+            pass
+        return res
+
+    def generate(self, z: np.ndarray, refs: References | None = None, refine: bool = True, progress=None,
+                 **given) -> pipeline.Result:
+        """``make_font`` for a code without a design, the options named as the command line names
+        them (``options``)."""
+        return self.make_font(Design(z, refs, "", {}), options(**given), refine, progress)
 
     def refine(self, res: pipeline.Result, progress=None, fine_all: bool = False) -> pipeline.Result:
-        """``model.synthesis.pipeline.refine_result``: refine a result's pool, in place."""
+        """Refine a result made with ``refine=False``, in place (``pipeline.refine_result``)."""
         return pipeline.refine_result(res, progress, fine_all)
 
     def choose(self, res: pipeline.Result, char: str, index: int) -> pipeline.Result:
-        """``model.synthesis.pipeline.choose``: switch one glyph to another candidate."""
+        """Switch one glyph to another candidate (``pipeline.choose``)."""
         return pipeline.choose(res, char, index)
 
-    def advances(self, z, outlines: dict, refs: References | None, ranking=None) -> dict:
-        """Advance widths in em of every character of ``chars`` (``model.synthesis.spacing``;
-        the fonts of ``ranking``, a ``model.synthesis.retrieval.Retrieval``, where given)."""
-        return spacing.advances(self.style_map, z, outlines, refs, self.chars, ranking)
+    def advances(self, z, outlines: dict, refs: References | None = None, ranking=None) -> dict:
+        """Advance widths in em of every character of ``chars`` (``model.synthesis.spacing``)."""
+        return spacing.advances(self.library, z, outlines, refs, self.chars, ranking)
 
     def write(self, res: pipeline.Result, out: str, name: str = "DeepVecFont Generated",
               extra: dict | None = None) -> dict:

@@ -5,10 +5,10 @@ The synthesized image (DeepVecFont's decoder at the fitted code) is one estimate
 of the training fonts retrieved by the references (``model.synthesis.retrieval``) are others,
 and where a retrieved font draws the references almost exactly its glyphs are the better
 estimate. ``blend`` mixes them per font: each source's weight is a softmax over −(its
-references' L1 at 64²) / ``TAU``: for the synthesized image the references' L1 of the decoder
+references' L1 at 64²) / ``Settings.tau``: for the synthesized image the references' L1 of the decoder
 at the code the images were drawn from (the fitted one: measured at μ instead, the blend was
 worse, 64² L1 0.0267 against 0.0254 on 60 test fonts), for a retrieved font its distance in
-the ranking. Only the ``K`` closest fonts take part, and a font that lacks a glyph leaves
+the ranking. Only the ``Settings.blend_fonts`` closest fonts take part, and a font that lacks a glyph leaves
 that glyph's weight to the others. The retrieved fonts are drawn at 256² (and averaged down
 to 64²), so where one of them carries the weight the target is that font's crisp glyph.
 
@@ -22,10 +22,7 @@ import numpy as np
 import torch
 
 from model.outline.glyph import render_outlines
-
-TAU = 0.003  # softmax temperature over references' L1 at 64²
-K = 8  # retrieved fonts that may take part
-MIN_WEIGHT = 1e-3  # a font with less of the weight than this is not drawn
+from model.synthesis.settings import DEFAULTS, Settings
 
 
 @dataclass
@@ -35,7 +32,7 @@ class Target:
     weights: list = field(default_factory=list)  # [(source name, weight)] in order, the synthesized image first
 
 
-def weights(synth_distance: float, distances, tau: float = TAU) -> np.ndarray:
+def weights(synth_distance: float, distances, tau: float = DEFAULTS.tau) -> np.ndarray:
     """Softmax over −distance / ``tau`` of (the synthesized image, the retrieved fonts...)."""
     d = np.concatenate([[synth_distance], np.asarray(distances, np.float64)])
     w = np.exp(-(d - d.min()) / max(tau, 1e-9))
@@ -47,14 +44,14 @@ def _pool4(images256: np.ndarray) -> np.ndarray:
     return torch.nn.functional.avg_pool2d(x, 4)[:, 0].numpy()
 
 
-def _retrieved(nearest, style_map, idx, chars: str) -> tuple[np.ndarray, np.ndarray]:
+def _retrieved(library, idx, chars: str) -> tuple[np.ndarray, np.ndarray]:
     """The fonts ``idx``' glyphs of ``chars`` at 256² → (images (fonts, n, 256, 256), have (fonts, n))."""
-    rows = [int(style_map.meta[int(i)]["row"]) for i in idx]
-    have = np.array([[nearest.holds(c) and nearest.has(row, c) for c in chars] for row in rows], bool).reshape(
+    rows = [library.row(i) for i in idx]
+    have = np.array([[library.holds(c) and library.has(row, c) for c in chars] for row in rows], bool).reshape(
         len(rows), len(chars))
     todo = [(f, j) for f, j in zip(*np.nonzero(have))]
     drawn = np.zeros((len(rows), len(chars), 256, 256), np.float32)
-    for (f, j), im in zip(todo, render_outlines([nearest.outline(rows[f], chars[j]) for f, j in todo], 256)):
+    for (f, j), im in zip(todo, render_outlines([library.glyph(rows[f], chars[j]) for f, j in todo], 256)):
         drawn[f, j] = im
     return drawn, have
 
@@ -68,40 +65,40 @@ def _mix(img: np.ndarray, drawn: np.ndarray, have: np.ndarray, w: np.ndarray) ->
             ).astype(np.float32)
 
 
-def _names(style_map, idx, w) -> list:
+def _names(library, idx, w) -> list:
     """[(source, weight)]: the synthesized images first, then the fonts ``idx``."""
-    return [("synthesized", float(w[0]))] + [(style_map.meta[int(i)]["full_name"], float(x)) for i, x in zip(idx, w[1:])]
+    return [("synthesized", float(w[0]))] + [(library.name(i), float(x)) for i, x in zip(idx, w[1:])]
 
 
-def blend(nearest, style_map, ranking, chars: str, img64: np.ndarray, img256: np.ndarray,
-          synth_distance: float, tau: float = TAU, k: int = K) -> Target:
+def blend(library, ranking, chars: str, img64: np.ndarray, img256: np.ndarray, synth_distance: float,
+          s: Settings = DEFAULTS) -> Target:
     """The target of the module's text for the characters ``chars`` (the images' order)."""
-    if ranking is None or ranking.by != "references" or nearest is None:
+    if ranking is None or ranking.by != "references" or library.outlines is None:
         return Target(img64, img256, [("synthesized", 1.0)])
-    idx, dist = ranking.nearest(k)
-    w = weights(synth_distance, dist, tau)
-    keep = [f for f in range(len(idx)) if w[1 + f] >= MIN_WEIGHT]
+    idx, dist = ranking.nearest(s.blend_fonts)
+    w = weights(synth_distance, dist, s.tau)
+    keep = [f for f in range(len(idx)) if w[1 + f] >= s.min_weight]
     if not keep:
         return Target(img64, img256, [("synthesized", 1.0)])
     idx, w = np.asarray(idx)[keep], np.concatenate([w[:1], w[1:][keep]])
-    drawn, have = _retrieved(nearest, style_map, idx, chars)
+    drawn, have = _retrieved(library, idx, chars)
     small = _pool4(drawn.reshape(-1, 256, 256)).reshape(len(idx), len(chars), 64, 64)
-    names = _names(style_map, idx, w)
+    names = _names(library, idx, w)
     return Target(_mix(img64, small, have, w), _mix(img256, drawn, have, w), names)
 
 
 @torch.no_grad()
-def synthesize(net, nearest, style_map, ranking, refs, chars: str, img64: np.ndarray, img256: np.ndarray,
+def synthesize(net, library, ranking, refs, chars: str, img64: np.ndarray, img256: np.ndarray,
                synth_distance: float, ref_images: np.ndarray) -> Target:
     """The retrieval-conditioned synthesis net's images (``model.nets.analogy``) as the
     target: its 64² output, and at 256² the blend of the same sources drawn at 256² plus the
     net's edit of it (its output less its blend, upsampled), so retrieved edges stay crisp.
     ``ref_images``: the references at 64² in ``refs.chars`` order."""
-    if ranking is None or ranking.by != "references" or nearest is None:
+    if ranking is None or ranking.by != "references" or library.outlines is None:
         return Target(img64, img256, [("synthesized", 1.0)])
     k, tau = net.cfg.k, float(net.log_tau.detach().exp())
     idx, dist = ranking.nearest(k)
-    drawn, have = _retrieved(nearest, style_map, idx, chars)
+    drawn, have = _retrieved(library, idx, chars)
     small = _pool4(drawn.reshape(-1, 256, 256)).reshape(len(idx), len(chars), 64, 64)
     if len(idx) < k:  # a style map smaller than the net's k: the missing fonts lack every glyph
         pad = k - len(idx)
@@ -121,5 +118,5 @@ def synthesize(net, nearest, style_map, ranking, refs, chars: str, img64: np.nda
                                            mode="bilinear")[:, 0].numpy()
     w = weights(synth_distance, dist[:len(idx)], tau)
     out256 = np.clip(_mix(img256, drawn, have[:len(idx)], w) + edit, 0.0, 1.0)
-    names = _names(style_map, idx, w)
+    names = _names(library, idx, w)
     return Target(out.numpy(), out256.astype(np.float32), names + [("retrieval-conditioned synthesis", 1.0)])

@@ -6,7 +6,7 @@ would. ``trace`` returns vtracer's outline on the canvas as it is; ``simplify`` 
 down to a command budget with fontTools' own curve fitters: every contour is cut at its
 corners and at its extrema (where the tangent turns horizontal or vertical, as a designer
 places on-curve points; curves are split there first, and a wiggle of the trace — two
-extrema of one axis closer than ``WIGGLE`` in that coordinate — is no extremum), each run
+extrema of one axis closer than ``Settings.wiggle`` in that coordinate — is no extremum), each run
 between cuts becomes one quadratic spline (``cu2qu``), which ``qu2cu`` refits with as few
 cubics as the tolerance allows; cubics that are straight within the tolerance become lines.
 The tolerance doubles until the budget is met (the cuts are found once, the runs refitted
@@ -29,11 +29,13 @@ from PIL import Image
 from model.outline.glyph import CURVE, LINE, OutlinePen, canonicalize, command_count
 from model.outline.hygiene import extrema_ts
 
+from model.synthesis.settings import DEFAULTS
+
 _PATH = re.compile(r"<path\b([^>]*)/?>", re.S)
 _ATTR = re.compile(r'([a-zA-Z-]+)="([^"]*)"')
 _TRANSLATE = re.compile(r"translate\(\s*([-0-9.eE]+)[ ,]+([-0-9.eE]+)\s*\)")
-WIGGLE = 1.5 / 256  # canvas units: extrema of one axis closer than this are a wiggle of the trace
-AXIS_SIN = 0.03  # a join whose tangents are this near an axis (sin) is an extremum there
+_WIGGLE = DEFAULTS.wiggle  # canvas units: extrema of one axis closer than this are a wiggle of the trace
+_AXIS_SIN = DEFAULTS.axis_sin  # a join whose tangents are this near an axis (sin) is an extremum there
 
 
 def trace(image: np.ndarray, threshold: float = 0.5):
@@ -143,16 +145,16 @@ def _split_extrema(start, segs):
 
 def _extrema(ends, tang, axes: dict) -> list:
     """The vertices that are extrema: split points and joins whose tangents both lie along
-    an axis, less the wiggles (consecutive extrema of one axis within ``WIGGLE``)."""
+    an axis, less the wiggles (consecutive extrema of one axis within ``Settings.wiggle``)."""
     ext = dict(axes)
     for i in range(len(ends)):
         for axis in (0, 1):  # the tangent's component along the axis vanishes on both sides
-            if abs(tang[i - 1][1][axis]) < AXIS_SIN and abs(tang[i][0][axis]) < AXIS_SIN:
+            if abs(tang[i - 1][1][axis]) < _AXIS_SIN and abs(tang[i][0][axis]) < _AXIS_SIN:
                 ext.setdefault(i, axis)
     keep = sorted(ext)
     for axis in (0, 1):
         mine = [i for i in keep if ext[i] == axis]
-        wiggles = {i for a, b in zip(mine, mine[1:]) if abs(ends[a][axis] - ends[b][axis]) < WIGGLE for i in (a, b)}
+        wiggles = {i for a, b in zip(mine, mine[1:]) if abs(ends[a][axis] - ends[b][axis]) < _WIGGLE for i in (a, b)}
         keep = [i for i in keep if i not in wiggles]
     return keep
 
@@ -177,7 +179,8 @@ def _runs(start, segs, corner_deg) -> list:
     return runs
 
 
-def simplify(outline, budget: int, corner_deg: float = 35.0, tol: float = 1 / 256, max_tol: float = 6 / 256):
+def simplify(outline, budget: int, corner_deg: float = DEFAULTS.corner_deg, tol: float = DEFAULTS.trace_tol,
+             max_tol: float = DEFAULTS.trace_max_tol):
     """Outline → canonical outline of lines and cubics with at most ``budget`` commands where
     a tolerance up to ``max_tol`` (canvas units) allows it; contours that shrink to nothing
     are dropped. The first tolerance is a pixel at 256²: half a pixel fitted JetBrains Mono's

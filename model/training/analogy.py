@@ -35,11 +35,12 @@ from model.nets import analogy as A
 from model.outline.glyph import GlyphTensor, decode
 from model.synthesis import retrieval
 from model.synthesis.references import References
+from model.synthesis.settings import DEFAULTS
 from model.synthesis.studio import Studio
 
 REFS = "ABab"
 K = 4
-SHORTLIST = retrieval.SHORTLIST
+SHORTLIST = DEFAULTS.shortlist
 SAVE_MINUTES = 5
 FONTS_PER_BATCH = 16
 GLYPHS_PER_FONT = 4
@@ -173,7 +174,7 @@ def _prepare_val(studio, data: str, n: int) -> dict:
         mu = studio.encode(refs)
         z = studio.code(refs)
         img64, _ = studio.images(z)
-        rank = retrieval.by_references(studio.nearest, studio.style_map, refs, mu)
+        rank = retrieval.by_references(studio.library, refs, mu)
         idx, dist = rank.nearest(K)
         out["truth"].append(np.asarray(test.get("images", int(row))))
         out["present"].append(np.asarray(test.get("present", int(row))))

@@ -1,0 +1,76 @@
+"""The brief: everything known about one font before its glyphs are chosen, made once.
+
+``prepare`` turns what the studio's networks said of a code (its synthesized images, the
+references' code μ and how well the decoder redraws them) and the library into a ``Brief``:
+
+- ``z``, ``refs``, ``chars`` (the checkpoint's characters, the images' order), ``settings``;
+- ``synthesized``: DeepVecFont's own 64² and 256² images of the code;
+- ``ranking``: the training fonts closest to the design (``model.synthesis.retrieval``: by the
+  references where there are any, else by code), asked by every "nearest fonts" question;
+- ``target``: the images candidates are judged against (``model.synthesis.target``): with
+  references the retrieval-conditioned synthesis net's where the studio has one, else the
+  blend of the synthesized images with the retrieved fonts' glyphs; without, the synthesized
+  images. The synthesized images' distance in the blend is the references' L1 at the code they
+  were drawn from (the fitted one);
+- ``budgets``: commands per glyph (``model.synthesis.budgets``);
+- ``check``: the expectation of each letter — its structures, the stroke that tells it from its
+  partner, how much it turns (``model.synthesis.letter_check``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from model.synthesis import retrieval, target
+from model.synthesis.budgets import budgets
+from model.synthesis.letter_check import LetterCheck
+from model.synthesis.references import References
+from model.synthesis.settings import DEFAULTS, Settings
+
+
+@dataclass
+class Brief:
+    z: np.ndarray
+    refs: References | None
+    chars: str
+    synthesized: tuple  # (64² (n, 64, 64), 256² (n, 256, 256))
+    target: target.Target
+    ranking: retrieval.Retrieval | None
+    budgets: dict
+    check: LetterCheck
+    settings: Settings = DEFAULTS
+    notes: list = field(default_factory=list)
+
+    @property
+    def images64(self) -> np.ndarray:
+        return self.target.images64
+
+    @property
+    def images256(self) -> np.ndarray:
+        return self.target.images256
+
+    def slot(self, char: str) -> int:
+        """The index of a character's images."""
+        return self.chars.index(char)
+
+
+def prepare(library, z: np.ndarray, refs, chars: str, synthesized: tuple, mu=None, far: float | None = None,
+            analogy=None, s: Settings = DEFAULTS) -> Brief:
+    """The brief of the module text. ``mu``: the references' code (the encoder's μ), which ranks
+    the training fonts; ``far``: the decoder's references' L1 at ``z``; ``analogy``: the
+    retrieval-conditioned synthesis net, or None."""
+    img64, img256 = synthesized
+    ranking = retrieval.retrieve(library, mu if refs else z, refs, s)
+    if refs and s.blend:
+        if analogy is not None:
+            tgt = target.synthesize(analogy, library, ranking, refs, chars, img64, img256, far,
+                                    retrieval.reference_images(refs))
+        else:
+            tgt = target.blend(library, ranking, chars, img64, img256, far, s)
+    else:
+        tgt = target.Target(img64, img256)
+    plan = budgets(library, z, refs, chars, ranking, s)
+    check = LetterCheck.build(library, z, chars, tgt.images256, ranking, refs, s) if s.check_letters \
+        else LetterCheck(settings=s)
+    return Brief(np.asarray(z), refs, chars, synthesized, tgt, ranking, plan, check, s)

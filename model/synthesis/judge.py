@@ -1,0 +1,52 @@
+"""The judge: the verdict on one outline of one glyph, against the brief.
+
+- ``compactness``: the penalty for commands over the letter's budget, ``Settings.compactness``
+  × (commands / budget − 1)⁺;
+- ``raw``: every pooled candidate's cheap score (cairo L1 at 64² to the target plus the
+  compactness penalty), as its raw attempt;
+- ``score``: a refined outline's selection score, at 64² and at the fine stage alike — its L1,
+  the compactness penalty and ``Settings.turn_weight`` × its lumpiness: |log| of how much more
+  (or less) it turns than the brief expects of that letter (``LetterCheck.lumpiness``; lumpy
+  traces turn more, traces that melted serifs less);
+- ``check``: the letter check's word on (char, candidate) pairs at a stage (``LetterCheck.mark``):
+  a candidate that fails may win only where every candidate fails.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from model.outline.glyph import command_count, render_outlines
+
+
+def compactness(commands: int, budget: int, weight: float) -> float:
+    """The selection score's penalty for commands over the letter's budget."""
+    return weight * max(0.0, commands / max(budget, 1) - 1.0)
+
+
+def raw(brief, pool: dict) -> None:
+    """Every candidate's raw attempt, in place: cairo L1 at 64² to the target plus compactness."""
+    flat = [(c, cand) for c in pool for cand in pool[c]]
+    if flat:
+        rendered = render_outlines([cand.raw for _, cand in flat], 64)
+        l1 = np.abs(rendered - brief.images64[[brief.slot(c) for c, _ in flat]]).mean((1, 2))
+        weight = brief.settings.compactness
+        for (c, cand), v in zip(flat, l1):
+            cand.attempt("raw", cand.raw, score=float(v) + compactness(command_count(cand.raw), brief.budgets[c],
+                                                                          weight))
+
+
+def score(brief, c: str, l1: float, outline) -> float:
+    """A refined outline's selection score (the module text)."""
+    s = brief.settings
+    return l1 + compactness(command_count(outline), brief.budgets[c], s.compactness) + \
+        s.turn_weight * brief.check.lumpiness(c, outline)
+
+
+def fine_score(brief, c: str, x) -> float:
+    """A fine candidate's selection score (``score`` of its latest attempt's 256² L1)."""
+    return score(brief, c, x.l1, x.outline)
+
+
+def check(brief, items: list, stage: str = "raw") -> None:
+    """The letter check's verdict on (char, Candidate) pairs at ``stage``, in place."""
+    brief.check.mark(items, stage)
