@@ -184,6 +184,29 @@ def test_asset_of_other_fonts_is_refused(tiny_checkpoint, dejavu_serif):
     assert res.sources == ["model", "trace"] and any("other fonts" in n for n in res.notes)
 
 
+def test_a_damaged_optional_asset_is_a_note_of_the_font_not_silence(tiny_checkpoint, tiny_nearest, dejavu_serif,
+                                                                      tmp_path):
+    """A letter-turning table, letter bank or synthesis net that is named but damaged is left out
+    and says so in the font's notes (the font is still made); one not named says nothing."""
+    from model.synthesis.studio import Studio
+
+    ckpt, smap = tiny_checkpoint
+    broken = {}
+    for what in ("turning", "bank", "net"):
+        broken[what] = tmp_path / f"{what}.bin"
+        broken[what].write_bytes(b"PK\x03\x04 not a zip archive at all")
+    st = Studio(ckpt, smap, nearest=tiny_nearest, letter_turning=str(broken["turning"]),
+                letter_bank=str(broken["bank"]), analogy_net=str(broken["net"]))
+    assert st.letter_turning is None and st.letter_bank is None and st.analogy is None
+    refs = st.references_from_font(dejavu_serif, "ABab")
+    res = st.generate(st.encode(refs), refs, samples=2, refine=False)
+    for what in ("letter turning", "letter bank", "synthesis net"):
+        assert any(n.startswith(f"{what}:") and "unreadable" in n for n in res.notes), (what, res.notes)
+    quiet = Studio(ckpt, smap, nearest=tiny_nearest, letter_turning=None, letter_bank=None, analogy_net=None)
+    res = quiet.generate(quiet.encode(refs), refs, samples=2, refine=False)
+    assert not any(n.startswith(("letter turning:", "letter bank:", "synthesis net:")) for n in res.notes)
+
+
 def test_evaluation_reports_each_source_and_the_pool(tiny_checkpoint, tiny_nearest, dejavu_dataset):
     from model.report.evaluate import evaluate, to_markdown
 

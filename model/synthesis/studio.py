@@ -145,6 +145,10 @@ class Studio:
     def letter_turning(self):
         return self.library.turning
 
+    @property
+    def letter_turning_problem(self) -> str | None:
+        return self.library.problems.get("letter turning")
+
     # ------------------------------------------------------------------ references
 
     def references_from_font(self, path: str, chars: str = "ABab", face: int = 0) -> References:
