@@ -222,3 +222,13 @@ def tiny_letters_checkpoint(tmp_path_factory):
     path = str(tmp_path_factory.mktemp("letters_ckpt") / "letters.pt")
     save_checkpoint(path, nets, cfg)
     return path
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _cache_folder(tmp_path_factory):
+    """The caches the tools keep in the user's cache folder (the identity tables' renderings of the
+    training fonts, ``model.report.identity``) go to a folder of the test session's own."""
+    patch = pytest.MonkeyPatch()
+    patch.setenv("XDG_CACHE_HOME", str(tmp_path_factory.mktemp("cache")))
+    yield
+    patch.undo()
