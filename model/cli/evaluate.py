@@ -2,8 +2,17 @@
 
     python -m model.evaluate --data DIR [--split test] [--n 100] [--out docs/eval.md]
         [--checkpoint assets/deepvecfont.pt] [--style-map assets/style_map.npz] [--samples 20]
-        [--k-nearest 1] [--prior-only [--ocr-seeds 64] [--temperature 0.8] [--pairs A|B ...]]
-    python -m model.evaluate --fonts FILE [FILE ...] [--out docs/unseen.md]
+        [--k-nearest 1] [--set NAME=VALUE ...] [--nearest assets/nearest_outlines.npz]
+        [--identity-cache FILE.npz] [--prior-only [--ocr-seeds 64] [--temperature 0.8] [--pairs A|B ...]]
+    python -m model.evaluate --fonts FILE [FILE ...] [--out docs/unseen.md] [--set NAME=VALUE ...]
+
+``--set NAME=VALUE`` (repeatable) sweeps a generation setting (a field of
+``model.synthesis.settings.Settings``, the value parsed by its type: ``--set turn_weight=0.3``,
+``--set sources=model,trace``, ``--set check_letters=false``, ``--set coarse_steps=12,6``); it
+wins over ``--samples`` and ``--k-nearest``; an unknown name or a bad value is a one-line error,
+exit 2. The identity tables (``model.report.identity``) rank every output among the training
+fonts of the nearest-font asset, whose 64² renderings are made once and cached at
+``--identity-cache`` (default: the user's cache folder, named by the asset).
 
 Writes ``--out`` (Markdown) and the numbers beside it (``.json``) and prints the Markdown;
 ``--prior-only`` prints only how letter-like random codes are, as JSON and Markdown, and, with
@@ -19,10 +28,12 @@ import sys
 
 import torch
 
-from model import DEFAULT_CHECKPOINT, DEFAULT_LETTER_BANK, DEFAULT_STYLE_MAP, cpu_threads
+from dataclasses import replace
+
+from model import DEFAULT_CHECKPOINT, DEFAULT_LETTER_BANK, DEFAULT_NEAREST, DEFAULT_STYLE_MAP, cpu_threads
 from model.data.letter_bank import LetterBank
 from model.report import unseen
-from model.report.evaluate import evaluate, prior_markdown, prior_report, write_report
+from model.report.evaluate import evaluate, parse_settings, prior_markdown, prior_report, write_report
 from model.report.random_fonts import interpolation_report, markdown, random_font_report
 from model.synthesis.settings import DEFAULTS
 from model.synthesis.studio import Studio
@@ -44,6 +55,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--temperature", type=float, default=DEFAULTS.random_temperature)
     p.add_argument("--pairs", nargs="*", default=[], help="style-map font pairs 'A|B' to interpolate")
     p.add_argument("--letter-bank", default=DEFAULT_LETTER_BANK)
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", dest="assignments",
+                   help="a generation setting (a field of model.synthesis.settings.Settings), repeatable")
+    p.add_argument("--nearest", default=DEFAULT_NEAREST, help="the training fonts' outlines")
+    p.add_argument("--identity-cache", help="the training fonts' 64² renderings for the identity tables (.npz)")
     p.add_argument("--fonts", nargs="+", help="font files of families the corpus never held: the product against "
                                               "the most similar existing font (model.report.unseen); --out default "
                                               "docs/unseen.md")
@@ -53,6 +68,11 @@ def parser() -> argparse.ArgumentParser:
 def main(argv=None):
     p = parser()
     a = p.parse_args(argv)
+    try:
+        a.settings, _ = parse_settings(a.assignments, replace(DEFAULTS, samples=a.samples, k_nearest=a.k_nearest))
+    except ValueError as e:
+        print(f"error: {' '.join(str(e).split())}", file=sys.stderr)
+        return 2
     torch.set_num_threads(cpu_threads())
     if a.fonts:
         return _unseen(a)
@@ -71,14 +91,16 @@ def main(argv=None):
             print(json.dumps({"random_fonts": fonts, "interpolation": interp}))
             print("\n".join(markdown(fonts, interp) if fonts else []))
         return 0
-    r = evaluate(a.data, a.split, a.n, a.checkpoint, a.style_map, a.samples, a.k_nearest)
+    s = a.settings
+    r = evaluate(a.data, a.split, a.n, a.checkpoint, a.style_map, s.samples, s.k_nearest, nearest=a.nearest,
+                 settings=s, identity_cache=a.identity_cache)
     print(write_report(r, a.out, a.checkpoint, a.data, a.split))
     return 0
 
 
 def _unseen(a) -> int:
-    studio = Studio(a.checkpoint, a.style_map)
-    rep = unseen.evaluate_fonts(studio, a.fonts, a.samples)
+    studio = Studio(a.checkpoint, a.style_map, nearest=a.nearest)
+    rep = unseen.evaluate_fonts(studio, a.fonts, a.settings.samples, settings=a.settings, identity_cache=a.identity_cache)
     out = a.out if a.out != "docs/eval.md" else "docs/unseen.md"
     md = unseen.markdown(rep, "python -m model.evaluate --fonts " + " ".join(os.path.relpath(f) for f in a.fonts))
     with open(out, "w") as f:

@@ -27,13 +27,16 @@ and the numbers beside it as JSON.
 """
 from __future__ import annotations
 
+import dataclasses
 import datetime
 import json
+import math
 import os
 import platform
 import sys
 import tempfile
 import time
+from types import MappingProxyType
 
 import numpy as np
 import torch
@@ -44,14 +47,17 @@ from model.data.batches import Batcher
 from model.data.dataset import load_split
 from model.data.twins import TWIN_L1  # the same design under two names: model.data.twins
 from model.nets.deepvecfont import aggregate_kl, aggregate_moments
-from model.outline.glyph import CHARS, GlyphTensor, command_count, decode, path_data, render
+from model.outline.glyph import CHARS, GlyphError, GlyphTensor, command_count, decode, path_data, render
+from model.outline.fonts import display_names
+from model.report import identity as I
 from model.report import outline_quality as Q
 from model.synthesis.latent import random_latent
 from model.synthesis import stages
-from model.synthesis.settings import DEFAULTS
-from model.synthesis.sources import NAMES as SOURCES
+from model.synthesis.limits import check_settings
+from model.synthesis.settings import DEFAULTS, Settings
+from model.synthesis.sources import NAMES as SOURCES, check_names
 from model.synthesis.references import References
-from model.synthesis.studio import Studio
+from model.synthesis.studio import Design, Studio, options
 from model.synthesis.trace import trace
 
 REF_SETS = {1: "A", 2: "Aa", 4: "ABab", 8: "ABCDabcd"}
@@ -60,6 +66,68 @@ REF_INDEX = [CHARS.index(c) for c in REF_CHARS]
 OTHERS = [c for c in CHARS if c not in REF_CHARS]  # the 48 glyphs measured
 # a code "reads as a font" when at least this share of its 52 images reads as the right letter
 READ_FONT = 0.75
+
+
+_TRUE, _FALSE = ("1", "true", "yes", "on"), ("0", "false", "no", "off")
+
+
+def _setting_value(name: str, text: str, default):
+    """One ``--set`` value parsed by the type of the setting's default."""
+    text = text.strip()
+    if isinstance(default, bool):
+        if text.lower() not in _TRUE + _FALSE:
+            raise ValueError(f"--set {name}: true or false, not {text!r}")
+        return text.lower() in _TRUE
+    if isinstance(default, int):
+        try:
+            return int(text)
+        except ValueError:
+            raise ValueError(f"--set {name}: a whole number, not {text!r}") from None
+    if isinstance(default, float):
+        try:
+            v = float(text)
+        except ValueError:
+            raise ValueError(f"--set {name}: a number, not {text!r}") from None
+        if not math.isfinite(v):
+            raise ValueError(f"--set {name}: a finite number, not {text!r}")
+        return v
+    if isinstance(default, tuple):
+        kind = type(default[0]) if default else str
+        parts = [p.strip() for p in text.strip("()[] ").split(",") if p.strip()]
+        if not parts:
+            raise ValueError(f"--set {name}: one value or more, separated by commas")
+        return tuple(_setting_value(name, p, kind()) for p in parts)
+    if isinstance(default, str):
+        return text
+    raise ValueError(f"--set {name}: a table ({type(default).__name__}) cannot be set from the command line")
+
+
+def parse_settings(assignments: list, base: Settings = DEFAULTS) -> tuple:
+    """``--set NAME=VALUE`` assignments → (``dataclasses.replace(base, **values)``, values): each
+    value parsed by its field's type (int, float, bool, a tuple of its elements' type, split at
+    commas), the whole checked as the command line's settings are (``check_settings``, the source
+    names). Raises ValueError with a one-line message: an unknown name, a value of the wrong type."""
+    names = {f.name for f in dataclasses.fields(Settings)}
+    values = {}
+    for a in assignments:
+        name, eq, text = a.partition("=")
+        name = name.strip()
+        if not eq or not name:
+            raise ValueError(f"--set takes NAME=VALUE, not {a!r}")
+        if name not in names:
+            raise ValueError(f"--set: no setting named {name!r} (the fields of model.synthesis.settings.Settings)")
+        default = getattr(base, name)
+        if isinstance(default, MappingProxyType):
+            raise ValueError(f"--set {name}: a table cannot be set from the command line")
+        values[name] = _setting_value(name, text, default)
+    try:
+        if "sources" in values:
+            values["sources"] = check_names(",".join(values["sources"]))
+        settings = dataclasses.replace(base, **values)
+        check_settings(settings)
+    except GlyphError as e:
+        raise ValueError(f"--set: {e}") from None
+    return settings, values
 
 
 def iou(a, b):
@@ -107,7 +175,7 @@ class _Tally:
         return table
 
 
-def _best_of(res, c: str, source: str, stage: str = "fine"):
+def best_of(res, c: str, source: str, stage: str = "fine"):
     """A source's best outline of a glyph: unrefined by its cheap score (``stage="raw"``),
     else the fine one that was best after 64²; [] where the source has none."""
     mine = [x for x in res.pool[c] if x.source == source]
@@ -118,9 +186,18 @@ def _best_of(res, c: str, source: str, stage: str = "fine"):
     return min((x for x in mine if x.stage == "fine"), key=lambda x: x.coarse_score).outline
 
 
-def _generate_font(studio, split, row: int, tally: _Tally, samples: int, k_nearest: int):
-    """One test font: its ground truth, and its pool generated from A B a b and refined,
-    each source's best refined to the end too → (ground truth outlines, result)."""
+def each_source_refined(res, sources, chars=OTHERS) -> None:
+    """Each source alone: its best candidate of every glyph after the 64² stage, refined to the
+    end where the pool did not (in place; ``best_of`` then finds it)."""
+    missing = [(c, min(mine, key=lambda x: x.coarse_score)) for c in chars for s in sources
+               if (mine := [x for x in res.pool[c] if x.source == s]) and
+               min(mine, key=lambda x: x.coarse_score).stage != "fine"]
+    stages.fine(res.brief, missing)
+
+
+def _generate_font(studio, split, row: int, tally: _Tally, settings: Settings):
+    """One test font: its ground truth, and its pool generated from A B a b with ``settings`` and
+    refined, each source's best refined to the end too → (ground truth outlines, result)."""
     sources = tally.sources
     gt = font_outlines(split, row)
     refs = References(REF_CHARS, {c: gt[c] for c in REF_CHARS},
@@ -129,14 +206,10 @@ def _generate_font(studio, split, row: int, tally: _Tally, samples: int, k_neare
     z, logvar = studio.posterior(refs)
     tally.codes.append(z)
     tally.logvars.append(logvar)
-    res = studio.generate(z, refs, samples=samples, refine=True, sources=sources, k_nearest=k_nearest)
+    res = studio.make_font(Design(z, refs, "", {}), settings)
     tally.seconds.append(time.perf_counter() - t)
     tally.fine_counts.append(sum(x.stage == "fine" for c in OTHERS for x in res.pool[c]))
-    # each source alone: its best after the 64² stage, refined to the end
-    missing = [(c, min(mine, key=lambda x: x.coarse_score)) for c in OTHERS for s in sources
-               if (mine := [x for x in res.pool[c] if x.source == s]) and
-               min(mine, key=lambda x: x.coarse_score).stage != "fine"]
-    stages.fine(res.brief, missing)
+    each_source_refined(res, sources)
     font_wins = {s: 0 for s in sources}
     for c in OTHERS:
         if c in res.choice:
@@ -224,9 +297,30 @@ def quality_markdown(q: dict) -> list:
     return lines
 
 
+IDENTITY = ("model", "nearest", "trace", "pool", "retrieval")  # the outputs whose identity is measured
+
+
+def identity_report(lib, rows: dict, keep: list | None = None) -> dict:
+    """The identity tables of ``model.report.identity`` from per-source lists of its rows (one per
+    font; ``keep``: which fonts count)."""
+    def table(keep):
+        return {m: I.summarize([r for r, k in zip(v, keep) if k]) for m, v in rows.items()}
+
+    n = len(next(iter(rows.values()), []))
+    keep = keep or [True] * n
+    return {"table": table(keep), "library_fonts": len(lib), "library_seconds": round(lib.seconds, 2),
+            "library_built": lib.built,
+            "rank_seconds": float(np.mean([r["seconds"] for v in rows.values() for r in v])) if n else 0.0}
+
+
 def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str, samples: int = 20,
-             k_nearest: int = 1, progress: bool = True, nearest: str | None = None) -> dict:
-    """The evaluation of the module docstring on ``n`` fonts of a split → the report's numbers."""
+             k_nearest: int = 1, progress: bool = True, nearest: str | None = None,
+             settings: Settings | None = None, identity_cache: str | None = None, identity: bool = True) -> dict:
+    """The evaluation of the module docstring on ``n`` fonts of a split → the report's numbers.
+    ``settings``: what the fonts are generated with (``samples``, ``k_nearest`` and the usable
+    sources put over it); ``identity``: rank the outputs among the training fonts
+    (``model.report.identity``, its renderings cached at ``identity_cache``, default the user's
+    cache folder)."""
     studio = Studio(checkpoint, style_map, nearest=nearest or DEFAULT_NEAREST)
     split = load_split(data, split_name)
     train = load_split(data, "train")
@@ -234,15 +328,20 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
     oi = [CHARS.index(c) for c in OTHERS]
     train_refs = np.stack([np.asarray(train.get("images", r))[REF_INDEX]
                            for r in range(len(train))]).astype(np.float32) / 255
-    sources = [s for s in SOURCES if s != "nearest" or studio.nearest is not None]
+    base = settings or DEFAULTS
+    sources = [s for s in base.sources if s != "nearest" or studio.nearest is not None]
+    settings = options(base, samples=samples, k_nearest=k_nearest, sources=sources)
     tally = _Tally(("raw", *sources, "pool", "retrieval", "retrieved", "vtracer", "synthesized", "image"), sources)
+    lib = I.LibraryImages.cached(studio.library, identity_cache, quiet=not progress) \
+        if identity and studio.nearest is not None else None
+    who = {m: [] for m in IDENTITY if m in tally.methods}
     quality, groups = [], []
     for row in tqdm(rows, desc="evaluating", disable=not progress, file=sys.stderr):
-        gt, res = _generate_font(studio, split, int(row), tally, samples, k_nearest)
+        gt, res = _generate_font(studio, split, int(row), tally, settings)
         gt_img = render([path_data(gt[c]) for c in OTHERS], 256)
         retr = _retrieve(split, train, train_refs, int(row), tally)
-        outs = {"raw": [_best_of(res, c, "model", "raw") for c in OTHERS]}
-        outs.update({s: [_best_of(res, c, s) for c in OTHERS] for s in sources})
+        outs = {"raw": [best_of(res, c, "model", "raw") for c in OTHERS]}
+        outs.update({s: [best_of(res, c, s) for c in OTHERS] for s in sources})
         outs["pool"] = [res.final.get(c) or [] for c in OTHERS]
         outs["retrieval"] = [retr[c] for c in OTHERS]
         outs["retrieved"] = _retrieved(studio, res)
@@ -254,6 +353,12 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
         groups.append(_groups(split.fonts[int(row)], split.get("advance", int(row))))
         tally.cmds["gt"].append([command_count(gt[c]) for c in OTHERS])
         quality.append(_quality(studio, res, split, int(row), gt, outs, gt_img))
+        if lib is not None:
+            # a font of the training split is in the library itself: it is left out of the ranking
+            truth = I.Truth.of({c: gt[c] for c in OTHERS}, lib.chars, lib.size,
+                               row=int(row) if split_name == "train" else None)
+            for m in who:
+                who[m].append(I.identify(lib, dict(zip(OTHERS, outs[m])), truth))
     table = tally.table([True] * len(rows))
     clean = [not t for t in tally.twins]
     table_clean = tally.table(clean) if any(clean) else None
@@ -262,12 +367,23 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
     codes = np.stack(tally.codes)
     prior = prior_legibility(studio, train, {"test fonts' μ": codes})
     spread = posterior_spread(codes, np.stack(tally.logvars)) if len(tally.codes) > 1 else None
+    ident = None
+    if lib is not None:
+        ident = identity_report(lib, who)
+        ident["table_no_twin"] = identity_report(lib, who, clean)["table"] if any(clean) and not all(clean) else None
+        ident["fonts"] = [{"font": display_names(split.fonts[int(r)])["full_name"],
+                           **{m: {k: who[m][i][k] for k in ("rank", "nearest_font", "distance_nearest",
+                                                            "distance_truth", "weight_drift")} for m in who}}
+                          for i, r in enumerate(rows)]
+    changed = {f.name: (list(v) if isinstance(v, tuple) else v) for f in dataclasses.fields(Settings)
+               if (v := getattr(settings, f.name)) != getattr(DEFAULTS, f.name) and not isinstance(v, MappingProxyType)}
     return {"prior": prior, "spread": spread, "fonts": int(len(rows)), "table": table, "table_no_twin": table_clean,
             "groups": by_group, "group_sizes": {g: sum(g in gs for gs in groups) for g in by_group},
             "twins": int(sum(tally.twins)), "gt_commands": float(np.mean(np.concatenate(tally.cmds["gt"]))),
             "by_refs": nr, "seconds_per_font": float(np.mean(tally.seconds)), "samples": samples,
             "k_nearest": k_nearest, "sources": sources,
-            "fine_per_glyph": float(np.mean(tally.fine_counts)) / len(OTHERS), "quality": quality_table(quality)}
+            "fine_per_glyph": float(np.mean(tally.fine_counts)) / len(OTHERS), "quality": quality_table(quality),
+            "identity": ident, "settings": changed}
 
 
 class LetterReader:
@@ -422,7 +538,8 @@ def to_markdown(r: dict, checkpoint: str, data: str, split: str) -> str:
         f"- machine: {platform.machine()}, {os.cpu_count()} cores, torch {torch.__version__}; "
         f"{r['seconds_per_font']:.1f} s per font (pool generation with refinement, N_s = {r['samples']}, "
         f"sources {', '.join(r['sources'])}; {r['fine_per_glyph']:.2f} candidates per glyph refined to 256²)",
-        f"- command: `python -m model.evaluate --data {data} --split {split} --n {r['fonts']}`",
+        f"- command: `python -m model.evaluate --data {data} --split {split} --n {r['fonts']}"
+        + "".join(f" --set {k}={_setting_text(v)}" for k, v in (r.get("settings") or {}).items()) + "`",
         "- L1 and IoU against the ground truth; wins: share of glyphs where the pool chose that source", "",
         "| method | L1 ↓ | IoU ↑ | commands per glyph | pool wins |", "|---|---|---|---|---|",
     ]
@@ -449,6 +566,8 @@ def to_markdown(r: dict, checkpoint: str, data: str, split: str) -> str:
         lines += ["", f"{g} fonts ({r['group_sizes'][g]}):", "",
                   "| method | L1 ↓ | IoU ↑ | commands per glyph | pool wins |", "|---|---|---|---|---|"]
         lines += rows_of(tg)
+    if r.get("identity"):
+        lines += identity_markdown(r["identity"], names)
     lines += ["", "Validation losses by number of references (Table 3), z = μ:", "",
               "| N_r | references | image L1 | MDN | command CE |", "|---|---|---|---|---|"]
     for k, v in r["by_refs"].items():
@@ -458,6 +577,23 @@ def to_markdown(r: dict, checkpoint: str, data: str, split: str) -> str:
     if "prior" in r:
         lines += [""] + prior_markdown(r["prior"], r.get("spread"))
     return "\n".join(lines) + "\n"
+
+
+def _setting_text(v) -> str:
+    return ",".join(str(x) for x in v) if isinstance(v, (list, tuple)) else str(v)
+
+
+def identity_markdown(ident: dict, names: dict) -> list:
+    """The identity tables (``model.report.identity.markdown``) of all fonts, then without twins."""
+    short = {m: names.get(m, m) for m in IDENTITY}
+    lines = I.markdown(ident["table"], short, ident.get("library_fonts"))
+    if ident.get("table_no_twin"):
+        lines += ["", "Without the test fonts that have a twin in the training split:"]
+        lines += I.markdown(ident["table_no_twin"], short, intro=False)
+    lines += ["", f"(the library's renderings: {ident['library_seconds']:.1f} s "
+              f"{'rendering' if ident.get('library_built') else 'loading the cache'}; ranking "
+              f"{ident['rank_seconds']:.2f} s per output)"]
+    return lines
 
 
 def write_report(r: dict, out: str, checkpoint: str, data: str, split: str) -> str:

@@ -19,6 +19,9 @@ advance), and whether the generated font.otf says so (post.isFixedPitch) and is.
 Outlines as a type designer sees them (``model.report.outline_quality``), pool beside lookup:
 the turning error and the letters whose parts or holes differ from the file's own; on the
 written font.otf FontForge's validate flags and tesseract's error rate beside the source file's.
+Identity (``model.report.identity``, issue 28): the pool, each source alone (its best refined to
+the end), the lookup and the retrieved font ranked among the training fonts and the file's own
+letters: whether the file's font ranks first, the nearest training font, weight drift, trait errors.
 """
 from __future__ import annotations
 
@@ -37,9 +40,10 @@ from model.outline import fontinfo
 from model.outline.charset import LETTERS
 from model.outline.fonts import open_font
 from model.outline.glyph import command_count, render_outlines
+from model.report import identity as I
 from model.report import outline_quality as Q
-from model.report.evaluate import iou
-from model.synthesis.settings import DEFAULTS
+from model.report.evaluate import best_of, each_source_refined, identity_report, iou
+from model.synthesis.settings import DEFAULTS, Settings
 from model.synthesis import retrieval
 
 REFS = "ABab"
@@ -57,15 +61,21 @@ def lookup(studio, refs, batch: int = 256) -> tuple[int, float]:
     return int(np.argmin(d)), float(d.min())
 
 
-def evaluate_font(studio, path: str, samples: int = 20) -> dict:
-    """One font file's row of the report (the module's text)."""
+IDENTITY = ("model", "nearest", "trace", "pool", "lookup", "retrieved")  # the outputs whose identity is measured
+
+
+def evaluate_font(studio, path: str, samples: int = 20, settings: Settings | None = None,
+                  library=None) -> dict:
+    """One font file's row of the report (the module's text); ``settings``: what the font is made
+    with (``samples`` put over it); ``library``: the training fonts' renderings
+    (``model.report.identity.LibraryImages``) the outputs are ranked among, or None."""
     face = open_font(path)[0]
     extras = [c for c in studio.chars if c not in LETTERS and face.has(c)]
     truth_outlines = [face.outline(c) for c in OTHERS]
     truth = render_outlines(truth_outlines, 256)
     t0 = time.perf_counter()
     d = studio.design("few-shot", font=path, chars=REFS)
-    res = studio.make_font(d, replace(DEFAULTS, samples=samples))
+    res = studio.make_font(d, replace(settings or DEFAULTS, samples=samples))
     seconds = time.perf_counter() - t0
     found, dist = lookup(studio, d.refs)
     retrieved = int(res.retrieval.order[0])
@@ -105,12 +115,24 @@ def evaluate_font(studio, path: str, samples: int = 20) -> dict:
             row["cer"], row["cer_source"] = Q.cer_pair(font, path)
         except OSError:  # a source Pillow's FreeType cannot open
             row["cer"], row["cer_source"] = Q.cer_pair(font, font)[0], float("nan")
+    if library is not None:  # after the font is written: each source's best refined to the end
+        each_source_refined(res, res.sources)
+        outs = {s: [best_of(res, c, s) for c in OTHERS] for s in res.sources}
+        outs.update({"pool": [res.final[c] for c in OTHERS], "lookup": looked_up,
+                     "retrieved": studio.library.glyphs(retrieved, OTHERS)})
+        truth = I.Truth.of(dict(zip(OTHERS, truth_outlines)), library.chars, library.size)
+        row["identity"] = {m: I.identify(library, dict(zip(OTHERS, outs[m])), truth) for m in IDENTITY if m in outs}
     return row
 
 
-def evaluate_fonts(studio, paths: list, samples: int = 20, progress: bool = True) -> dict:
-    rows = [evaluate_font(studio, p, samples) for p in tqdm(paths, desc="unseen fonts", disable=not progress,
-                                                             file=sys.stderr)]
+def evaluate_fonts(studio, paths: list, samples: int = 20, progress: bool = True, settings: Settings | None = None,
+                   identity_cache: str | None = None, identity: bool = True) -> dict:
+    """Every font's row (``evaluate_font``) and their means; ``identity``: the identity tables, the
+    training fonts' renderings cached at ``identity_cache`` (``model.report.identity.LibraryImages.cached``)."""
+    lib = I.LibraryImages.cached(studio.library, identity_cache, quiet=not progress) \
+        if identity and studio.nearest is not None else None
+    rows = [evaluate_font(studio, p, samples, settings, lib)
+            for p in tqdm(paths, desc="unseen fonts", disable=not progress, file=sys.stderr)]
     keys = [k for k in rows[0] if k.startswith(("l1_", "iou_", "turning_", "topology_", "cer"))] + ["command_ratio"]
     mean = {k: float(np.nanmean([r[k] for r in rows if k in r])) for k in keys}
     ff = [r["fontforge"] for r in rows if r.get("fontforge")]
@@ -120,7 +142,11 @@ def evaluate_fonts(studio, paths: list, samples: int = 20, progress: bool = True
     ex = [r for r in rows if "l1_extras" in r]
     if ex:
         mean["l1_extras"] = float(np.mean([r["l1_extras"] for r in ex]))
-    return {"fonts": rows, "mean": mean}
+    out = {"fonts": rows, "mean": mean}
+    if lib is not None:
+        out["identity"] = identity_report(lib, {m: [r["identity"][m] for r in rows] for m in IDENTITY
+                                                if all(m in r["identity"] for r in rows)})
+    return out
 
 
 def markdown(rep: dict, command: str) -> str:
@@ -143,7 +169,31 @@ def markdown(rep: dict, command: str) -> str:
                  f"{m['command_ratio']:.2f} | {m.get('l1_extras', float('nan')):.4f} | | | |")
     lines += ["", f"Pool L1 / lookup L1: **{m['l1_pool'] / m['l1_lookup']:.3f}** (target ≤ 0.85).", ""]
     lines += _quality_lines(rep)
+    lines += _identity_lines(rep)
     return "\n".join(lines) + "\n"
+
+
+IDENTITY_NAMES = {"model": "model samples refined", "nearest": "nearest fonts refined", "trace": "traced image refined",
+                  "pool": "**pool**", "lookup": "lookup (most similar font by A B a b, as it is)",
+                  "retrieved": "the product's first retrieved font, as it is"}
+
+
+def _identity_lines(rep: dict) -> list:
+    """The identity tables, then per font the pool's rank and nearest training font."""
+    ident = rep.get("identity")
+    if not ident:
+        return []
+    lines = I.markdown(ident["table"], IDENTITY_NAMES, ident["library_fonts"])
+    lines += ["", "| font | pool: rank of the truth | pool: nearest training font (L1) | pool: L1 to the truth | "
+              "lookup: rank of the truth |", "|---|---|---|---|---|"]
+    for r in rep["fonts"]:
+        p, k = r["identity"]["pool"], r["identity"]["lookup"]
+        lines.append(f"| {r['font']} | {p['rank']} | {p['nearest_font']} ({p['distance_nearest']:.4f}) | "
+                     f"{p['distance_truth']:.4f} | {k['rank']} |")
+    lines += ["", f"(the library's renderings: {ident['library_seconds']:.1f} s "
+              f"{'rendering' if ident['library_built'] else 'loading the cache'}; ranking "
+              f"{ident['rank_seconds']:.2f} s per output)"]
+    return lines
 
 
 def _ff(counts: dict | None) -> str:
