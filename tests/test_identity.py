@@ -159,6 +159,11 @@ def test_the_cache_is_kept_and_a_stale_one_refused(tmp_path, lib, tiny_nearest):
     np.savez(str(tmp_path / "other.npz"), images=np.zeros(3))
     with pytest.raises(StaleCache):
         LibraryImages.load(str(tmp_path / "other.npz"), library_key(library))
+    # a damaged file is rendered again and replaced
+    damaged = tmp_path / "damaged.npz"
+    damaged.write_bytes(open(path, "rb").read()[:2000])
+    assert LibraryImages.cached(library, str(damaged), quiet=True).built
+    assert not LibraryImages.cached(library, str(damaged), quiet=True).built
 
 
 def test_summaries_and_their_table(lib):

@@ -33,6 +33,7 @@ import json
 import os
 import sys
 import time
+import zipfile
 from dataclasses import dataclass
 
 import numpy as np
@@ -207,7 +208,7 @@ class LibraryImages:
                     print(f"identity: {len(lib)} fonts × {len(chars)} letters at {size}² loaded from {path} "
                           f"in {lib.seconds:.1f} s", file=sys.stderr)
                 return lib
-            except (StaleCache, OSError, ValueError, KeyError) as e:
+            except (StaleCache, OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as e:  # stale or damaged
                 if not quiet:
                     print(f"identity: {e}; rendering it again", file=sys.stderr)
         lib = cls.render(library, chars, size, progress=not quiet)
