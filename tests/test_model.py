@@ -128,6 +128,29 @@ def test_resume_continues_where_it_stopped(dejavu_dataset, tmp_path):
         assert torch.allclose(pa, pb, atol=1e-5), k
 
 
+def test_training_gives_back_the_sigterm_handler_it_found(dejavu_dataset, tmp_path):
+    """While it trains a run stops on SIGTERM; once it ends, normally or by an error, the
+    handler in force before it is back (a TERM to pytest, or to any caller, is not swallowed)."""
+    import signal
+
+    from model.training.loop import train
+
+    def before(signum, frame):
+        pass
+
+    outer = signal.signal(signal.SIGTERM, before)
+    try:
+        train("main", train_args(dejavu_dataset, str(tmp_path / "ok"), max_steps=2, config={"w_ras": 0.0}))
+        assert signal.getsignal(signal.SIGTERM) is before
+        broken = tmp_path / "broken"  # its log is a folder: the first step's log line fails
+        (broken / "log.jsonl").mkdir(parents=True)
+        with pytest.raises(IsADirectoryError):
+            train("main", train_args(dejavu_dataset, str(broken), max_steps=2, config={"w_ras": 0.0}))
+        assert signal.getsignal(signal.SIGTERM) is before
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL if outer is None else outer)
+
+
 def test_checkpoint_round_trip_in_a_fresh_process(tmp_path):
     cfg = make_config("tiny")
     torch.manual_seed(0)

@@ -7,7 +7,8 @@
 Every run folder holds ``last.pt`` (model, optimizer, step, RNG states, config; written at
 least every ``checkpoint_minutes``, default 5, and at the end), ``log.jsonl`` (one line per
 logged step and per validation) and the terminal shows a progress bar. ``resume`` goes on
-from ``last.pt`` exactly where it stopped. SIGTERM ends a run cleanly: validate, save, exit.
+from ``last.pt`` exactly where it stopped. SIGTERM ends a run cleanly: validate, save, exit;
+the handler in force before the run is back when it ends.
 Under ``torchrun`` (``WORLD_SIZE`` > 1) the run is data-parallel (DistributedDataParallel,
 gloo on CPU, nccl on GPU); each rank draws its fonts from its own shard of the training
 split, and the last log line (``ddp``) proves the ranks ended with identical weights.
@@ -168,6 +169,7 @@ class Trainer:
         self.use_bf16 = amp == "bf16" or (amp == "auto" and run.device.type == "cuda")
         self.autocast = torch.autocast(run.device.type, dtype=torch.bfloat16, enabled=self.use_bf16)
         self.stopping = False
+        self.previous_sigterm = None  # the handler stop_on_sigterm replaced, until fit ends
 
     def _helpers(self):
         """The frozen rasterizer and the perceptual loss the main model's terms need."""
@@ -225,37 +227,50 @@ class Trainer:
         return v
 
     def stop_on_sigterm(self):
-        """SIGTERM (a stop, a kill) ends the loop at the next step; only the main thread may
+        """SIGTERM (a stop, a kill) ends the loop at the next step, until ``fit`` ends: then the
+        handler that was there before is back (``restore_sigterm``). Only the main thread may
         install a handler."""
         if threading.current_thread() is threading.main_thread():
-            signal.signal(signal.SIGTERM, lambda *_: setattr(self, "stopping", True))
+            previous = signal.signal(signal.SIGTERM, lambda *_: setattr(self, "stopping", True))
+            # None: a handler not set from Python, which cannot be put back; the default goes back
+            self.previous_sigterm = signal.SIG_DFL if previous is None else previous
+
+    def restore_sigterm(self):
+        """The SIGTERM handler ``stop_on_sigterm`` replaced, back in force."""
+        if self.previous_sigterm is not None:
+            signal.signal(signal.SIGTERM, self.previous_sigterm)
+            self.previous_sigterm = None
 
     def fit(self) -> dict:
-        """Train until the time budget, ``max_steps`` or SIGTERM; then validate and save."""
+        """Train until the time budget, ``max_steps`` or SIGTERM; then validate and save. However
+        it ends (an exception included), the SIGTERM handler from before the run is back."""
         options = self.options
         budget = options.minutes * 60 if options.minutes else float("inf")
         max_steps = options.max_steps or float("inf")
         t_start, start_elapsed, last_ckpt = time.time(), self.elapsed, time.time()
         bar = tqdm(desc=f"train {self.kind}", initial=self.step, disable=self.run.rank != 0, file=sys.stderr,
                    unit="step")
-        self.module.train()
-        while True:
-            self.elapsed = start_elapsed + (time.time() - t_start)
-            if self.elapsed - start_elapsed >= budget or self.step >= max_steps or self.stopping:
-                break
-            losses = self.train_step()
-            bar.update(1)
-            if self.step % options.log_every == 0 or self.step == 1:
-                self.log_losses(losses, bar)
-            if self.step % options.val_every == 0:
-                self.validate()
-                self.module.train()
-            if time.time() - last_ckpt >= options.checkpoint_minutes * 60:
-                self.save()
-                last_ckpt = time.time()
-        bar.close()
-        v = self.validate()
-        self.save()
+        try:
+            self.module.train()
+            while True:
+                self.elapsed = start_elapsed + (time.time() - t_start)
+                if self.elapsed - start_elapsed >= budget or self.step >= max_steps or self.stopping:
+                    break
+                losses = self.train_step()
+                bar.update(1)
+                if self.step % options.log_every == 0 or self.step == 1:
+                    self.log_losses(losses, bar)
+                if self.step % options.val_every == 0:
+                    self.validate()
+                    self.module.train()
+                if time.time() - last_ckpt >= options.checkpoint_minutes * 60:
+                    self.save()
+                    last_ckpt = time.time()
+            bar.close()
+            v = self.validate()
+            self.save()
+        finally:
+            self.restore_sigterm()
         return v
 
     def log_ranks_agree(self):
