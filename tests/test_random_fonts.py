@@ -1,13 +1,12 @@
 """Random fonts: the letter bank that checks a draw, the check itself (noise, empty ink and
-shapeless letters refused; real fonts pass), the bounded redraw, the latent density, and
-tesseract as the outside reader of a font set in text."""
+shapeless letters refused; real fonts pass), the bounded redraw, and tesseract as the
+outside reader of a font set in text."""
 import numpy as np
 import pytest
 import torch
 
 from conftest import build_picture_font
 from model.data.dataset import load_split
-from model.data.density import LatentDensity
 from model.data.letter_bank import LetterBank, build
 from model.report import ocr
 from model.synthesis.draws import MAX_TRIES, check_images, checked_random_latent
@@ -64,19 +63,6 @@ def test_the_redraw_is_bounded_and_reproducible(tiny_checkpoint, bank):
     blind = LetterBank(bank.centroids[:1] * 0 + 1, bank.labels[:1] * 0 + 25)
     z, r = checked_random_latent(studio, 3, 0.8, blind, max_tries=3)
     assert r["draws"] == 3 and not r["passed"] and z.shape == (studio.cfg.latent,)
-
-
-def test_density_samples_around_the_codes():
-    rng = np.random.default_rng(0)
-    centres = rng.standard_normal((3, 8)) * 5
-    codes = np.concatenate([c + 0.1 * rng.standard_normal((80, 8)) for c in centres])
-    d = LatentDensity.fit(codes, components=3)
-    a, b = d.sample(7, 1.0, n=50), d.sample(7, 1.0, n=50)
-    assert np.array_equal(a, b) and a.shape == (50, 8)
-    near = np.linalg.norm(a[:, None] - centres[None], axis=-1).min(1)
-    assert near.mean() < 1.0  # draws land at the codes, not in the space between them
-    assert np.abs(np.linalg.norm(d.sample(7, 0.0, n=20)[:, None] - centres[None], axis=-1).min(1)).max() < 0.1
-    assert d.log_density(centres).min() > d.log_density(np.zeros((1, 8)))[0]
 
 
 def test_tesseract_reads_a_real_font_and_not_boxes(dejavu_sans, tmp_path):

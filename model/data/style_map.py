@@ -10,8 +10,7 @@ The file is a plain ``.npz`` (no pickles): arrays ``latents`` (N, latent) float1
 checkpoint it was made with, NaN where a font lacks the glyph), and ``meta``, one JSON
 string with a record per font (full name, family, style, weight class, italic angle, width
 class, serif hint, licence, dataset row), and ``thumbs`` (N, 3, 32, 32) uint8 renderings of
-A, a and g for hover previews, and the ``density_*`` arrays of a ``LatentDensity`` fitted to
-the codes (``model.data.density``), and ``metrics`` (N, len(``fontinfo.ROW_FIELDS``)) float32:
+A, a and g for hover previews, and ``metrics`` (N, len(``fontinfo.ROW_FIELDS``)) float32:
 each font's vertical metrics, x-height, cap height, weight, width, slope and monospace
 (``model.outline.fontinfo.to_row``; NaN unknown; absent from maps made before it). The app draws it;
 generation uses it to name the nearest fonts of a new design and to borrow their metrics.
@@ -23,7 +22,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from model.data.density import LatentDensity
 from model.outline import fontinfo
 
 THUMB_CHARS = "Aag"
@@ -36,7 +34,6 @@ class StyleMap:
     advance: np.ndarray  # (N, C): the checkpoint's characters, NaN where a font lacks one
     meta: list  # dicts
     thumbs: np.ndarray | None = None  # (N, len(THUMB_CHARS), 32, 32) uint8 coverage, for hover previews
-    density: LatentDensity | None = None  # where the codes lie (random fonts are drawn from it)
     metrics: np.ndarray | None = None  # (N, len(fontinfo.ROW_FIELDS)): what the fonts say of themselves
 
     def __len__(self):
@@ -76,8 +73,6 @@ class StyleMap:
 
     def save(self, path: str):
         extra = {} if self.thumbs is None else {"thumbs": self.thumbs.astype(np.uint8)}
-        if self.density is not None:
-            extra.update(self.density.arrays())
         if self.metrics is not None:
             extra["metrics"] = self.metrics.astype(np.float32)
         np.savez_compressed(path, latents=self.latents.astype(np.float16), xy=self.xy.astype(np.float32),
@@ -89,7 +84,7 @@ class StyleMap:
             arrays = {k: f[k] for k in f.files}
         return cls(arrays["latents"].astype(np.float32), arrays["xy"].astype(np.float32),
                    arrays["advance"].astype(np.float32), json.loads(str(arrays["meta"])),
-                   arrays.get("thumbs"), LatentDensity.from_arrays(arrays), arrays.get("metrics"))
+                   arrays.get("thumbs"), arrays.get("metrics"))
 
     def monospaced(self, letters: int = 52) -> np.ndarray:
         """(N,) bool: the fonts whose letters (the first ``letters`` columns) all have one

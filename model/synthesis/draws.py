@@ -7,8 +7,7 @@ style map's codes reads a little better on average (draws that read as a font: 8
 80 % at T = 1, 94 % against 92 % at the default T = 0.8), but its worst draw reads 4 % of its
 letters at every T (one component sits on an odd font), and its draws lie ~2 latent units
 from a training font's code against ~9 for N(0, T² I): they are near-copies. So the prior
-stays, and this check removes its bad draws instead (``model.data.density`` is kept for the
-measurement).
+stays, and this check removes its bad draws instead.
 
 The check, on the 52 synthesized 64² images (``check_images``):
 - letters: at least ``MIN_LETTERS`` of them read as their letter by the shipped letter bank
