@@ -9,7 +9,7 @@ A ``FontInfo`` also names the styles a generated font takes from it (``style_nam
 """
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 from fontTools.pens.boundsPen import BoundsPen
@@ -55,21 +55,9 @@ class FontInfo:
     notes: list = field(default_factory=list)
 
     @property
-    def line_height(self) -> float:
-        """The distance between baselines in em that layout engines use."""
-        if self.use_typo_metrics:
-            return self.typo_ascender - self.typo_descender + self.typo_line_gap
-        return self.ascender - self.descender + self.line_gap
-
-    @property
     def bold(self) -> bool:
         """Bold in the RIBBI sense (fsSelection's and macStyle's bold bit): weight class 700."""
         return weight_name(self.weight_class) == "Bold"
-
-    def as_dict(self) -> dict:
-        d = asdict(self)
-        d["panose"] = list(self.panose)
-        return d
 
 
 DEFAULT = FontInfo()

@@ -46,7 +46,6 @@ CHARS = LETTERS  # the 52 letters; a checkpoint's or dataset's own set is its ``
 N_CHARS = len(CHARS)
 MOVE, LINE, CURVE, END = 0, 1, 2, 3
 N_TYPES = 4
-TYPE_NAMES = ("move", "line", "curve", "end")
 
 CANVAS_EM = 1.2  # side of the square canvas, in em
 TOP_EM = 0.9  # canvas top edge above the baseline, in em
