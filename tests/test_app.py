@@ -25,6 +25,8 @@ from model.synthesis import retrieval
 gradio_client = pytest.importorskip("gradio_client")
 Client, handle_file = gradio_client.Client, gradio_client.handle_file
 
+pytestmark = pytest.mark.slow  # every test but one drives the app on the session's trained tiny checkpoint
+
 OUTPUTS = ("grid", "info", "status", "download", "files", "map", "tester", "a", "b")
 
 

@@ -22,6 +22,8 @@ from model.outline.glyph import CHARS, path_data, svg_document, svg_filename
 gradio_client = pytest.importorskip("gradio_client")
 Client, handle_file = gradio_client.Client, gradio_client.handle_file
 
+pytestmark = pytest.mark.slow  # the app on the session's trained tiny checkpoint
+
 TIMEOUT_S = 120
 A, B = "DejaVu Sans", "DejaVu Serif"  # fonts on the tiny checkpoint's map
 SECRETS = ("root:", "/tmp/gradio")  # /etc/shadow's and /etc/passwd's first bytes; Gradio's folders

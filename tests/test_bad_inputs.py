@@ -33,6 +33,7 @@ def _run(argv, tiny_checkpoint, tiny_nearest):
 NAMES = [c.name for c in cli_cases("", {"serif": ""}, make=False)]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", NAMES)
 def test_cli_bad_input_is_one_line_and_exit_2(name, corpus, tiny_checkpoint, tiny_nearest):
     root, cases = corpus
@@ -54,6 +55,7 @@ def test_cli_bad_input_is_one_line_and_exit_2(name, corpus, tiny_checkpoint, tin
         assert not os.path.exists(out), f"{out} was left behind"
 
 
+@pytest.mark.slow
 def test_a_failed_write_leaves_the_earlier_output_whole(corpus, tiny_checkpoint, tiny_nearest):
     """The folder is written next to --out and renamed at the end: a run that fails keeps
     what an earlier run wrote, a run that succeeds replaces it whole."""

@@ -19,6 +19,8 @@ from model.outline.glyph import CHARS, path_data, svg_document, svg_filename
 CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
 from app.chromium import FLAGS, free_port  # the one place that knows how to drive Chromium here
 
+pytestmark = pytest.mark.slow  # Chromium against the app on the session's trained tiny checkpoint
+
 
 @pytest.fixture(scope="module")
 def page(tiny_checkpoint):

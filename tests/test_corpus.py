@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 from fontTools.ttLib import TTFont
 
 from conftest import build_cff_font
@@ -90,6 +91,7 @@ def test_build_masks_missing_extras_and_keeps_twins_on_one_side(tmp_path, dejavu
     assert np.array_equal(letters.get("images", f["row"]), images[:52])
 
 
+@pytest.mark.slow
 def test_google_fonts_files_carry_licence_package_and_drop_debian_duplicates(tmp_path, dejavu_sans, dejavu_serif):
     debian = tmp_path / "debian"
     debian.mkdir()

@@ -4,6 +4,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from model.data.corpus import build, family_key, split_of
 from model.data.dataset import load_index, load_split
@@ -69,6 +70,7 @@ def test_split_is_by_family_and_deterministic():
         assert split_of(f + " Light") == split_of(f + " Bold") == split_of(f)
 
 
+@pytest.mark.slow
 def test_stats_cli_prints_the_summary(font_folder, tmp_path):
     out = tmp_path / "ds"
     r = subprocess.run([sys.executable, "-m", "model.data", "build", "--fonts", str(font_folder),

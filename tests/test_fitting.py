@@ -2,10 +2,13 @@
 the references better than z = μ does, and leave the networks untouched (the shipped
 checkpoint: the tiny test model's decoder hardly listens to z)."""
 import numpy as np
+import pytest
 import torch
 
 from model import DEFAULT_CHECKPOINT
 from model.synthesis.studio import Studio
+
+pytestmark = pytest.mark.slow  # thirty Adam steps through the shipped checkpoint's decoder
 
 
 def test_fitting_lowers_the_references_reconstruction_loss(dejavu_serif):

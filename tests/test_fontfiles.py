@@ -98,6 +98,7 @@ def test_every_format_is_ots_clean_and_draws_the_same_glyphs(dejavu_fonts, tmp_p
     assert "CFF " in TTFont(str(out / FILES["otf"])) and "glyf" in ttf
 
 
+@pytest.mark.slow
 def test_fontbakery_universal_finds_no_fail_no_error_no_kerning_warning(dejavu_fonts, tmp_path):
     out, _, _ = dejavu_fonts
     for fmt in ("otf", "ttf"):
@@ -194,6 +195,7 @@ def _generate(studio, font, tmp_path, name):
     return res, out
 
 
+@pytest.mark.slow
 def test_weight_monospace_and_line_height_follow_a_bold_monospace_reference(tiny_checkpoint, tiny_nearest,
                                                                             tmp_path):
     src = find_font("DejaVuSansMono-Bold.ttf")
@@ -225,6 +227,7 @@ def test_weight_monospace_and_line_height_follow_a_bold_monospace_reference(tiny
                                               "raw", "summary.json", "svg", "svg-em"])
 
 
+@pytest.mark.slow
 def test_provenance_names_the_fonts_that_lent_glyphs(tiny_checkpoint, tiny_nearest, dejavu_serif, tmp_path):
     studio = Studio(*tiny_checkpoint, nearest=tiny_nearest)
     refs = studio.references_from_font(dejavu_serif, "ABab")
@@ -249,6 +252,7 @@ def test_provenance_names_the_fonts_that_lent_glyphs(tiny_checkpoint, tiny_neare
     assert any("licence" in n and lender in n for n in pipeline.fontmeta.provenance(res)["notes"])
 
 
+@pytest.mark.slow
 def test_svg_references_take_the_nearest_fonts_metrics(tiny_checkpoint, tiny_nearest, dejavu_sans, tmp_path):
     face = open_font(dejavu_sans)[0]
     files = []
@@ -267,6 +271,7 @@ def test_svg_references_take_the_nearest_fonts_metrics(tiny_checkpoint, tiny_nea
     assert abs(tt["hhea"].ascent - round(asc * 1000)) <= 1 + 500 * res.info.line_gap
 
 
+@pytest.mark.slow
 def test_the_app_zip_holds_every_format(tiny_checkpoint, tiny_nearest, dejavu_sans, tmp_path):
     studio = Studio(*tiny_checkpoint, nearest=tiny_nearest)
     refs = studio.references_from_font(dejavu_sans, "ABab")

@@ -50,6 +50,7 @@ def check_contract(out, refs, chars=FULL):
     return s
 
 
+@pytest.mark.slow
 def test_few_shot_from_font_writes_the_contract(tiny_checkpoint, dejavu_serif, tmp_path):
     ckpt, smap = tiny_checkpoint
     out = tmp_path / "fs"
@@ -61,6 +62,7 @@ def test_few_shot_from_font_writes_the_contract(tiny_checkpoint, dejavu_serif, t
     assert s["nearest_fonts"] and s["scores"]
 
 
+@pytest.mark.slow
 def test_few_shot_from_svg_no_refine(tiny_checkpoint, dejavu_sans, tmp_path):
     from model.outline.glyph import svg_document
 
@@ -80,6 +82,7 @@ def test_few_shot_from_svg_no_refine(tiny_checkpoint, dejavu_sans, tmp_path):
         assert (out / s["glyphs"][c]).read_text() == (out / s["raw"][c]).read_text()
 
 
+@pytest.mark.slow
 def test_interpolate_and_random(tiny_checkpoint, dejavu_sans, dejavu_serif, tmp_path):
     ckpt, smap = tiny_checkpoint
     out = tmp_path / "interp"
@@ -98,6 +101,7 @@ def test_interpolate_and_random(tiny_checkpoint, dejavu_sans, dejavu_serif, tmp_
     assert outs[0] == outs[1]  # a seed is a font
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args,needle", [
     (["few-shot", "--font", "__TEXT__"], "not a font file"),
     (["few-shot", "--font", "__CFF_MISSING__", "--chars", "AZ"], "no glyph for Z"),
@@ -130,6 +134,7 @@ def test_cli_errors_are_one_line_exit_2(args, needle, tiny_checkpoint, tmp_path,
     assert not (tmp_path / "o").exists()  # nothing written
 
 
+@pytest.mark.slow
 def test_refinement_lowers_l1_and_keeps_command_types(dejavu_serif):
     from model.synthesis.refine import refine_batch
 
@@ -166,6 +171,7 @@ def letters_checkpoint(tmp_path_factory):
     return path
 
 
+@pytest.mark.slow
 def test_full_set_checkpoint_writes_all_75_glyphs(tiny_checkpoint, dejavu_dataset, dejavu_serif, tmp_path):
     """The tiny checkpoint draws the 75 characters: every one is written, named as the UFO
     does, keyed by itself in the summary and mapped from its code point in the font; the
@@ -204,6 +210,7 @@ def test_full_set_checkpoint_writes_all_75_glyphs(tiny_checkpoint, dejavu_datase
     assert 5 <= s["scores"]["."]["budget"] < s["scores"]["&"]["budget"]
 
 
+@pytest.mark.slow
 def test_full_set_checkpoint_takes_digits_and_marks_as_references(tiny_checkpoint, dejavu_serif, tmp_path):
     from model.outline.glyph import svg_document
     from model.synthesis.studio import Studio
@@ -224,6 +231,7 @@ def test_full_set_checkpoint_takes_digits_and_marks_as_references(tiny_checkpoin
     assert not np.allclose(studio.encode(svg_refs), studio.encode(studio.references_from_svg([str(q)])))
 
 
+@pytest.mark.slow
 def test_letters_only_checkpoint_writes_52_glyphs(letters_checkpoint, tiny_checkpoint, tiny_nearest, dejavu_serif,
                                                   tmp_path):
     """An old checkpoint draws the letters only, as before the wider set, even with an
@@ -261,6 +269,7 @@ def test_letters_only_checkpoint_refuses_a_digit_reference(chars, letters_checkp
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.slow
 def test_references_come_back_as_given(tiny_checkpoint, dejavu_serif, tmp_path):
     """The glyphs the user gave are in svg/ and font.otf as given (pixels compared with the
     font's own rendering), with their own advances; --regenerate-references draws them anew."""

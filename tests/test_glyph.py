@@ -43,6 +43,7 @@ def test_roundtrip_type1():
     assert err.max() <= 0.004
 
 
+@pytest.mark.slow
 def test_export_svg_cli_matches_font(dejavu_serif, tmp_path):
     out = tmp_path / "exp"
     r = subprocess.run([sys.executable, "-m", "model.data", "export-svg", dejavu_serif, "--out", str(out)],

@@ -15,6 +15,8 @@ from model.synthesis.studio import Studio
 
 SANS = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"
 
+pytestmark = pytest.mark.slow  # the shipped studio and its letter check, most tests refine candidates
+
 
 @pytest.fixture(scope="module")
 def setup():

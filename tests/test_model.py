@@ -29,6 +29,7 @@ def read_log(run):
     return [json.loads(line) for line in open(os.path.join(run, "log.jsonl"))]
 
 
+@pytest.mark.slow
 def test_every_loss_term_goes_down(dejavu_dataset, tmp_path):
     from model.training.loop import train
 
@@ -68,6 +69,7 @@ def test_aggregate_kl_is_the_moment_matched_kl():
     assert aggregate_kl(0.5 * x, torch.full_like(x, math.log(0.25))).item() > 0.05  # codes too tight
 
 
+@pytest.mark.slow
 def test_aggregate_term_enters_the_training_loss(dejavu_dataset):
     """With w_agg > 0 the main model's loss gains aggregate_kl of the batch's posteriors,
     weighted; without it the term is absent."""
@@ -93,6 +95,7 @@ def test_aggregate_term_enters_the_training_loss(dejavu_dataset):
     assert (with_agg["total"] - without["total"]).item() == pytest.approx(0.5 * with_agg["agg"].item(), rel=1e-4)
 
 
+@pytest.mark.slow
 def test_bf16_autocast_trains(dejavu_dataset, tmp_path):
     """The GPU's mixed precision (bf16 autocast, the default under --device cuda) run on the
     CPU: the same first step as fp32 within bf16's rounding, though not bit-equal, and every
@@ -114,6 +117,7 @@ def test_bf16_autocast_trains(dejavu_dataset, tmp_path):
         assert late < log[0][term], f"{term}: first {log[0][term]:.4f}, last steps {late:.4f}"
 
 
+@pytest.mark.slow
 def test_resume_continues_where_it_stopped(dejavu_dataset, tmp_path):
     """Ten steps in one go equal five steps, a stop, and five more after --resume."""
     from model.training.loop import train
@@ -128,6 +132,7 @@ def test_resume_continues_where_it_stopped(dejavu_dataset, tmp_path):
         assert torch.allclose(pa, pb, atol=1e-5), k
 
 
+@pytest.mark.slow
 def test_training_gives_back_the_sigterm_handler_it_found(dejavu_dataset, tmp_path):
     """While it trains a run stops on SIGTERM; once it ends, normally or by an error, the
     handler in force before it is back (a TERM to pytest, or to any caller, is not swallowed)."""
@@ -151,6 +156,7 @@ def test_training_gives_back_the_sigterm_handler_it_found(dejavu_dataset, tmp_pa
         signal.signal(signal.SIGTERM, signal.SIG_DFL if outer is None else outer)
 
 
+@pytest.mark.slow
 def test_checkpoint_round_trip_in_a_fresh_process(tmp_path):
     cfg = make_config("tiny")
     torch.manual_seed(0)
@@ -269,6 +275,7 @@ def test_ndr_reads_soft_types():
         assert t.grad is not None and t.grad.abs().sum() > 0
 
 
+@pytest.mark.slow
 def test_ddp_two_cpu_ranks_end_with_identical_weights(dejavu_dataset, tmp_path):
     run = tmp_path / "ddp"
     cmd = [sys.executable, "-m", "torch.distributed.run", "--nproc_per_node", "2", "--master_port", "29517",
@@ -282,6 +289,7 @@ def test_ddp_two_cpu_ranks_end_with_identical_weights(dejavu_dataset, tmp_path):
     assert ddp[-1]["rows_per_rank"][0] > 0 and ddp[-1]["rows_disjoint"]
 
 
+@pytest.mark.slow
 def test_warm_start_reproduces_the_letters_before_training(dejavu_dataset, tmp_path):
     """A letters-only checkpoint widened to the 75-character set: the letters' images,
     sequences and codes are the old ones (to float rounding: the wider products sum in

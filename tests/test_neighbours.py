@@ -12,6 +12,8 @@ from model.synthesis.studio import Studio
 
 MONO = "/usr/share/fonts/truetype/dejavu/DejaVuSansMono.ttf"
 
+pytestmark = pytest.mark.slow  # the shipped studio encodes every set of references
+
 
 @pytest.fixture(scope="module")
 def studio():

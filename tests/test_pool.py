@@ -59,6 +59,7 @@ def test_simplify_meets_the_budget_and_keeps_the_shape(dejavu_serif):
         assert any(s[0] == CURVE for _, segs in simple for s in segs)
 
 
+@pytest.mark.slow
 def test_outline_asset_decodes_the_dataset(dejavu_dataset, tiny_nearest):
     from model.data.dataset import load_split
     from model.report.evaluate import font_outlines
@@ -75,6 +76,7 @@ def test_outline_asset_decodes_the_dataset(dejavu_dataset, tiny_nearest):
         assert list(asset.counts(row, CHARS)) == [command_count(truth[c]) for c in CHARS]
 
 
+@pytest.mark.slow
 def test_pool_is_never_worse_than_the_best_single_source(studio, dejavu_serif):
     refs = studio.references_from_font(dejavu_serif, "ABab")
     z = studio.encode(refs)
@@ -101,6 +103,7 @@ def test_pool_is_never_worse_than_the_best_single_source(studio, dejavu_serif):
     assert {pool.scores[c]["source"] for c in chosen} <= {"model", "nearest", "trace"}
 
 
+@pytest.mark.slow
 def test_choose_switches_a_glyph_to_another_candidate(studio, dejavu_serif, tmp_path):
     refs = studio.references_from_font(dejavu_serif, "ABab")
     res = studio.generate(studio.encode(refs), refs, samples=3, seed=1, refine=False)
@@ -124,6 +127,7 @@ def test_choose_switches_a_glyph_to_another_candidate(studio, dejavu_serif, tmp_
         studio.choose(res, c, 99)
 
 
+@pytest.mark.slow
 def test_summary_records_source_scores_and_commands(tiny_checkpoint, tiny_nearest, dejavu_serif, tmp_path):
     ckpt, smap = tiny_checkpoint
     out = tmp_path / "o"
@@ -157,6 +161,7 @@ def test_outline_asset_byte_coding_round_trips_every_delta():
         from_zigzag(zz, esc[:-1])
 
 
+@pytest.mark.slow
 def test_missing_nearest_asset_runs_with_the_other_sources(tiny_checkpoint, dejavu_serif, tmp_path):
     ckpt, smap = tiny_checkpoint
     out = tmp_path / "o"
@@ -172,6 +177,7 @@ def test_missing_nearest_asset_runs_with_the_other_sources(tiny_checkpoint, deja
     assert (out / "font.otf").exists()
 
 
+@pytest.mark.slow
 def test_asset_of_other_fonts_is_refused(tiny_checkpoint, dejavu_serif):
     from model.synthesis.studio import Studio
 
@@ -184,6 +190,7 @@ def test_asset_of_other_fonts_is_refused(tiny_checkpoint, dejavu_serif):
     assert res.sources == ["model", "trace"] and any("other fonts" in n for n in res.notes)
 
 
+@pytest.mark.slow
 def test_evaluation_reports_each_source_and_the_pool(tiny_checkpoint, tiny_nearest, dejavu_dataset):
     from model.report.evaluate import evaluate, to_markdown
 
@@ -217,6 +224,7 @@ def test_evaluation_reports_each_source_and_the_pool(tiny_checkpoint, tiny_neare
     assert "turning error" in md and "FontForge validate" in md
 
 
+@pytest.mark.slow
 def test_unseen_font_report_judges_outlines_beside_the_lookup(tiny_checkpoint, tiny_nearest, dejavu_sans):
     """The report on fonts given as files carries the outline measures: on the tiny corpus's own
     font the lookup is the font itself (no turning error, no topology change), the pool's are
@@ -235,6 +243,7 @@ def test_unseen_font_report_judges_outlines_beside_the_lookup(tiny_checkpoint, t
     assert "turning pool" in md and f"{row['turning_pool']:.3f}" in md
 
 
+@pytest.mark.slow
 def test_letter_reader_reads_real_glyphs_and_refuses_wrong_ones(dejavu_dataset):
     """The prior's legibility measure: a font left out of the bank is read as its own letters;
     the same images under the wrong characters, or blank ones, are not."""
@@ -249,6 +258,7 @@ def test_letter_reader_reads_real_glyphs_and_refuses_wrong_ones(dejavu_dataset):
     assert reader.rate(np.zeros_like(imgs[0])) <= 0.1
 
 
+@pytest.mark.slow
 def test_shipped_assets_agree_so_the_app_pools_nearest_fonts():
     """The shipped checkpoint, style map and nearest-font outlines load together with every
     source on (a style map remade with repaired names once turned the nearest source off)."""
@@ -260,6 +270,7 @@ def test_shipped_assets_agree_so_the_app_pools_nearest_fonts():
     assert len(st.nearest) == len(st.style_map.meta)
 
 
+@pytest.mark.slow
 def test_nearest_asset_accepts_repaired_names_only_for_unusable_ones(dejavu_dataset, tiny_nearest):
     from model.data.nearest import NearestOutlines
 
@@ -273,6 +284,7 @@ def test_nearest_asset_accepts_repaired_names_only_for_unusable_ones(dejavu_data
     assert asset.matches([{**meta[0], "full_name": "Roboto Condensed Light"}])
 
 
+@pytest.mark.slow
 def test_outline_asset_packs_the_datasets_whole_set_with_its_mask(dejavu_dataset, tiny_nearest, tmp_path):
     """The asset holds every character of the dataset; a font lacking a glyph (the CFF
     fonts built from letters only) has it stored empty and flagged; a letters-only packing
@@ -318,6 +330,7 @@ def test_outline_asset_packs_the_datasets_whole_set_with_its_mask(dejavu_dataset
         assert shipped.chars == FULL and all(shipped.holds(c) for c in FULL)
 
 
+@pytest.mark.slow
 def test_budgets_of_characters_the_asset_lacks(dejavu_dataset, tmp_path, dejavu_serif):
     """With a letters-only asset, a digit or mark gets the corpus' typical count for it,
     scaled as the design's letters compare with the corpus; the letters keep theirs."""

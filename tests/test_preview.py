@@ -143,6 +143,7 @@ def result(studio, dejavu_sans):
     return studio.generate(studio.encode(refs), refs, samples=4, refine=False, seed=0)
 
 
+@pytest.mark.slow
 def test_contact_sheet_frames_the_references(result):
     from PIL import Image as I
 
@@ -162,6 +163,7 @@ def test_contact_sheet_frames_the_references(result):
         assert (block.sum() > 4 * cell) == (c in result.references), c
 
 
+@pytest.mark.slow
 def test_bundle_holds_the_contract_svgs_the_font_and_the_sheet(studio, result, tmp_path):
     path = tmp_path / "font.zip"
     summary = P.bundle(studio, result, str(path), "Bundle Test")
@@ -184,6 +186,7 @@ def test_bundle_holds_the_contract_svgs_the_font_and_the_sheet(studio, result, t
     assert summary["family"] == "Bundle Test"
 
 
+@pytest.mark.slow
 def test_interpolation_steps_run_from_a_to_b(studio):
     sm = studio.style_map
     za, zb = sm.latents[0], sm.latents[-1]
@@ -201,6 +204,7 @@ def test_interpolation_steps_run_from_a_to_b(studio):
     P.svg_png(svg)  # a well-formed drawing
 
 
+@pytest.mark.slow
 def test_bench_interpolate_reports_milliseconds(tiny_checkpoint):
     from model.report.bench import bench_interpolate
 

@@ -13,6 +13,8 @@ from model.synthesis.draws import MAX_TRIES, check_images, checked_random_latent
 from model.synthesis.latent import random_latent
 from model.synthesis.studio import Studio
 
+pytestmark = pytest.mark.slow  # the DejaVu dataset's letter bank, the trained tiny checkpoint, tesseract
+
 
 @pytest.fixture(scope="module")
 def bank(dejavu_dataset):

@@ -92,6 +92,7 @@ def test_fonts_without_the_reference_glyphs_rank_behind(studio):
         == pytest.approx(float(render_outlines([refs.outlines[c] for c in "ABab"], 64).mean()), abs=1e-6)
 
 
+@pytest.mark.slow
 def test_the_blend_follows_the_reference_distances(studio):
     refs = _font_refs(studio, 1200)
     rank = retrieval.by_references(studio.nearest, studio.style_map, refs, studio.encode(refs))
@@ -126,6 +127,7 @@ def test_the_net_at_initialisation_returns_the_retrieved_glyph(studio):
     assert torch.abs(out[0] - R[0, 1]).mean() < 0.01
 
 
+@pytest.mark.slow
 def test_training_retrieval_never_returns_the_fonts_own_family(dejavu_dataset):
     split = load_split(dejavu_dataset, "train", None)
     truth = np.stack([np.asarray(split.get("images", r)) for r in range(len(split))])
@@ -138,6 +140,7 @@ def test_training_retrieval_never_returns_the_fonts_own_family(dejavu_dataset):
         assert np.all(np.diff(dist[f]) >= 0)
 
 
+@pytest.mark.slow
 def test_a_twins_glyphs_win_when_the_references_are_the_twins(studio, dejavu_serif):
     """DejaVu Serif is a training font: given its A B a b, the pool's winners are its own
     glyphs as they are, and the font comes back as DejaVu Serif draws it."""
@@ -161,6 +164,7 @@ def test_a_twins_glyphs_win_when_the_references_are_the_twins(studio, dejavu_ser
     assert set(won) <= set(borrowed["DejaVu Serif"]["chars"]) and "Bitstream" in borrowed["DejaVu Serif"]["license"]
 
 
+@pytest.mark.slow
 def test_the_untrained_net_in_the_product_returns_the_blend(studio, tmp_path):
     """The product's path through the net (``target.synthesize``): a net fresh from
     initialisation, saved and loaded as a shipped one is, gives the same target as the blend
@@ -189,6 +193,7 @@ def test_a_damaged_net_file_is_named_and_left_out(tmp_path):
     assert Studio(analogy_net=str(tmp_path / "none.pt")).analogy is None
 
 
+@pytest.mark.slow
 def test_a_damaged_or_foreign_letter_turning_table_is_named_and_left_out(tmp_path, tiny_checkpoint):
     """The letter-turning table is optional: a damaged file or one of other fonts than the
     style map is refused with a reason, and the check expects the retrieved fonts' turning."""

@@ -36,6 +36,7 @@ def test_the_letters_have_smooth_nodes_and_extrema_to_keep():
         assert max(a for a, _ in nodes) <= 4.0, c
 
 
+@pytest.mark.slow
 def test_smooth_nodes_stay_smooth_and_extrema_on_their_axis(refined):
     start, kept, free, after, before, _ = refined
     assert (after < 0.75 * before).all(), (before, after)  # they did move onto the bold shapes
@@ -45,6 +46,7 @@ def test_smooth_nodes_stay_smooth_and_extrema_on_their_axis(refined):
         assert max(off for _, off in nodes if off is not None) <= 0.5, c
 
 
+@pytest.mark.slow
 def test_without_the_projection_the_same_refinement_bends_them(refined):
     start, kept, free, after, _, after_free = refined
     worst = [max(a for a, _ in smooth_nodes(s, f)) for s, f in zip(start, free)]
@@ -62,6 +64,7 @@ def _disorder(outline) -> float:
     return float((disorder(seg) * torch.from_numpy(p.segs[:, 1] >= 0)).sum())
 
 
+@pytest.mark.slow
 def test_curves_keep_their_handles_in_order_and_do_not_loop(monkeypatch):
     """DejaVu Sans's a, g and Q pulled onto DejaVu Serif's images at 64² (the pool's first
     stage): without the order term their handles cross along the chord (how a nearly straight
@@ -104,6 +107,7 @@ def test_turning_is_the_inks_outline_however_the_contours_overlap():
     assert turning(o) == pytest.approx(4 * np.pi, abs=0.1)  # two rings
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", [SERIF, "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"])
 def test_an_outline_refined_toward_its_own_image_stays_as_it_is(path):
     """A finished design refined toward its own rendering (the pipeline's 64² stage) has
