@@ -50,6 +50,7 @@ def _face(name: str) -> dict:
     return {c: face.outline(c) for c in LETTERS}
 
 
+@pytest.mark.slow
 def test_a_training_font_is_identified_as_itself(lib):
     library, images = lib
     rows, names = library_fonts(library)
@@ -66,6 +67,7 @@ def test_a_training_font_is_identified_as_itself(lib):
         assert left_out["rank"] == 1 and left_out["distance_nearest"] > 0.005 and left_out["nearest"] != i
 
 
+@pytest.mark.slow
 def test_a_perturbed_font_ranks_its_font_first(lib):
     """A font's outlines jittered by up to 0.002 of the canvas are that font's, not another's."""
     library, images = lib
@@ -80,6 +82,7 @@ def test_a_perturbed_font_ranks_its_font_first(lib):
         assert mine["rank"] == 1 and mine["distance_truth"] < 0.01
 
 
+@pytest.mark.slow
 def test_a_library_font_as_it_is_cannot_identify_another_truth(lib):
     """Retrieval's output is a library font, at distance 0 from itself: a truth that is not that
     font (here the font's letters jittered: another design, not in the library) ranks at best 2nd."""
@@ -95,6 +98,7 @@ def test_a_library_font_as_it_is_cannot_identify_another_truth(lib):
     assert rank_of_truth(np.array([0.0, 0.1, 0.2]), 0.15, exclude=0) == 2
 
 
+@pytest.mark.slow
 def test_distances_in_chunks_are_the_mean_l1(lib):
     library, images = lib
     q = letter_images(_jitter(_own(library, library_fonts(library)[0][2]), 0.004, seed=1))
@@ -117,6 +121,7 @@ def test_weight_drift_of_a_font_against_its_bold():
     assert math.isfinite(weight_drift(empty, a)) and weight_drift(empty, a) > 0
 
 
+@pytest.mark.slow
 def test_identify_reports_weight_drift_and_trait_errors(lib):
     _, images = lib
     sans, bold = _face("DejaVuSans.ttf"), _face("DejaVuSans-Bold.ttf")
@@ -127,6 +132,7 @@ def test_identify_reports_weight_drift_and_trait_errors(lib):
     json.dumps(r)  # the report's JSON takes it as it is
 
 
+@pytest.mark.slow
 def test_the_cache_is_kept_and_a_stale_one_refused(tmp_path, lib, tiny_nearest):
     library, images = lib
     path = str(tmp_path / "library64.npz")
@@ -166,6 +172,7 @@ def test_the_cache_is_kept_and_a_stale_one_refused(tmp_path, lib, tiny_nearest):
     assert not LibraryImages.cached(library, str(damaged), quiet=True).built
 
 
+@pytest.mark.slow
 def test_summaries_and_their_table(lib):
     library, images = lib
     rows, names = library_fonts(library)
@@ -217,6 +224,7 @@ def test_set_refuses_unknown_names_and_bad_values(bad, capsys):
 # ---------------------------------------------------------------------- the reports
 
 
+@pytest.mark.slow
 def test_the_evaluation_reports_identity_and_sweeps_a_setting(tiny_checkpoint, tiny_nearest, dejavu_dataset, tmp_path,
                                                               capsys):
     """``python -m model.evaluate`` on the tiny corpus with ``--set sources=model,nearest``: the
@@ -249,6 +257,7 @@ def test_the_evaluation_reports_identity_and_sweeps_a_setting(tiny_checkpoint, t
     assert "| retrieval (most similar font by A B a b, whole split, as it is) | 1 of 1 (100%) | 1 |" in md
 
 
+@pytest.mark.slow
 def test_the_unseen_report_carries_identity(tiny_checkpoint, tiny_nearest, dejavu_sans, tmp_path):
     from model.report.unseen import evaluate_fonts, markdown
     from model.synthesis.studio import Studio
