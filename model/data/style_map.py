@@ -104,7 +104,7 @@ class StyleMap:
     def font_info(self, z: np.ndarray, k: int = 5, idx=None):
         """The metrics and style the ``k`` fonts nearest to ``z`` (or the fonts ``idx``) share
         (``fontinfo.median``), or None for a map without metrics."""
-        if self.metrics is None or self.metrics.shape[1] != len(fontinfo.ROW_FIELDS):
+        if self.metrics is None or not fontinfo.BASE_ROW_FIELDS <= self.metrics.shape[1] <= len(fontinfo.ROW_FIELDS):
             return None
         idx = self.nearest(z, k)[0] if idx is None else idx
         names = ", ".join(self.meta[i]["full_name"] for i in idx)

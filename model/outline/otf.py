@@ -16,18 +16,22 @@ List (``A``, ``zero``, ``quotedbl``; ``uniXXXX`` where the list has no name) and
 its code point. ``space`` and the no-break space ``uni00A0`` are always there.
 
 Metrics and style come from a ``model.outline.fontinfo.FontInfo`` (the reference font's, the
-nearest training fonts', or the canvas's): the line metrics (the typo values where the source
-sets USE_TYPO_METRICS, else its hhea values) go into hhea and OS/2 typo alike with
-USE_TYPO_METRICS set, the win values are the source's where they cover every glyph's ink (and
-stay within twice it); weight and width class,
-italic angle and caret slope, fsSelection and macStyle, PANOSE, and for a monospace source one
-advance for every glyph (isFixedPitch, PANOSE proportion "monospaced"). Names follow the
-weight and slope by the RIBBI rule (``fontinfo.style_names``) on Windows records only, with a
-unique ID and version string that name the generation, and the provenance (what made it, from
-which references, which existing fonts lent glyphs under which licences) in the licence and
-description records. Pair kerning is computed from the outlines (``model.outline.kerning``)
-and compiled as a class-based ``kern`` feature (fontTools' feaLib); a monospace font is not
-kerned.
+nearest training fonts', or the canvas's): the line metrics (``fontinfo.line_metrics``: the
+source's hhea ascender, descender and line gap, what macOS, Linux and the browsers lay its lines
+out with) go into hhea and OS/2 typo alike with USE_TYPO_METRICS set, the win values are the
+source's where they cover every glyph's ink (and stay within twice it); the underline (post)
+and strikeout (OS/2) are the source's, or derived from the generated x-height and stems where
+it has none; weight and width class, italic angle and caret slope, fsSelection and macStyle,
+PANOSE, and for a monospace source one advance for every glyph, .notdef included
+(isFixedPitch, PANOSE proportion "monospaced"). A STAT table names the static font's place on
+the weight, width and italic axes (one value each; upright elidable and linked to the italic).
+Names follow width, weight and slope by the RIBBI rule (``fontinfo.style_names``: IDs 1/2, and
+16/17 for any other style) on Windows records only, the PostScript name ``Family-Style`` with one
+hyphen, a unique ID and version string that name the generation, and the provenance (the
+copyright lines of every font a glyph came from in ID 0, the licence the whole font is shipped
+under in IDs 13/14, what made it and from which references in the description). Pair kerning is
+computed from the outlines (``model.outline.kerning``) and compiled as a class-based ``kern``
+feature (fontTools' feaLib); a monospace font is not kerned.
 """
 from __future__ import annotations
 
@@ -40,6 +44,7 @@ from dataclasses import dataclass, field, replace
 from fontTools.agl import UV2AGL
 from fontTools.feaLib.builder import addOpenTypeFeaturesFromString
 from fontTools.fontBuilder import FontBuilder
+from fontTools.otlLib.builder import buildStatTable
 from fontTools.misc.roundTools import otRound
 from fontTools.misc.transform import Transform
 from fontTools.pens.boundsPen import BoundsPen
@@ -70,8 +75,16 @@ def canvas_to_font(advance_em: float):
     return (s, 0.0, 0.0, -s, (advance_em / 2 - CANVAS_EM / 2) * UPM, TOP_EM * UPM)
 
 
-def _ps_name(name: str) -> str:
-    return re.sub(r"[^A-Za-z0-9-]", "", _latin(name).replace(" ", "-"))[:60] or "Generated"
+def _ps_part(text: str) -> str:
+    """One half of a PostScript name: printable ASCII letters and digits only (accents folded)."""
+    return re.sub(r"[^A-Za-z0-9]", "", _latin(text))
+
+
+def ps_name(family: str, style: str) -> str:
+    """``Family-Style`` with one hyphen, spaces and anything PostScript forbids dropped, at
+    most 63 characters (the family is shortened first)."""
+    fam, st = _ps_part(family) or "Generated", _ps_part(style) or "Regular"
+    return f"{fam[:max(1, 62 - len(st))]}-{st}"[:63]
 
 
 def _latin(text: str) -> str:
@@ -115,6 +128,9 @@ class FontData:
     win: tuple = (0, 0)
     x_height: int = 0
     cap_height: int = 0
+    underline: tuple = (-100, 50)  # post underlinePosition, underlineThickness (units)
+    strikeout: tuple = (250, 50)  # OS/2 yStrikeoutPosition, yStrikeoutSize (units)
+    caret: tuple = (1, 0)  # hhea caretSlopeRise, caretSlopeRun
 
     def name_of(self, char: str) -> str:
         return glyph_name(char)
@@ -164,10 +180,10 @@ def _name_records(family: str, info: FontInfo, version: str, unique: str, proven
     st = fontinfo.style_names(info)
     fam1 = f"{family} {st['family_suffix']}".strip()
     full = f"{family} {st['typo_style']}"
-    ps = _ps_name(f"{family}-{st['typo_style'].replace(' ', '')}")
+    ps = ps_name(family, st["typo_style"])
     names = {"familyName": fam1, "styleName": st["style"], "fullName": full, "psName": ps,
              "uniqueFontIdentifier": f"{version};{VENDOR};{ps};{unique}", "version": f"Version {version}; {unique}",
-             "copyright": provenance.get("copyright") or f"Generated by {GENERATOR}",
+             "copyright": provenance.get("copyright") or f"Glyphs generated by {GENERATOR}",
              "manufacturer": GENERATOR, "description": provenance.get("description", ""),
              "licenseDescription": provenance.get("license", ""), "licenseInfoURL": provenance.get("license_url", "")}
     if not st["ribbi"]:
@@ -207,12 +223,7 @@ def font_data(outlines: dict, advances: dict, family: str = "DeepVecFont Generat
     # pairs put them 3.5× further from the designer's gaps; docs/measurements.md)
     kern = kern and not info.fixed_pitch
     pairs = kerning.compute(profiles, {c: adv[glyph_name(c)] / UPM for c in order}, UPM) if kern else {}
-    if info.use_typo_metrics:
-        line = (info.typo_ascender, info.typo_descender, info.typo_line_gap)
-    else:
-        line = (info.ascender, info.descender, info.line_gap)
-    # a line gap goes half above and half below (where CSS puts it anyway): hhea's gap stays 0
-    line = (otRound((line[0] + line[2] / 2) * UPM), otRound((line[1] - line[2] / 2) * UPM), 0)
+    line = tuple(otRound(v * UPM) for v in fontinfo.line_metrics(info))
     # win: the source's clipping box, but covering every glyph's ink and at most twice it
     # (fontbakery's bound); USE_TYPO_METRICS leaves the line height to the typo values
     win = (max(ymax, min(otRound(info.win_ascent * UPM), 2 * ymax)),
@@ -223,7 +234,36 @@ def font_data(outlines: dict, advances: dict, family: str = "DeepVecFont Generat
     data = FontData(family, info, order, glyphs, adv, lsb, pairs, version, unique, names, prov, line, win)
     data.x_height = _height(data, "x", info.x_height)
     data.cap_height = _height(data, "H", info.cap_height)
+    data.underline, data.strikeout = _decorations(data)
+    run = otRound(UPM * math.tan(math.radians(-info.italic_angle)))
+    data.caret = (UPM if run else 1, run)
     return data
+
+
+def _stem(data: FontData) -> int:
+    """The generated l's (else I's) ink width in units: a stem, for lines drawn beside the glyphs."""
+    for c in "lI":
+        b = _bounds(data.glyphs[glyph_name(c)]) if glyph_name(c) in data.glyphs else None
+        if b:
+            return max(1, int(b[2] - b[0]))
+    return 80
+
+
+def _decorations(data: FontData) -> tuple:
+    """((underline position, thickness), (strikeout position, size)) in units: the source's,
+    else a line as thick as half a stem (at least 1/40 em), the underline its thickness below
+    the baseline, the strikeout centred on half the x-height."""
+    info = data.info
+    thick = max(UPM // 40, min(UPM // 8, _stem(data) // 2))
+    if info.underline_thickness:
+        under = (otRound(info.underline_position * UPM), max(1, otRound(info.underline_thickness * UPM)))
+    else:
+        under = (-thick - thick // 2, thick)
+    if info.strikeout_size:
+        strike = (otRound(info.strikeout_position * UPM), max(1, otRound(info.strikeout_size * UPM)))
+    else:
+        strike = (otRound(data.x_height / 2 + thick / 2), thick)
+    return under, strike
 
 
 def _height(data: FontData, char: str, known: float | None) -> int:
@@ -246,16 +286,20 @@ def notdef(pen) -> None:
         pen.closePath()
 
 
+def notdef_advance(data: FontData, space: int) -> int:
+    """.notdef's advance: 500 units, or a monospace font's one advance (its cell)."""
+    return space if data.info.fixed_pitch else 500
+
+
 def _setup_tables(fb: FontBuilder, data: FontData, space: int) -> None:
     info = data.info
     order = [".notdef", "space", NBSP] + [glyph_name(c) for c in data.order]
-    blank = space if info.fixed_pitch else 500  # a monospace font's .notdef takes the one advance too
+    blank = notdef_advance(data, space)  # a monospace font's .notdef takes the one advance too
     metrics = {".notdef": (blank, 50), "space": (space, 0), NBSP: (space, 0)}
     metrics.update({n: (data.advances[n], data.lsb[n]) for n in data.advances})
     fb.setupHorizontalMetrics(metrics)
-    rise, run = UPM, otRound(UPM * math.tan(math.radians(-info.italic_angle)))
     fb.setupHorizontalHeader(ascent=data.line[0], descent=data.line[1], lineGap=data.line[2],
-                             caretSlopeRise=rise if run else 1, caretSlopeRun=run)
+                             caretSlopeRise=data.caret[0], caretSlopeRun=data.caret[1])
     fb.setupNameTable(data.names, mac=False)
     italic = info.italic or info.oblique
     fs = (1 if italic else 0) | (1 << 5 if info.bold else 0) | (1 << 7) | (1 << 9 if info.oblique else 0)
@@ -263,9 +307,10 @@ def _setup_tables(fb: FontBuilder, data: FontData, space: int) -> None:
         fs |= 1 << 6
     fb.setupOS2(version=4, sTypoAscender=data.line[0], sTypoDescender=data.line[1], sTypoLineGap=data.line[2],
                 usWinAscent=data.win[0], usWinDescent=data.win[1], sxHeight=data.x_height,
-                sCapHeight=data.cap_height, achVendID=VENDOR, fsType=0, usWeightClass=info.weight_class,
-                usWidthClass=info.width_class, fsSelection=fs, usDefaultChar=0, usBreakChar=32,
-                usMaxContext=2 if data.kerning else 0)
+                sCapHeight=data.cap_height, achVendID=VENDOR, fsType=0, usWeightClass=weight_class(info),
+                usWidthClass=width_class(info), fsSelection=fs, usDefaultChar=0, usBreakChar=32,
+                usMaxContext=2 if data.kerning else 0, yStrikeoutPosition=data.strikeout[0],
+                yStrikeoutSize=data.strikeout[1])
     panose = list(info.panose)
     if info.fixed_pitch:
         panose[0] = panose[0] or 2
@@ -275,10 +320,38 @@ def _setup_tables(fb: FontBuilder, data: FontData, space: int) -> None:
     for k, v in zip(fontinfo.PANOSE_FIELDS, panose):
         setattr(fb.font["OS/2"].panose, k, v)
     fb.setupPost(italicAngle=round(info.italic_angle, 2), isFixedPitch=int(info.fixed_pitch),
-                 underlinePosition=-100, underlineThickness=50)
+                 underlinePosition=data.underline[0], underlineThickness=data.underline[1])
     fb.font["head"].macStyle = (1 if info.bold else 0) | (2 if italic else 0)
     fb.font["head"].fontRevision = float(data.version)
     assert fb.font.getGlyphOrder() == order
+
+
+def weight_class(info: FontInfo) -> int:
+    """usWeightClass within the OpenType range 1–1000."""
+    return int(min(1000, max(1, round(info.weight_class))))
+
+
+def width_class(info: FontInfo) -> int:
+    """usWidthClass within the OpenType range 1–9."""
+    return int(min(9, max(1, round(info.width_class))))
+
+
+def stat_axes(info: FontInfo) -> list:
+    """The STAT axes of a static font (``buildStatTable``'s form): weight, width, italic, one
+    value each; the regular weight, normal width and upright elidable, the upright linked to
+    the italic (value 1), as fontbakery's STAT checks and the OpenType spec ask."""
+    w, wd = weight_class(info), width_class(info)
+    italic = bool(info.italic or info.oblique)
+    wname = fontinfo.weight_name(w)
+    axes = [{"tag": "wght", "name": "Weight",
+             "values": [{"value": w, "name": wname, "flags": 0x2 if w == 400 else 0}]},
+            {"tag": "wdth", "name": "Width",
+             "values": [{"value": fontinfo.WIDTH_PERCENT[wd], "name": fontinfo.width_name(wd) or "Normal",
+                         "flags": 0x2 if wd == 5 else 0}]}]
+    ital = {"value": 1.0, "name": "Italic", "flags": 0} if italic else \
+        {"value": 0.0, "name": "Roman", "flags": 0x2, "linkedValue": 1.0}
+    axes.append({"tag": "ital", "name": "Italic", "values": [ital]})
+    return axes
 
 
 def _finish(fb: FontBuilder, data: FontData) -> None:
@@ -290,6 +363,7 @@ def _finish(fb: FontBuilder, data: FontData) -> None:
     os2.recalcUnicodeRanges(fb.font)
     os2.recalcCodePageRanges(fb.font)
     os2.recalcAvgCharWidth(fb.font)
+    buildStatTable(fb.font, stat_axes(data.info), elidedFallbackName=2, macNames=False)
 
 
 def _builder(data: FontData, ttf: bool) -> FontBuilder:
@@ -309,7 +383,7 @@ def write_otf(path: str, data: FontData) -> str:
     space = space_advance(data)
     fb = _builder(data, ttf=False)
     charstrings = {}
-    pen = T2CharStringPen(500, None)
+    pen = T2CharStringPen(notdef_advance(data, space), None)
     notdef(pen)
     charstrings[".notdef"] = pen.getCharString()
     charstrings["space"] = charstrings[NBSP] = T2CharStringPen(space, None).getCharString()

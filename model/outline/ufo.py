@@ -1,7 +1,8 @@
 """The UFO source of a generated font (ufoLib2), from the same ``otf.FontData`` as the
 binary fonts: every glyph with its advance and code point, contours counter-clockwise
-(PostScript's way, as UFO editors expect), the font info (names, vertical metrics, x-height,
-cap height, weight and width class, italic angle, fsSelection, PANOSE, monospace) and the
+(PostScript's way, as UFO editors expect), the font info (names, vertical metrics and line
+gap, underline, strikeout, x-height, cap height, weight and width class, italic angle and caret,
+fsSelection, PANOSE, monospace, .notdef in the one cell) and the
 kerning as UFO 3 groups (``public.kern1.*`` / ``public.kern2.*``) and class pairs, so an
 editor (FontForge, Glyphs, FontLab, RoboFont) opens the font ready to edit.
 """
@@ -14,7 +15,7 @@ import ufoLib2
 from fontTools.pens.reverseContourPen import ReverseContourPen
 
 from model.outline import fontinfo, kerning
-from model.outline.otf import NBSP, UPM, FontData, glyph_name, notdef
+from model.outline.otf import NBSP, UPM, FontData, glyph_name, notdef, notdef_advance, weight_class, width_class
 
 
 def _info(ufo, data: FontData) -> None:
@@ -37,7 +38,12 @@ def _info(ufo, data: FontData) -> None:
     i.openTypeHheaAscender, i.openTypeHheaDescender, i.openTypeHheaLineGap = data.line
     i.openTypeOS2TypoAscender, i.openTypeOS2TypoDescender, i.openTypeOS2TypoLineGap = data.line
     i.openTypeOS2WinAscent, i.openTypeOS2WinDescent = data.win
-    i.openTypeOS2WeightClass, i.openTypeOS2WidthClass = info.weight_class, info.width_class
+    i.openTypeOS2WeightClass, i.openTypeOS2WidthClass = weight_class(info), width_class(info)
+    i.postscriptUnderlinePosition, i.postscriptUnderlineThickness = data.underline
+    i.openTypeOS2StrikeoutPosition, i.openTypeOS2StrikeoutSize = data.strikeout
+    i.openTypeNamePreferredFamilyName = names.get("typographicFamily")
+    i.openTypeNamePreferredSubfamilyName = names.get("typographicSubfamily")
+    i.openTypeHheaCaretSlopeRise, i.openTypeHheaCaretSlopeRun = data.caret
     i.openTypeOS2Selection = [7]  # USE_TYPO_METRICS (the style bits follow styleMapStyleName)
     i.openTypeOS2VendorID = "DVFS"
     i.openTypeOS2Type = []
@@ -53,7 +59,7 @@ def build_ufo(path: str, data: FontData, space: int) -> str:
     ufo = ufoLib2.Font()
     _info(ufo, data)
     g = ufo.newGlyph(".notdef")
-    g.width = 500
+    g.width = notdef_advance(data, space)  # a monospace font's cell, as in the binary fonts
     notdef(ReverseContourPen(g.getPen()))
     for name, code in (("space", 0x20), (NBSP, 0xA0)):
         g = ufo.newGlyph(name)
