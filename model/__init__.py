@@ -15,6 +15,7 @@ DEFAULT_NEAREST = os.path.join(ASSETS, "nearest_outlines.npz")
 DEFAULT_LETTER_BANK = os.path.join(ASSETS, "letter_bank.npz")
 DEFAULT_ANALOGY = os.path.join(ASSETS, "analogy.pt")
 DEFAULT_LETTER_TURNING = os.path.join(ASSETS, "letter_turning.npz")
+DEFAULT_LICENCES = os.path.join(ASSETS, "font_licences.json")
 EXAMPLES_DIR = os.path.join(ASSETS, "examples")
 
 

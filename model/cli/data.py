@@ -55,7 +55,8 @@ def main(argv=None) -> int:
         if a.cmd == "build":
             print(_build(a))
         elif a.cmd == "stats":
-            print(format_summary(load_index(a.dir)["summary"]))
+            index = load_index(a.dir)
+            print(format_summary(index["summary"], index.get("fonts")))
         else:
             s = export_svg(a.font, a.out, a.face, a.max_commands)
             print(f"wrote {len(s['glyphs'])} glyphs of {s['source']['full_name']} to {a.out}")

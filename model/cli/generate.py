@@ -9,8 +9,16 @@ exported as installable fonts.
     python -m model.generate interpolate --a FONT --b FONT [--t 0.5] --out DIR
     python -m model.generate random [--seed N] [--temperature T] --out DIR
     common: [--checkpoint assets/deepvecfont.pt] [--style-map assets/style_map.npz]
-            [--samples 20] [--no-refine] [--no-letter-check] [--name FAMILY] [--seed N]
+            [--samples 20] [--no-refine] [--no-letter-check] [--family FAMILY] [--seed N]
             [--sources model,nearest,trace] [--k-nearest 1] [--compactness 0.005]
+            [--licences ofl|any]
+
+``--family`` (``--name`` is the same) names the font: letters, digits and spaces, at most 31
+characters; by default "<reference family> DVF", "Drawn <code> DVF" for SVG references,
+"DejaVu Sans x Serif 50" for an interpolation, "Random 7" for a random draw
+(``model.synthesis.fontmeta``). ``--licences``: "ofl" (the default) lends glyphs only from fonts
+whose licence lets the result ship under the OFL-1.1; "any" from every font, the font's licence
+then the strictest one used (``docs/licences.md``).
 
 FONT in ``interpolate`` is a font's name on the style map or a font file. Every command
 writes the output contract's folder (``docs/glyph-canvas.md``): ``svg/`` (refined glyphs),
@@ -26,11 +34,13 @@ This module is the argument parser only: the design comes from
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 import torch
 
 from model import DEFAULT_CHECKPOINT, DEFAULT_NEAREST, DEFAULT_STYLE_MAP, cpu_threads
+from model.data.licences import DEFAULT_POLICY, POLICIES
 from model.outline.files import MAX_FONT_BYTES, regular_file
 from model.outline.glyph import GlyphError
 from model.outline.svg import DEFAULT_MAX_BYTES
@@ -39,10 +49,22 @@ from model.synthesis.fitting import MAX_STEPS as MAX_FIT_STEPS, STEPS as FIT_STE
 from model.synthesis.latent import RANDOM_TEMPERATURE
 from model.synthesis.pipeline import design, make_font
 from model.synthesis.limits import check_generation, check_int, check_range, check_temperature
-from model.synthesis.output import check_out
+from model.synthesis import fontmeta
+from model.synthesis.output import check_out, font_warnings
 from model.synthesis.pool import COMPACTNESS, DEFAULT_SOURCES, check_source_names
 from model.synthesis.references import check_chars
 from model.synthesis.studio import Studio
+
+
+NEAREST_KEYS = {"types", "glyph_commands", "rows", "names", "char_commands"}
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line (``error: …``), exit code 2, no usage block."""
+
+    def error(self, message):
+        print(f"error: {' '.join(message.split())}", file=sys.stderr)
+        sys.exit(2)
 
 
 def _common(sp):
@@ -56,7 +78,11 @@ def _common(sp):
                          "structure (a Q's tail, an i's dot, a J in one piece)")
     sp.add_argument("--regenerate-references", action="store_true",
                     help="draw the reference glyphs with the model too, instead of keeping them as given")
-    sp.add_argument("--name", default=None, help="family name of the OpenType font")
+    sp.add_argument("--family", "--name", dest="family", default=None,
+                    help="family name of the fonts (letters, digits and spaces, at most 31 characters)")
+    sp.add_argument("--licences", default=DEFAULT_POLICY, choices=POLICIES,
+                    help="ofl: borrow glyphs only from fonts whose licence lets the result ship under the OFL-1.1 "
+                         "(default); any: from every font, the result under the strictest licence used")
     sp.add_argument("--seed", type=int, default=0)
     sp.add_argument("--seq-temperature", type=float, default=0.6)
     sp.add_argument("--sources", default=",".join(DEFAULT_SOURCES),
@@ -69,8 +95,8 @@ def _common(sp):
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m model.generate", description=__doc__.split("\n\n")[0])
-    sub = p.add_subparsers(dest="cmd", required=True)
+    p = _Parser(prog="python -m model.generate", description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="cmd", required=True, parser_class=_Parser)
     f = sub.add_parser("few-shot", help="from reference glyphs")
     f.add_argument("--font")
     f.add_argument("--svg", nargs="+")
@@ -98,11 +124,28 @@ def parser() -> argparse.ArgumentParser:
     return p
 
 
+def check_nearest(path: str) -> None:
+    """``--nearest`` names a nearest-outline asset (``model.data.nearest``): a regular .npz
+    holding its arrays. GlyphError("options") otherwise (the file is not read further here)."""
+    import numpy as np
+
+    regular_file(path, "--nearest")
+    try:
+        with np.load(path, allow_pickle=False) as f:
+            keys = set(f.files)
+    except Exception as e:  # zipfile, numpy: not an .npz
+        raise GlyphError("options", f"--nearest {path}: not a nearest-outline asset ({type(e).__name__})") from None
+    if not NEAREST_KEYS <= keys or not ({"coords_zz", "coords_xy", "coords"} & keys):
+        raise GlyphError("options", f"--nearest {path}: not a nearest-outline asset (it lacks "
+                                    f"{', '.join(sorted(NEAREST_KEYS - keys)) or 'its coordinates'})")
+
+
 def check(a) -> None:
     """Everything that can be judged without the model, before it loads: the output folder,
-    every number, the reference characters and the files named."""
+    every number, the family name, the reference characters and the files named."""
     check_out(a.out)
-    check_generation(a.samples, a.seq_temperature, a.k_nearest, a.compactness, a.seed, a.name)
+    a.family = fontmeta.check_family(a.family)
+    check_generation(a.samples, a.seq_temperature, a.k_nearest, a.compactness, a.seed, a.family)
     check_int(a.fit_steps, "--fit-steps", 0, MAX_FIT_STEPS)
     check_source_names(a.sources)
     if a.cmd == "few-shot":
@@ -125,22 +168,51 @@ def check(a) -> None:
     for flag, path in (("--checkpoint", a.checkpoint), ("--style-map", a.style_map)):
         if path:
             regular_file(path, flag)
+    if a.nearest and (a.nearest != DEFAULT_NEAREST or os.path.exists(a.nearest)):
+        check_nearest(a.nearest)
+
+
+def _shown(font: str) -> str:
+    """An interpolation input as its family names it: a font file's full name, else the name given."""
+    if font and os.path.isfile(font):
+        from model.outline.fonts import open_font
+
+        try:
+            return open_font(font)[0].metadata.get("full_name") or os.path.basename(font)
+        except GlyphError:
+            return os.path.splitext(os.path.basename(font))[0]
+    return font or ""
+
+
+def default_family(a, d) -> str:
+    """The family a command's font takes when ``--family`` is not given (``fontmeta``)."""
+    if a.cmd == "interpolate":
+        return fontmeta.interpolation_family(_shown(a.a), _shown(a.b), a.t)
+    if a.cmd == "random":
+        return fontmeta.random_family(a.seed, a.temperature)
+    return d.name
 
 
 def main(argv=None):
     a = parser().parse_args(argv)
+    logged = []
     try:
         check(a)
         torch.set_num_threads(cpu_threads())
-        studio = Studio(a.checkpoint, a.style_map, nearest=a.nearest)
-        d = design(studio, a.cmd, font=a.font, svg=a.svg, chars=a.chars, a=a.a, b=a.b, t=a.t, seed=a.seed,
-                   temperature=a.temperature, fit_steps=a.fit_steps, svg_scale=a.svg_scale, svg_shift=a.svg_shift)
-        res = make_font(studio, d, samples=a.samples, refine=not a.no_refine, seed=a.seed,
-                        temperature=a.seq_temperature, sources=[s.strip() for s in a.sources.split(",") if s.strip()],
-                        k_nearest=a.k_nearest, compactness=a.compactness,
-                        keep_references=not a.regenerate_references, check_letters=not a.no_letter_check)
-        studio.write(res, a.out, a.name or d.name, d.extra)
-    except (GlyphError, FileNotFoundError) as e:
+        with font_warnings(logged):  # fontTools' warnings on a damaged reference go into the notes
+            studio = Studio(a.checkpoint, a.style_map, nearest=a.nearest)
+            d = design(studio, a.cmd, font=a.font, svg=a.svg, chars=a.chars, a=a.a, b=a.b, t=a.t, seed=a.seed,
+                       temperature=a.temperature, fit_steps=a.fit_steps, svg_scale=a.svg_scale,
+                       svg_shift=a.svg_shift)
+            res = make_font(studio, d, samples=a.samples, refine=not a.no_refine, seed=a.seed,
+                            temperature=a.seq_temperature,
+                            sources=[s.strip() for s in a.sources.split(",") if s.strip()],
+                            k_nearest=a.k_nearest, compactness=a.compactness,
+                            keep_references=not a.regenerate_references, check_letters=not a.no_letter_check)
+        res.notes += [f"fontTools: {m}" for m in logged]
+        res.licence_policy = a.licences
+        studio.write(res, a.out, a.family or default_family(a, d), d.extra)
+    except (GlyphError, OSError) as e:
         print(f"error: {' '.join(str(e).split())}", file=sys.stderr)
         return 2
     print(f"wrote {a.out}: {len(res.final)} glyphs, font.otf ({res.seconds['total']:.1f} s)")

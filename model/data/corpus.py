@@ -34,9 +34,10 @@ from collections import Counter
 import numpy as np
 from tqdm import tqdm
 
-from model.data import twins
+from model.data import licences, twins
 from model.data.dataset import SHARD_FONTS
 from model.outline.charset import FULL, LETTERS, check_charset, glyph_name, svg_filename
+from model.outline.fontinfo import name_text
 from model.outline.fonts import FONT_EXTENSIONS, open_font, sniff_format
 from model.outline.glyph import (CURVE, DEFAULT_MAX_COMMANDS, END, GlyphError, GlyphTensor, command_count,
                                  encode, path_data, render, svg_document)
@@ -170,10 +171,22 @@ def _advances(face, chars: str, present: np.ndarray) -> np.ndarray:
     return np.array([face.advance(c) if ok else 0.0 for c, ok in zip(chars, present)], np.float32)
 
 
+def licence_fields(face) -> dict:
+    """What a face says of its copyright and licence, whole and unescaped: name IDs 0, 13 and
+    14 of an OpenType face, a Type 1 face's Notice and Copyright."""
+    font = getattr(face, "_font", None)
+    if font is not None:
+        return {"copyright": name_text(font, 0), "license_text": licences.cut(name_text(font, 13)),
+                "license_url": name_text(font, 14)}
+    notice = licences.clean(face.metadata.get("license") or "")
+    return {"copyright": notice if "copyright" in notice.lower() or "(c)" in notice.lower() else "",
+            "license_text": notice, "license_url": ""}
+
+
 def _kept(face, path: str, tensors, present, chars: str) -> dict:
     refs = [path_data(tensors[chars.index(c)]) for c in twins.TWIN_CHARS]
     return {
-        "status": "kept", "path": path, "face": face.index, "meta": face.metadata,
+        "status": "kept", "path": path, "face": face.index, "meta": {**face.metadata, **licence_fields(face)},
         "types": np.stack([t.types for t in tensors]),
         "args": np.stack([t.args for t in tensors]),
         "pos": np.stack([t.pos for t in tensors]),
@@ -339,8 +352,11 @@ def _write_splits(out, splits, origins, image_size, pool, progress):
             for j, r in enumerate(chunk):
                 meta = dict(r["meta"])
                 meta.update(origins.get(r["path"], {"source": "other"}))
-                if meta.get("source") == "fontsource" and meta.get("attribution"):
-                    meta["copyright"] = meta.pop("attribution")
+                if meta.get("source") == "fontsource" and meta.get("attribution") and not meta.get("copyright"):
+                    meta["copyright"] = meta["attribution"]
+                e = licences.entry_from_meta(meta)
+                meta.update(license_class=e["class"], license_origin=e["origin"], copyright=e["copyright"],
+                            license_url=e["url"])
                 meta.update(split=split, row=s0 + j, shard=os.path.relpath(shard_dir, out),
                             shard_row=j, lengths=r["lengths"].tolist(), hash=r["hash"],
                             missing="".join(c for c, ok in zip(r["chars"], r["present"]) if not ok))
@@ -384,6 +400,7 @@ def build(folders, out: str, max_commands: int = DEFAULT_MAX_COMMANDS, image_siz
                                        if origins.get(r["path"], {}).get("source", "other") == s})
                                for s in {origins.get(r["path"], {}).get("source", "other") for r in kept}},
         "coverage": coverage(kept, chars), "twins": twin_report,
+        "licences": dict(Counter(e["license_class"] for e in entries)),
         "seconds": round(time.time() - t0, 1), "files_by_format": dict(by_format),
         "files_per_second_by_format": {k: round(by_format[k] / max(seconds[k], 1e-9), 2) for k in by_format},
         "drop_examples": examples,
@@ -442,8 +459,15 @@ def _argument_stats(items) -> dict:
 # ------------------------------------------------------------------------ reporting
 
 
-def format_summary(s: dict) -> str:
-    """The build summary as the lines ``python -m model.data stats`` prints."""
+def licence_counts(fonts: list) -> dict:
+    """Fonts per licence class (``model.data.licences``) of an index's font entries (classified
+    here where an index made before the classes holds none)."""
+    return dict(Counter(f.get("license_class") or licences.entry_from_meta(f)["class"] for f in fonts))
+
+
+def format_summary(s: dict, fonts: list | None = None) -> str:
+    """The build summary as the lines ``python -m model.data stats`` prints (``fonts``: the
+    index's font entries, for the licence counts of an index made before they were summed)."""
     lines = [
         f"scanned   {s['scanned_files']} files, {s['scanned_faces']} faces",
         f"kept      {s['kept']}  (train {s['train']} fonts / {s.get('train_families', '?')} families, "
@@ -461,6 +485,10 @@ def format_summary(s: dict) -> str:
         if extra:
             lines.append("coverage  " + " ".join(f"{c}:{100 * v:.0f}%" for c, v in extra.items())
                          + f"  (letters 100%, {len(cov)} characters)")
+    counts = s.get("licences") or (licence_counts(fonts) if fonts else None)
+    if counts:
+        lines.append("licences  " + ", ".join(f"{k} {counts[k]}" for k in licences.CLASSES if counts.get(k)) +
+                     f"  (borrowed by default: {', '.join(sorted(licences.OFL_COMPATIBLE))})")
     if s.get("twins"):
         t = s["twins"]
         lines.append(f"twins     {t['twin_pairs']} pairs within L1 {t['threshold_l1']} "

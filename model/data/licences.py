@@ -179,9 +179,26 @@ def reserved_names(*texts: str) -> list:
                 name = name.strip(" ,.;")
                 if name and len(name) <= 40 and name.lower() not in ("none", "n/a"):
                     found.append(name)
-        if re.search(r"bitstream vera|vera licen[cs]e", t, re.I) and re.search(r"renamed", t, re.I):
-            found += ["Bitstream", "Vera"]
+        # the Vera licence's and its kin's (Arev) own condition: "renamed to names not containing
+        # either the words "Bitstream" or the word "Vera""
+        for m in re.finditer(r"renamed\s+to\s+names\s+not\s+containing(.+?)(?:\.\s|\.$|$)", t, re.I | re.S):
+            found += [n.strip() for n in re.findall(r"[\"“”]([^\"“”]{1,40})[\"“”]", m.group(1))]
     return list(dict.fromkeys(found))
+
+
+def copyright_lines(text: str) -> str:
+    """The copyright statements of a licence text ("Copyright (c) 2003 by Bitstream, Inc. All
+    Rights Reserved."), each to its sentence's end, or "" where it holds none."""
+    found = []
+    for m in re.finditer(r"(?:copyright|\(c\)|©)[^\n]*", clean(text), re.I):
+        line = " ".join(m.group(0).split())
+        end = re.search(r"all rights reserved\.?", line, re.I)
+        line = line[:end.end()] if end else cut(line, 300)
+        if len(line) > 12 and re.search(r"\d{4}", line) and line not in found:
+            found.append(line)
+        if len(found) >= 4:
+            break
+    return " ".join(found)
 
 
 # ------------------------------------------------------------------ Debian copyright files
@@ -265,6 +282,8 @@ def entry(license_text: str = "", url: str = "", copyright: str = "", licence_id
             cls, origin = found, f"Debian copyright file of {package}"
             text = text or clean(deb["text"])
             cr = cr or clean(deb["copyright"])
+    if not cr:  # many fonts put their copyright in the licence record only
+        cr = copyright_lines(text)
     cls = cls or "unknown"
     if cls == "unknown":
         origin = "nothing the font or its package says"

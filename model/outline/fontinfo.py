@@ -211,7 +211,7 @@ def _fixed_advance(font, best, upm):
     return adv.pop() / upm if len(names) >= 20 and len(adv) == 1 else None
 
 
-def _name_text(font, *ids) -> str:
+def name_text(font, *ids) -> str:
     """The first non-empty name record among ``ids``, whole (Windows English first), its
     PostScript-style escapes decoded."""
     from model.data.licences import clean
@@ -328,10 +328,10 @@ def from_ttfont(font, best_cmap: dict | None = None, names: dict | None = None) 
     hhea = font["hhea"] if "hhea" in font else None
     post = font["post"] if "post" in font else None
     names = names or {}
-    info = replace(DEFAULT, family=names.get("family", "") or _name_text(font, 16, 1),
-                   style=names.get("style", "") or _name_text(font, 17, 2),
-                   copyright=_name_text(font, 0), license=_name_text(font, 13) or names.get("license", ""),
-                   license_url=_name_text(font, 14) or names.get("license_url", ""),
+    info = replace(DEFAULT, family=names.get("family", "") or name_text(font, 16, 1),
+                   style=names.get("style", "") or name_text(font, 17, 2),
+                   copyright=name_text(font, 0), license=name_text(font, 13) or names.get("license", ""),
+                   license_url=name_text(font, 14) or names.get("license_url", ""),
                    source="the reference font's own metrics", notes=[])
     if hhea is not None:
         info.ascender, info.descender, info.line_gap = (_em(hhea.ascent, upm), _em(hhea.descent, upm),

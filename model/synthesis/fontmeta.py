@@ -1,6 +1,7 @@
 """What a generated font says of itself, chosen once per result: its metrics and style
 (``font_info``), a monospace design's one advance (``fit_monospace``), its family name
-(``family_name``) and where its glyphs came from (``provenance``).
+(``family_name``, ``interpolation_family``, ``random_family``, ``check_family``) and where its
+glyphs came from and what licence the whole font is under (``provenance``, ``docs/licences.md``).
 
 - **Metrics**: references read from a font file carry that font's own
   (``model.outline.fontinfo.from_ttfont``); SVG references, interpolations and random draws
@@ -9,28 +10,47 @@
 - **Monospace**: a monospace source gives every glyph its one advance (scaled like the other
   advances when the references' size differs) and ink wider than 96 % of it is condensed
   about the glyph's centre, in the result itself, so svg/, the fonts and the app agree.
-- **Provenance**: the references (and, when they are kept as given, their font's licence),
-  the existing fonts whose glyphs won a character (pool source "nearest") with their
-  licences, and a note for the person when a licence asks for its notice to travel with
-  the glyphs (every licence but public-domain dedications does).
+- **Names**: a family a person can type, that fontconfig and CSS take without escaping
+  (letters, digits and spaces: ``-``, ``:``, ``,`` and ``=`` are fontconfig pattern syntax) and
+  that fits Windows' 31 characters; by default unique to the input and meaningful — a few-shot
+  font "<the reference's family> DVF" (its width, weight and slope go into the style names),
+  SVG references "Drawn <4 hex of their outlines> DVF", an interpolation "DejaVu Sans x Serif 50"
+  (the shared first word said once; t in percent), a random draw "Random 7" ("Random 7 T120"
+  at another temperature). A name the reference's licence reserves (an OFL Reserved Font Name,
+  Bitstream and Vera under the Vera licence) is never used: "Studio <4 hex> DVF" instead.
+- **Provenance**: per glyph the font it came from — the reference font for the references
+  kept as given, a training font for a glyph of the pool source "nearest", else the model —
+  and each font's licence entry (``model.data.licences``: taken from ``entries``, a dict full
+  name → entry the pipeline passes in, else from ``Result.licences``). Name ID 0 lists the
+  copyright of every font a glyph came from and the generator line; IDs 13/14 the licence the
+  whole font can be shipped under (``licences.output_licence``; the model's glyphs bind
+  nothing, so a font of generated glyphs alone is OFL-1.1); PROVENANCE.txt all of it glyph by
+  glyph with each font's whole copyright and licence; a note for the person when a licence
+  asks for its notice to travel with the glyphs (every licence but public-domain dedications
+  does), when a glyph's licence is outside the policy, or when no licence covers the font.
 """
 from __future__ import annotations
 
+import hashlib
+import re
 from dataclasses import replace
 
 from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.transformPen import TransformPen
 
+from model.data import licences as L
 from model.outline import fontinfo
 from model.outline.fontinfo import FontInfo
-from model.outline.glyph import CANVAS_EM, OutlinePen, draw_outline
+from model.outline.glyph import CANVAS_EM, GlyphError, OutlinePen, draw_outline, path_data
 
 NEIGHBOURS = 5
 FIT = 0.96  # a monospace glyph's ink may fill this much of its cell
 GENERATOR = "DeepVecFont studio (dual-modality vector font synthesis)"
-NO_NOTICE = ("public domain", "cc0", "unlicense")
-OFL_URL = "https://openfontlicense.org"
+OFL_URL = L.URLS["OFL"]
 LICENCE_NOTE = "licence: "  # how a licence notice starts among a result's notes
+MAX_FAMILY = 31  # Windows' limit on name ID 1 (fontbakery's name/family_and_style_max_length)
+DEFAULT_BUDGET = 24  # a default family leaves room in ID 1 for a style word such as " SemiBold"
+SUFFIX = "DVF"
 
 
 def font_info(style_map, z, refs, ranking=None) -> FontInfo:
@@ -42,11 +62,103 @@ def font_info(style_map, z, refs, ranking=None) -> FontInfo:
     return info or replace(fontinfo.DEFAULT, notes=[])
 
 
+def safe_family(text: str) -> str:
+    """``text`` with every character but letters, digits and spaces turned into a space, the
+    spaces collapsed: a family fontconfig and CSS take without escaping."""
+    return " ".join("".join(ch if ch.isalnum() else " " for ch in (text or "")).split())
+
+
+def check_family(name: str | None, flag: str = "--family") -> str | None:
+    """A family a person chose, as given when it is one (letters, digits and spaces, 1 to 31
+    characters), GlyphError("options") saying why otherwise; None stays None (the default)."""
+    if name is None:
+        return None
+    if not name.strip():
+        raise GlyphError("options", f"{flag} is empty: give a family name, e.g. {flag} \"My Sans\"")
+    bad = sorted({ch for ch in name if not (ch.isalnum() or ch == " ")})
+    if bad:
+        raise GlyphError("options", f"{flag} {name!r}: only letters, digits and spaces ({' '.join(bad)} are "
+                                    "fontconfig pattern syntax or need escaping in CSS)")
+    if len(name.strip()) > MAX_FAMILY:
+        raise GlyphError("options", f"{flag}: at most {MAX_FAMILY} characters (Windows cuts longer family "
+                                    f"names), not {len(name.strip())}")
+    return " ".join(name.split())
+
+
+def _code(*parts) -> str:
+    """4 hex digits that tell inputs apart."""
+    return hashlib.sha1("\x1f".join(str(p) for p in parts).encode()).hexdigest()[:4].upper()
+
+
+def _fit(base: str, budget: int = DEFAULT_BUDGET, tail: str = "") -> str:
+    """``base`` plus ``tail`` within ``budget`` characters: words dropped from the end of ``base``."""
+    words = base.split()
+    while len(words) > 1 and len(" ".join(words + ([tail] if tail else []))) > budget:
+        words.pop()
+    out = " ".join(words + ([tail] if tail else []))
+    return out if len(out) <= budget else out[:budget].rstrip()
+
+
+def _reserved(info: FontInfo | None) -> list:
+    if info is None:
+        return []
+    return L.reserved_names(info.copyright, info.license)
+
+
 def family_name(refs, info: FontInfo) -> str:
-    """A few-shot font's family: its reference font's family (not its full name: the style
-    words follow the weight and slope) plus " DVF"; SVG references: "SVG references DVF"."""
-    base = (info.family if refs is not None and getattr(refs, "info", None) is not None else "") or refs.source
-    return f"{base} DVF"
+    """A few-shot font's family: its reference font's family without the width, weight and
+    slope words (its style names say them) plus " DVF"; SVG references "Drawn <code> DVF"; a
+    family the reference's licence reserves "Studio <code> DVF" (the module docstring)."""
+    from_font = refs is not None and getattr(refs, "info", None) is not None
+    if not from_font:
+        outlines = getattr(refs, "outlines", {}) or {}
+        return f"Drawn {_code(*(f'{c}:{path_data(outlines[c])}' for c in sorted(outlines)))} {SUFFIX}"
+    base = safe_family(fontinfo.strip_style_words(info.family or refs.source))
+    low = base.lower()
+    if not base or any(r.lower() in low for r in _reserved(info)):
+        return f"Studio {_code(info.family, refs.source)} {SUFFIX}"
+    return _fit(base, DEFAULT_BUDGET, SUFFIX)
+
+
+def _display(name: str) -> str:
+    """A font's full name as an interpolation's family says it: "Regular" and "Book" dropped."""
+    words = [w for w in safe_family(name).split() if w.lower() not in ("regular", "book", "normal", "roman")]
+    return " ".join(words) or safe_family(name)
+
+
+def interpolation_family(a: str, b: str, t: float) -> str:
+    """"DejaVu Sans x Serif 50" for t = 0.5 between DejaVu Sans and DejaVu Serif: both fonts'
+    names, the first words they share said once, t in percent; shortened with a code of the
+    inputs where that is over the budget."""
+    na, nb = _display(a).split(), _display(b).split()
+    shared = 0
+    while shared < min(len(na), len(nb)) - 1 and na[shared].lower() == nb[shared].lower():
+        shared += 1
+    pct = f"{round(100 * float(t))}"
+    name = " ".join(na + ["x"] + nb[shared:] + [pct])
+    if len(name) <= DEFAULT_BUDGET:
+        return name
+    code = _code(a, b, t)
+    left = _fit(" ".join(na), 9)
+    right = _fit(" ".join(nb[shared:] or nb), 8)
+    return f"{left} x {right} {pct} {code}"[:DEFAULT_BUDGET].rstrip()
+
+
+def random_family(seed: int, temperature: float, default: float | None = None) -> str:
+    """"Random 7" (or "Random 7 T120" where the temperature is not the default one)."""
+    from model.synthesis.latent import RANDOM_TEMPERATURE
+
+    default = RANDOM_TEMPERATURE if default is None else default
+    name = f"Random {int(seed)}"
+    if abs(float(temperature) - float(default)) > 1e-9:
+        name += f" T{round(100 * float(temperature))}"
+    return name
+
+
+def font_family(name: str) -> str:
+    """The family a font is written under: ``name`` made safe (``safe_family``), within 31
+    characters; "Generated" where nothing is left."""
+    return _fit(safe_family(name), MAX_FAMILY) or "Generated"
 
 
 def _fitted(outline, k: float, dx: float):
@@ -89,66 +201,183 @@ def fit_monospace(final: dict, advances: dict, info: FontInfo, kept=()) -> list:
     return changed
 
 
+def _flat(text: str) -> str:
+    return " ".join((text or "").split())
+
+
 def _short(text: str, n: int) -> str:
-    """A licence text on one line, at most ``n`` characters."""
-    flat = " ".join((text or "").split())
-    return flat if len(flat) <= n else flat[:n - 1].rstrip() + "…"
+    """A licence text on one line, at most ``n`` characters, cut at a word's end."""
+    flat = _flat(text)
+    if len(flat) <= n:
+        return flat
+    return flat[:n - 1].rsplit(" ", 1)[0].rstrip(" ,;") + "…"
 
 
-def _asks_notice(license_text: str) -> bool:
-    """Whether a licence asks for its notice to travel: any licence text, unless it only
-    dedicates the work to the public domain (no copyright held)."""
-    low = (license_text or "").lower()
-    if not low.strip():
-        return False
-    held = "copyright" in low or "(c)" in low or "©" in low or "licen" in low
-    return held or not any(k in low for k in NO_NOTICE)
+def _asks_notice(entry: dict) -> bool:
+    """Whether a licence asks for its notice to travel: every licence but a public-domain
+    dedication (no copyright held)."""
+    return entry["class"] != "public-domain"
 
 
-def licences(style_map, pool: dict) -> dict:
-    """full name → licence of every training font that lent a candidate to ``pool``."""
+def licences(style_map, pool: dict, asset=None) -> dict:
+    """full name → licence entry (``model.data.licences``) of every training font that lent a
+    candidate to ``pool``: the licence asset's (``asset``, else the one shipped for this style
+    map, ``model.data.licence_asset``) where it knows the font, else classified from the style
+    map's own licence text."""
     lent = {x.detail for cands in pool.values() for x in cands if x.source == "nearest"}
     if style_map is None or not lent:
         return {}
-    return {m["full_name"]: m.get("license") or "" for m in style_map.meta if m["full_name"] in lent}
+    if asset is None:
+        from model.data.licence_asset import for_style_map
+
+        asset = for_style_map(style_map)
+    out = {}
+    for m in style_map.meta:
+        if m["full_name"] in lent:
+            known = asset.get(m["full_name"]) if asset is not None else None
+            out[m["full_name"]] = known or _from_style_map(m.get("license") or "")
+    return out
 
 
-def provenance(res) -> dict:
-    """{"description", "license", "license_url", "borrowed": [{font, license, chars}],
-    "notes"} for the font's name table, the zip's PROVENANCE.txt and the person."""
-    refs, licences = res.refs, res.licences
-    borrowed = {}
-    for c, i in res.choice.items():
-        cand = res.pool.get(c, [])[i] if i is not None and i < len(res.pool.get(c, [])) else None
-        if cand is not None and cand.source == "nearest" and res.final.get(c):
-            borrowed.setdefault(cand.detail, []).append(c)
-    rows = [{"font": f, "license": _short(licences.get(f, ""), 500), "chars": "".join(cs)} for f, cs in borrowed.items()]
-    kept = [c for c in getattr(res, "kept", [])]
-    ref_info = getattr(refs, "info", None) if refs is not None else None
+STYLE_MAP_TEXT = 120  # characters of a licence text a style map keeps (``model.data.style_map_build``)
+
+
+def _from_style_map(text: str) -> dict:
+    """The entry of a style map's (cut) licence text: classified, the cut word dropped and said."""
+    e = L.as_entry(text)
+    if len(text) >= STYLE_MAP_TEXT:
+        e["license"] = L.clean(text).rsplit(None, 1)[0] + " […] (the style map keeps the first 120 characters; "\
+            "the licence asset assets/font_licences.json holds the whole text)"
+        e["copyright"] = e["copyright"] if e["copyright"].endswith(".") else ""
+    return e
+
+
+def reference_entry(refs) -> dict | None:
+    """The licence entry of the references' font (None for SVG references: the person's own)."""
+    info = getattr(refs, "info", None) if refs is not None else None
+    if info is None:
+        return None
+    return L.entry(info.license, info.license_url, info.copyright)
+
+
+def _glyph_sources(res) -> dict:
+    """char → ("reference" | "nearest" | "generated", font name or "") of the glyphs the font holds."""
+    out = {}
+    kept = set(getattr(res, "kept", []) or [])
+    for c in res.chars:
+        if not res.final.get(c):
+            continue
+        i = res.choice.get(c)
+        cands = res.pool.get(c, [])
+        cand = cands[i] if i is not None and i < len(cands) else None
+        if c in kept:
+            out[c] = ("reference", res.refs.source if res.refs is not None else "")
+        elif cand is not None and cand.source == "nearest":
+            out[c] = ("nearest", cand.detail)
+        else:
+            out[c] = ("generated", "")
+    return out
+
+
+def provenance(res, entries: dict | None = None, policy=None) -> dict:
+    """What the font says of where its glyphs came from (the module docstring): {"description",
+    "copyright" (ID 0), "license" (ID 13), "license_url" (ID 14), "license_name",
+    "license_class", "license_problems", "references", "borrowed": [{font, class, license_name,
+    license, copyright, url, origin, chars, allowed}], "glyphs": {char: font or "generated"},
+    "notes"}. ``entries``: full name → licence entry (or licence text) of the fonts glyphs may
+    come from (default: ``res.licences``); ``policy``: the licence policy the glyphs were lent
+    under (``licences.allowed``; default: ``res.licence_policy`` where set, else "ofl"), for the notes."""
+    policy = policy or getattr(res, "licence_policy", None) or L.DEFAULT_POLICY
+    refs = res.refs
+    known = dict(getattr(res, "licences", None) or {})
+    known.update(entries or {})
+    sources = _glyph_sources(res)
+    ref_entry = reference_entry(refs)
     src = refs.source if refs is not None else ""
+    borrowed = {}
+    for c, (kind, font) in sources.items():
+        if kind == "nearest":
+            borrowed.setdefault(font, []).append(c)
+    rows = []
+    for font, cs in borrowed.items():
+        e = L.as_entry(known.get(font, ""))
+        rows.append({"font": font, "class": e["class"], "license_name": e["name"], "license": e["license"],
+                     "copyright": e["copyright"], "url": e["url"], "origin": e.get("origin", ""),
+                     "chars": "".join(cs), "allowed": L.allowed(e, policy)})
+    kept = [c for c, (kind, _) in sources.items() if kind == "reference"]
+    parts = [{"class": L.GENERATED}] if any(k == "generated" for k, _ in sources.values()) else []
+    if kept and ref_entry is not None:
+        parts.append(ref_entry)
+    parts += [{"class": r["class"], "license": r["license"], "url": r["url"]} for r in rows]
+    out = L.output_licence(parts)
+    lines = []
+    if kept and ref_entry is not None:
+        lines.append(_flat(ref_entry["copyright"]) or f"{src}: copyright not stated")
+    for r in rows:
+        lines.append(_flat(r["copyright"]) or f"{r['font']}: copyright not stated")
+    lines = list(dict.fromkeys(x.rstrip(" ;") for x in lines))
+    lines.append(f"Glyphs generated by {GENERATOR}")
+    copyright = "; ".join(lines)
     desc = f"Generated by {GENERATOR}"
     desc += f" from the references {''.join(refs.chars)} of {src}." if refs is not None else "."
-    parts = []
-    if kept and ref_info is not None and ref_info.license:
-        parts.append(f"The glyphs {''.join(kept)} are {src}'s own: {_short(ref_info.license, 300)}")
-    for r in rows:
-        parts.append(f"The glyphs {r['chars']} are adapted from {r['font']} ({_short(r['license'], 200) or 'licence unknown'})")
-    license_text = " ".join(parts) or "The glyphs were generated; no glyph of an existing font is included."
     notes = []
     for r in rows:
-        if _asks_notice(r["license"]):
-            notes.append(f"{LICENCE_NOTE}{r['chars']} come from {r['font']}, whose licence ({_short(r['license'], 80)}) "
-                         f"asks that its notice go with the glyphs; it is in the font's licence record and "
+        if _asks_notice(r):
+            notes.append(f"{LICENCE_NOTE}{r['chars']} come from {r['font']}, whose licence ({r['license_name']}) "
+                         f"asks that its notice go with the glyphs; it is in the font's copyright record and "
                          f"PROVENANCE.txt")
-    url = OFL_URL if any("ofl" in r["license"].lower() or "open font license" in r["license"].lower()
-                         for r in rows) else ""
-    return {"description": desc, "license": license_text, "license_url": url, "borrowed": rows, "notes": notes}
+        if not r["allowed"]:
+            notes.append(f"{LICENCE_NOTE}{r['chars']} come from {r['font']} under {r['license_name']}, which the "
+                         f"licence policy '{policy}' does not allow")
+    if out.cls == "none":
+        notes.append(f"{LICENCE_NOTE}{out.text}")
+    elif out.cls != "OFL":
+        notes.append(f"{LICENCE_NOTE}the font as a whole is under the {out.name} (its strictest part), not the OFL")
+    references = None
+    if refs is not None:
+        references = {"source": src, "chars": "".join(refs.chars), "kept": "".join(kept),
+                      "license_class": ref_entry["class"] if ref_entry else "the person's own drawings",
+                      "license": ref_entry["license"] if ref_entry else "", "copyright":
+                      ref_entry["copyright"] if ref_entry else "", "url": ref_entry["url"] if ref_entry else ""}
+    return {"description": desc, "copyright": copyright, "license": _flat(out.text), "license_text": out.text,
+            "license_url": out.url,
+            "license_name": out.name, "license_class": out.cls, "license_problems": list(out.problems),
+            "references": references, "borrowed": rows,
+            "glyphs": {c: (font or src or "the references") if kind != "generated" else "generated"
+                       for c, (kind, font) in sources.items()},
+            "notes": notes}
 
 
 def provenance_text(prov: dict, family: str) -> str:
-    """PROVENANCE.txt: the same facts for a person reading the zip."""
-    lines = [f"{family}", "", prov["description"], "", "Licences of what the font contains:", prov["license"]]
+    """PROVENANCE.txt: the same facts for a person reading the zip — the licence of the whole
+    font, the copyright lines, every glyph's source and every source font's whole copyright and
+    licence."""
+    lines = [family, "", prov["description"], "",
+             f"Licence of the whole font: {prov.get('license_name', '')}", prov.get("license_text") or prov["license"]]
+    if prov.get("license_url"):
+        lines.append(prov["license_url"])
+    lines += ["", "Copyright (name ID 0):", prov.get("copyright", ""), "", "Glyph by glyph:"]
+    for c, font in prov.get("glyphs", {}).items():
+        lines.append(f"  {c}  {font}")
+    ref = prov.get("references")
+    if ref and ref.get("kept"):
+        lines += ["", f"The references {ref['kept']}, kept as given, are {ref['source']}'s own.",
+                  f"  Licence: {ref['license_class']}", f"  Copyright: {ref['copyright'] or 'not stated'}"]
+        if ref.get("url"):
+            lines.append(f"  URL: {ref['url']}")
+        if ref.get("license"):
+            lines += ["  Licence text:"] + [f"    {x}" for x in ref["license"].splitlines()]
+    elif ref:
+        lines += ["", f"The references {ref['chars']} of {ref['source']} were drawn anew by the model."]
     if prov["borrowed"]:
         lines += ["", "Glyphs adapted from existing fonts:"]
-        lines += [f"  {r['chars']}: {r['font']} — {r['license'] or 'licence unknown'}" for r in prov["borrowed"]]
+        for r in prov["borrowed"]:
+            lines += [f"  {r['chars']}: {r['font']}", f"    Licence: {r['license_name']} ({r['class']}; "
+                      f"{r.get('origin') or 'as recorded'})", f"    Copyright: {r['copyright'] or 'not stated'}"]
+            if r.get("url"):
+                lines.append(f"    URL: {r['url']}")
+            if r.get("license"):
+                lines += ["    Licence text:"] + [f"      {x}" for x in r["license"].splitlines()]
+    for p in prov.get("license_problems", []):
+        lines.append(f"Not distributable: {p}.")
     return "\n".join(lines) + "\n"
