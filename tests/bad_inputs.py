@@ -33,7 +33,8 @@ def _files(root: str, fonts: dict, make: bool) -> dict:
     """The broken files, made fresh (unless ``make`` is false): name → path."""
     p = {k: os.path.join(root, k) for k in (
         "a_file", "text.ttf", "truncated.ttf", "fifo.ttf", "dir.ttf", "bomb", "nan", "plain",
-        "huge", "svgdir", "star", "square", "ckpt_text.pt", "ckpt_junk.pt", "map_junk.npz", "busy_out")}
+        "huge", "svgdir", "star", "square", "ckpt_text.pt", "ckpt_junk.pt", "map_junk.npz", "busy_out",
+        "width1029.ttf", "extrabold190.ttf")}
     if not make:
         return p
     os.makedirs(root, exist_ok=True)
@@ -56,9 +57,31 @@ def _files(root: str, fonts: dict, make: bool) -> dict:
     open(p["ckpt_text.pt"], "w").write("not a checkpoint\n")
     open(p["ckpt_junk.pt"], "wb").write(os.urandom(4096))
     open(p["map_junk.npz"], "wb").write(b"PK\x03\x04" + os.urandom(2048))
+    _bogus_os2(fonts["serif"], p["width1029.ttf"], width=1029)
+    _bogus_os2(fonts["serif"], p["extrabold190.ttf"], weight=190, style="ExtraBold")
     os.makedirs(os.path.join(p["busy_out"], "font.otf"), exist_ok=True)
     open(os.path.join(p["busy_out"], "notes.txt"), "w").write("the user's own file\n")
     return p
+
+
+def _bogus_os2(src: str, path: str, width: int | None = None, weight: int | None = None,
+               style: str | None = None) -> None:
+    """A copy of ``src`` with an OS/2 value out of range (usWidthClass 1029) or one its style name
+    contradicts (usWeightClass 190 in a font named ExtraBold), as some shipped fonts have."""
+    from fontTools.ttLib import TTFont
+
+    font = TTFont(src)
+    if width is not None:
+        font["OS/2"].usWidthClass = width
+    if weight is not None:
+        font["OS/2"].usWeightClass = weight
+    if style is not None:
+        for rec in font["name"].names:
+            if rec.nameID in (2, 17):
+                rec.string = style
+            elif rec.nameID == 4:
+                rec.string = f"{font['name'].getDebugName(1)} {style}"
+    font.save(path)
 
 
 def cli_cases(root: str, fonts: dict, make: bool = True) -> list[Case]:
@@ -76,6 +99,8 @@ def cli_cases(root: str, fonts: dict, make: bool = True) -> list[Case]:
         Case("out-unwritable", ["few-shot", "--font", serif, "--out", "/proc/dvf-no-such/out"], ["--out"]),
         Case("out-empty", ["few-shot", "--font", serif, "--out", ""], ["--out", "empty"]),
         Case("out-holds-other-files", ["few-shot", "--font", serif, "--out", p["busy_out"]], ["--out", "not empty"]),
+        Case("out-name-too-long", ["few-shot", "--font", serif, "--out", os.path.join(root, "x" * 300)],
+             ["--out", "too long"]),
         # D3: SVG files
         Case("svg-dev-zero", ["few-shot", "--svg", "/dev/zero", "--chars", "A", "--out", out("z")],
              ["not a regular file"]),
@@ -116,17 +141,29 @@ def cli_cases(root: str, fonts: dict, make: bool = True) -> list[Case]:
         Case("chars-empty", few("ce", "--chars", ""), ["--chars"]),
         Case("chars-not-in-the-set", few("cb", "--chars", "A€"), ["€"]),
         Case("sources-unknown", few("su", "--sources", "model,magic"), ["magic"]),
+        Case("samples-nan", few("sx", "--samples", "nan"), ["--samples", "nan"]),
+        Case("family-pattern-characters", few("fp", "--family", "Few-shot (SVG)"), ["--family", "letters"]),
+        Case("family-too-long", few("fl", "--family", "A Family Name Far Longer Than Windows Takes"),
+             ["--family", "31"]),
+        Case("licences-unknown", few("lu", "--licences", "gpl"), ["--licences"]),
         # D6: the model's files
         Case("checkpoint-text", few("ct", "--checkpoint", p["ckpt_text.pt"]), ["checkpoint"]),
         Case("checkpoint-junk", few("cj", "--checkpoint", p["ckpt_junk.pt"]), ["checkpoint"]),
         Case("checkpoint-fifo", few("cf", "--checkpoint", p["fifo.ttf"]), ["not a regular file"]),
         Case("style-map-junk", few("sm", "--style-map", p["map_junk.npz"]), ["style map"]),
+        Case("nearest-not-an-asset", few("na", "--nearest", "/etc/passwd"), ["--nearest"]),
+        Case("nearest-junk-npz", few("nj", "--nearest", p["map_junk.npz"]), ["--nearest"]),
         Case("interpolate-unknown-name", ["interpolate", "--a", "No Such Font Anywhere", "--b", serif,
                                           "--out", out("iu")], ["no such font anywhere"]),
         # correct inputs next to them: these must work
         Case("few-shot-font-ok", few("ok", "--samples", "2", "--no-refine"), None),
         Case("few-shot-svg-ok", ["few-shot", "--svg", svg("square"), "--out", out("sq"), "--samples", "2",
                                  "--no-refine"], None),
+        # OS/2 values no writer takes, clamped or read from the style name before the work
+        Case("font-width-class-1029", ["few-shot", "--font", p["width1029.ttf"], "--out", out("w1029"), "--samples",
+                                       "2", "--no-refine"], None),
+        Case("font-weight-190-extrabold", ["few-shot", "--font", p["extrabold190.ttf"], "--out", out("w190"),
+                                           "--samples", "2", "--no-refine"], None),
     ]
 
 

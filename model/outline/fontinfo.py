@@ -38,6 +38,7 @@ _WIDTH_WORDS = {"ultracondensed": 1, "extracondensed": 2, "condensed": 3, "cond"
                 "semicondensed": 4, "semiexpanded": 6, "expanded": 7, "extended": 7, "wide": 7,
                 "extraexpanded": 8, "ultraexpanded": 9}
 _PREFIXES = ("extra", "ultra", "semi", "demi")
+MAX_ID1 = 31  # Windows' limit on name ID 1 (fontbakery's name/family_and_style_max_length)
 EM_LIMIT = 3.0  # no vertical metric of a usable font reaches this far (em) from the baseline
 PANOSE_FIELDS = ("bFamilyType", "bSerifStyle", "bWeight", "bProportion", "bContrast", "bStrokeVariation",
                  "bArmStyle", "bLetterForm", "bMidline", "bXHeight")
@@ -120,22 +121,22 @@ def width_name(width_class: int) -> str:
 
 def style_names(info: FontInfo) -> dict:
     """The name records a font with ``info``'s width, weight and slope takes, by the RIBBI
-    rule (the OpenType spec's and Google Fonts'): Regular, Italic, Bold and Bold Italic of the
-    normal width are styles of the family itself (IDs 1/2); any other width and weight join
-    their words to the family for ID 1 (ID 2 keeps what is left of RIBBI) and the whole style is
-    said in the typographic IDs 16/17 — width, then weight, then slope ("Condensed",
-    "Condensed Bold Italic", "ExtraBold Italic"). Returns {"family_suffix", "style",
-    "typo_style", "ribbi"}."""
+    rule as the OpenType spec and Google Fonts' static fonts have it: a width other than the
+    normal one is part of the family ("DejaVu Sans DVF Condensed", ``family_width``); within
+    it Regular, Italic, Bold and Bold Italic are styles of the family itself (IDs 1/2), any
+    other weight joins its word to the family for ID 1 and the whole style is said in the
+    typographic IDs 16/17 ("ExtraBold Italic"). Returns {"family_width", "family_suffix",
+    "style", "typo_style", "ribbi"}."""
     w = weight_name(info.weight_class)
     wd = width_name(info.width_class)
     slope = "Italic" if info.italic or info.oblique else ""
-    style = " ".join(x for x in ((w if w == "Bold" else ""), slope) if x) or "Regular"
-    ribbi = w in ("Regular", "Bold") and not wd
+    ribbi = w in ("Regular", "Bold")
     if ribbi:
-        return {"family_suffix": "", "style": style, "typo_style": style, "ribbi": True}
-    suffix = " ".join(x for x in (wd, "" if w in ("Regular", "Bold") else w) if x)
-    typo = " ".join(x for x in (wd, "" if w == "Regular" else w, slope) if x)
-    return {"family_suffix": suffix, "style": style, "typo_style": typo, "ribbi": False}
+        style = " ".join(x for x in ((w if w == "Bold" else ""), slope) if x) or "Regular"
+        return {"family_width": wd, "family_suffix": "", "style": style, "typo_style": style, "ribbi": True}
+    typo = f"{w} {slope}".strip()
+    return {"family_width": wd, "family_suffix": w, "style": slope or "Regular", "typo_style": typo,
+            "ribbi": False}
 
 
 def _style_words(text: str) -> list:
@@ -159,8 +160,14 @@ def style_from_names(family: str, style: str) -> dict:
     names "Foo Light" its family and "Regular" its style) where the style names no weight
     other than Regular."""
     found = {"weight": None, "width": None, "italic": False}
-    for text in (style, family):
+    for k, text in enumerate((style, family)):
         words = _style_words(text)
+        if k == 1:  # a family's style words are its last ones ("Foo Light"; "Black Ops One" names no weight)
+            tail = []
+            while words and (words[-1] in _WEIGHT_WORDS or words[-1] in _WIDTH_WORDS or
+                             words[-1] in ("italic", "oblique")):
+                tail.insert(0, words.pop())
+            words = tail
         weights = [_WEIGHT_WORDS[w] for w in words if w in _WEIGHT_WORDS]
         widths = [_WIDTH_WORDS[w] for w in words if w in _WIDTH_WORDS]
         if found["weight"] in (None, 400) and weights:
@@ -173,19 +180,31 @@ def style_from_names(family: str, style: str) -> dict:
     return found
 
 
-def strip_style_words(family: str) -> str:
+def strip_style_words(family: str, weight: int | None = None, width: int | None = None,
+                      italic: bool | None = None) -> str:
     """A family name without the weight, width and slope words a generated font's style says
-    again ("DejaVu Sans Condensed" → "DejaVu Sans"); unchanged where nothing would be left."""
-    kept = []
-    for raw in (family or "").split():
-        low = raw.lower().replace("-", "")
-        if low in _WEIGHT_WORDS and low not in ("book", "normal", "roman", "fat") or low in _WIDTH_WORDS or \
-                low in ("italic", "oblique"):
-            continue
-        kept.append(raw)
-    # "Extra Bold" split in two words leaves "Extra"
-    while kept and kept[-1].lower() in _PREFIXES:
-        kept.pop()
+    again ("DejaVu Sans Condensed" of width 3 → "DejaVu Sans"): with ``weight``, ``width`` and
+    ``italic`` given only the words that say those ("Black Ops One" of weight 400 keeps its
+    "Black"); unchanged where nothing would be left."""
+    words = (family or "").split()
+    keys = _style_words(family)
+    if len(keys) != len(words):  # "Extra Bold" read as one: match on the joined words
+        pairs, i = [], 0
+        for k in keys:
+            n = 2 if i + 1 < len(words) and words[i].lower() in _PREFIXES else 1
+            pairs.append((" ".join(words[i:i + n]), k))
+            i += n
+    else:
+        pairs = list(zip(words, keys))
+
+    def says(k):
+        if k in _WEIGHT_WORDS and k not in ("book", "normal", "roman", "fat", "regular"):
+            return weight is None or _WEIGHT_WORDS[k] == weight
+        if k in _WIDTH_WORDS:
+            return width is None or _WIDTH_WORDS[k] == width
+        return k in ("italic", "oblique") and italic is not False
+
+    kept = [w for w, k in pairs if not says(k)]
     return " ".join(kept) if kept else (family or "").strip()
 
 
@@ -373,7 +392,7 @@ def from_ttfont(font, best_cmap: dict | None = None, names: dict | None = None) 
         info.italic = True
     if not (info.italic or info.oblique) and style_from_names("", info.style)["italic"]:
         info.italic = True
-    info.family = strip_style_words(info.family)
+    info.family = strip_style_words(info.family, info.weight_class, info.width_class, info.italic or info.oblique)
     return info
 
 

@@ -178,7 +178,13 @@ def _space(advances: dict, info: FontInfo) -> int:
 
 def _name_records(family: str, info: FontInfo, version: str, unique: str, provenance: dict) -> dict:
     st = fontinfo.style_names(info)
+    family = f"{family} {st['family_width']}".strip()  # "… Condensed" is a family of its own
     fam1 = f"{family} {st['family_suffix']}".strip()
+    if len(fam1) > fontinfo.MAX_ID1:  # Windows cuts ID 1: the family's last words give way first
+        words = family.split()
+        while len(words) > 1 and len(" ".join(words + [st["family_suffix"]])) > fontinfo.MAX_ID1:
+            words.pop()
+        fam1 = " ".join(words + [st["family_suffix"]]).strip()[:fontinfo.MAX_ID1].rstrip()
     full = f"{family} {st['typo_style']}"
     ps = ps_name(family, st["typo_style"])
     names = {"familyName": fam1, "styleName": st["style"], "fullName": full, "psName": ps,
