@@ -165,6 +165,7 @@ def test_names_metrics_whitespace_and_no_mac_records(dejavu_fonts, dejavu_sans):
     assert tt["OS/2"].fsSelection & (1 << 7) and tt["OS/2"].ulCodePageRange1 & 1  # Latin 1
     assert tt["OS/2"].ulUnicodeRange1 & 1  # Basic Latin
     assert tt["name"].getDebugName(13) == "test licence" and tt["name"].getDebugName(3).endswith(data.unique)
+    assert tt["post"].underlineThickness > 0 and tt["OS/2"].yStrikeoutSize > 0 and "STAT" in tt
     (out.parent / "other").mkdir(exist_ok=True)
     other = write_fonts(str(out.parent / "other"), {"A": face.outline("B")}, {"A": 0.7}, "Roundtrip Sans")
     assert other.unique != data.unique  # one unique ID per distinct generation
@@ -229,10 +230,12 @@ def test_provenance_names_the_fonts_that_lent_glyphs(tiny_checkpoint, tiny_neare
     studio = Studio(*tiny_checkpoint, nearest=tiny_nearest)
     refs = studio.references_from_font(dejavu_serif, "ABab")
     res = pipeline.generate(studio, studio.encode(refs), refs, samples=2, refine=False, sources=("model", "nearest"))
-    for c, i in res.choice.items():  # no glyph of an existing font: the page shows no licence notice
+    for c, i in res.choice.items():  # no glyph of a training font: the page names no lender
         if res.pool[c][i].source == "nearest":
             pipeline.choose(res, c, next(j for j, x in enumerate(res.pool[c]) if x.source == "model"))
-    assert "Licence notice" not in app_html.info("Prov Test", "test", res)
+    assert "come from" not in app_html.info("Prov Test", "test", res)
+    # the references kept as given are DejaVu Serif's own: the font is under its Vera licence, and says so
+    assert any("Bitstream Vera" in n for n in pipeline.fontmeta.provenance(res)["notes"])
     k = next(i for i, x in enumerate(res.pool["g"]) if x.source == "nearest")
     pipeline.choose(res, "g", k)
     lender = res.pool["g"][k].detail
@@ -241,9 +244,10 @@ def test_provenance_names_the_fonts_that_lent_glyphs(tiny_checkpoint, tiny_neare
     out = tmp_path / "prov"
     studio.write(res, str(out), "Prov Test")
     text = (out / "PROVENANCE.txt").read_text()
-    assert lender in text and "ABab" in text and "DejaVu Serif" in text
+    assert lender in text and "ABab" in text and "DejaVu Serif" in text and f"  g  {lender}" in text
     tt = TTFont(str(out / "font.otf"))
-    assert lender in tt["name"].getDebugName(13) and "Bitstream" in tt["name"].getDebugName(13)
+    assert "Bitstream" in tt["name"].getDebugName(0) and "Bitstream" in tt["name"].getDebugName(13)
+    assert "\n" not in tt["name"].getDebugName(13)  # the whole licence, on one line (no line breaks in names)
     s = json.loads((out / "summary.json").read_text())
     assert any(r["font"] == lender and "g" in r["chars"] for r in s["provenance"]["borrowed"])
     assert any("licence" in n and lender in n for n in pipeline.fontmeta.provenance(res)["notes"])

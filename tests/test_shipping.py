@@ -249,8 +249,11 @@ def test_metrics_underline_strikeout_and_stat_come_from_the_reference_in_every_f
         tt = TTFont(str(out / FILES[fmt]))
         assert (tt["post"].underlinePosition, tt["post"].underlineThickness) == (want(-155), want(66)), fmt
         assert (tt["OS/2"].yStrikeoutPosition, tt["OS/2"].yStrikeoutSize) == (want(333), want(77)), fmt
-        assert tt["hhea"].lineGap == tt["OS/2"].sTypoLineGap == want(120)
-        assert tt["hhea"].ascent == want(sf["hhea"].ascent) and tt["hhea"].descent == want(sf["hhea"].descent)
+        # the source's line gap split above and below: its distance between baselines, gap 0
+        assert tt["hhea"].lineGap == tt["OS/2"].sTypoLineGap == 0
+        assert tt["hhea"].ascent - tt["hhea"].descent == \
+            want(sf["hhea"].ascent - sf["hhea"].descent + 120), fmt
+        assert tt["hhea"].ascent == want(sf["hhea"].ascent + 60) and tt["OS/2"].sTypoAscender == tt["hhea"].ascent
         axes = {a.AxisTag: a for a in tt["STAT"].table.DesignAxisRecord.Axis}
         assert set(axes) == {"wght", "wdth", "ital"}
         ital = [v for v in tt["STAT"].table.AxisValueArray.AxisValue
@@ -261,7 +264,8 @@ def test_metrics_underline_strikeout_and_stat_come_from_the_reference_in_every_f
     i = ufo.info
     assert (i.postscriptUnderlinePosition, i.postscriptUnderlineThickness) == (want(-155), want(66))
     assert (i.openTypeOS2StrikeoutPosition, i.openTypeOS2StrikeoutSize) == (want(333), want(77))
-    assert i.openTypeHheaLineGap == i.openTypeOS2TypoLineGap == want(120)
+    assert i.openTypeHheaLineGap == i.openTypeOS2TypoLineGap == 0
+    assert i.openTypeHheaAscender == want(sf["hhea"].ascent + 60)
     results = _judge(out / FILES["otf"], tmp_path)
     bad = {k: v for k, v in results.items() if v in ("FAIL", "ERROR") and k != "opentype/STAT/ital_axis"}
     assert bad == {} and results["STAT_in_statics"] in ("PASS", "SKIP")
@@ -304,6 +308,17 @@ def test_bad_reference_values_are_clamped_before_any_writer_meets_them(bad, chec
                 info)
     ufo = ufoLib2.Font.open(str(tmp_path / FILES["ufo"]))  # the writer that crashed on 1029
     assert 1 <= ufo.info.openTypeOS2WidthClass <= 9
+
+
+def test_a_long_family_gives_way_in_every_record_alike(tmp_path, dejavu_sans):
+    face = open_font(dejavu_sans)[0]
+    info = fontinfo.FontInfo(weight_class=600, width_class=4)
+    write_fonts(str(tmp_path), {c: face.outline(c) for c in "Hn"}, {c: face.advance(c) for c in "Hn"},
+                "Computer Modern Sans Serif DVF", info)
+    names = TTFont(str(tmp_path / FILES["otf"]))["name"]
+    id1, full = names.getDebugName(1), names.getDebugName(4)
+    assert len(id1) <= 31 and id1.endswith("SemiCondensed SemiBold") and full.startswith(id1)
+    assert names.getDebugName(16) + " SemiBold" == id1 and names.getDebugName(17) == "SemiBold"
 
 
 def test_default_family_names_are_unique_safe_and_short():

@@ -35,7 +35,7 @@ _WEIGHT_WORDS = {"thin": 100, "hairline": 100, "extralight": 200, "ultralight": 
                  "demibold": 600, "demi": 600, "bold": 700, "extrabold": 800, "ultrabold": 800, "heavy": 900,
                  "black": 900, "ultrablack": 900, "extrablack": 900, "fat": 900}
 _WIDTH_WORDS = {"ultracondensed": 1, "extracondensed": 2, "condensed": 3, "cond": 3, "narrow": 3,
-                "semicondensed": 4, "semiexpanded": 6, "expanded": 7, "extended": 7, "wide": 7,
+                "semicondensed": 4, "demicondensed": 4, "semiexpanded": 6, "demiexpanded": 6, "expanded": 7, "extended": 7, "wide": 7,
                 "extraexpanded": 8, "ultraexpanded": 9}
 _PREFIXES = ("extra", "ultra", "semi", "demi")
 MAX_ID1 = 31  # Windows' limit on name ID 1 (fontbakery's name/family_and_style_max_length)
@@ -137,6 +137,24 @@ def style_names(info: FontInfo) -> dict:
     typo = f"{w} {slope}".strip()
     return {"family_width": wd, "family_suffix": w, "style": slope or "Regular", "typo_style": typo,
             "ribbi": False}
+
+
+def id1_room(info: FontInfo) -> int:
+    """How many characters of name ID 1's 31 the family may take beside the width and weight
+    words a style of ``info`` joins to it ("Condensed", "SemiBold")."""
+    st = style_names(info)
+    words = " ".join(x for x in (st["family_width"], st["family_suffix"]) if x)
+    return MAX_ID1 - (len(words) + 1 if words else 0)
+
+
+def fit_family(family: str, info: FontInfo) -> str:
+    """``family`` short enough that ID 1 (family, width and weight words) keeps to 31
+    characters: words dropped from its end, the last one cut only where it alone is too long."""
+    room = id1_room(info)
+    words = family.split()
+    while len(words) > 1 and len(" ".join(words)) > room:
+        words.pop()
+    return " ".join(words)[:max(1, room)].rstrip() or family[:max(1, room)]
 
 
 def _style_words(text: str) -> list:

@@ -18,7 +18,8 @@ its code point. ``space`` and the no-break space ``uni00A0`` are always there.
 Metrics and style come from a ``model.outline.fontinfo.FontInfo`` (the reference font's, the
 nearest training fonts', or the canvas's): the line metrics (``fontinfo.line_metrics``: the
 source's hhea ascender, descender and line gap, what macOS, Linux and the browsers lay its lines
-out with) go into hhea and OS/2 typo alike with USE_TYPO_METRICS set, the win values are the
+out with; the gap split half above and half below, so the distance between baselines is the
+source's and the gap 0) go into hhea and OS/2 typo alike with USE_TYPO_METRICS set, the win values are the
 source's where they cover every glyph's ink (and stay within twice it); the underline (post)
 and strikeout (OS/2) are the source's, or derived from the generated x-height and stems where
 it has none; weight and width class, italic angle and caret slope, fsSelection and macStyle,
@@ -178,13 +179,11 @@ def _space(advances: dict, info: FontInfo) -> int:
 
 def _name_records(family: str, info: FontInfo, version: str, unique: str, provenance: dict) -> dict:
     st = fontinfo.style_names(info)
+    # Windows cuts ID 1 at 31 characters: the family gives way (in every record alike, so that the
+    # full name still begins with ID 1)
+    family = fontinfo.fit_family(family, info)
     family = f"{family} {st['family_width']}".strip()  # "… Condensed" is a family of its own
     fam1 = f"{family} {st['family_suffix']}".strip()
-    if len(fam1) > fontinfo.MAX_ID1:  # Windows cuts ID 1: the family's last words give way first
-        words = family.split()
-        while len(words) > 1 and len(" ".join(words + [st["family_suffix"]])) > fontinfo.MAX_ID1:
-            words.pop()
-        fam1 = " ".join(words + [st["family_suffix"]]).strip()[:fontinfo.MAX_ID1].rstrip()
     full = f"{family} {st['typo_style']}"
     ps = ps_name(family, st["typo_style"])
     names = {"familyName": fam1, "styleName": st["style"], "fullName": full, "psName": ps,
@@ -229,7 +228,10 @@ def font_data(outlines: dict, advances: dict, family: str = "DeepVecFont Generat
     # pairs put them 3.5× further from the designer's gaps; docs/measurements.md)
     kern = kern and not info.fixed_pitch
     pairs = kerning.compute(profiles, {c: adv[glyph_name(c)] / UPM for c in order}, UPM) if kern else {}
-    line = tuple(otRound(v * UPM) for v in fontinfo.line_metrics(info))
+    asc, desc, gap = fontinfo.line_metrics(info)
+    # the source's line gap goes half above and half below (where CSS puts it anyway): the distance
+    # between baselines stays the source's, hhea's and typo's gap 0 (fontbakery, Google Fonts)
+    line = (otRound((asc + gap / 2) * UPM), otRound((desc - gap / 2) * UPM), 0)
     # win: the source's clipping box, but covering every glyph's ink and at most twice it
     # (fontbakery's bound); USE_TYPO_METRICS leaves the line height to the typo values
     win = (max(ymax, min(otRound(info.win_ascent * UPM), 2 * ymax)),

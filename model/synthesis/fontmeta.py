@@ -118,7 +118,8 @@ def family_name(refs, info: FontInfo) -> str:
     low = base.lower()
     if not base or any(r.lower() in low for r in _reserved(info)):
         return f"Studio {_code(info.family, refs.source)} {SUFFIX}"
-    return _fit(base, DEFAULT_BUDGET, SUFFIX)
+    # ID 1 takes the width and weight words too: the family keeps to what is left of 31 characters
+    return _fit(base, min(DEFAULT_BUDGET, fontinfo.id1_room(info)), SUFFIX)
 
 
 def _display(name: str) -> str:
