@@ -441,7 +441,8 @@ def test_the_cli_names_a_generation_and_cleans_up_after_a_killed_run(tiny_checkp
     assert TTFont(str(tmp_path / "r" / "font.otf"))["name"].getDebugName(1).startswith("Random 7")
 
 
-def test_borrowed_glyphs_name_their_font_copyright_and_licence(tiny_checkpoint, tiny_nearest, dejavu_serif, tmp_path):
+def test_borrowed_glyphs_name_their_font_copyright_and_licence(tiny_checkpoint, tiny_nearest, dejavu_dataset,
+                                                               dejavu_serif, tmp_path):
     """The licence entries the pipeline passes in decide IDs 0, 13, 14 and PROVENANCE.txt: an
     OFL lender keeps the font OFL with the OFL notice; a GPL lender makes it private use."""
     from model.synthesis import pipeline
@@ -467,3 +468,20 @@ def test_borrowed_glyphs_name_their_font_copyright_and_licence(tiny_checkpoint, 
     assert any("does not allow" in n and lender in n for n in prov["notes"])
     text = fontmeta.provenance_text(prov, "Prov Test")
     assert "Copyright 2016 A Gpl Author" in text and GPL_TEXT in text and f"  g  {lender}" in text
+    # the licence asset of the style map's own dataset: found for the map, whole texts, and the
+    # DejaVu lenders (Bitstream Vera) and their slanted copies (no licence) lend nothing by default
+    from model.data.licence_asset import for_style_map
+
+    asset_path = str(tmp_path / "font_licences.json")
+    build_asset(dejavu_dataset, asset_path)
+    asset = for_style_map(studio.style_map, asset_path)
+    assert asset is not None and len(asset) == len(studio.style_map.meta)
+    lent = fontmeta.licences(studio.style_map, res.pool, asset)
+    assert lender in lent and lent[lender]["class"] in ("Bitstream-Vera", "unknown")
+    assert not any(L.allowed(e) for e in lent.values())
+    if lent[lender]["class"] == "Bitstream-Vera":
+        assert "Permission is hereby granted" in lent[lender]["license"]
+    other = tmp_path / "other.json"
+    other.write_text(json.dumps({"version": 1, "split": "train", "texts": [""], "fonts": [
+        {"row": 0, "full_name": "Not On The Map", "class": "OFL", "license": 0}]}))
+    assert for_style_map(studio.style_map, str(other)) is None  # another dataset's asset is refused
