@@ -5,7 +5,10 @@
 letters turns (``model.data.letter_turning``) and the letter bank that reads synthesized
 letters (``model.data.letter_bank``). Everything below the studio asks it, not the files:
 ``nearest(z, k, among)`` for the fonts closest in code, ``glyph(row, char)`` for a font's own
-outline, ``row``/``name``/``licence`` for a style-map index.
+outline, ``row``/``name``/``licence`` for a style-map index, ``entry(i)`` for its licence entry
+(``model.data.licences``: the shipped licence asset's where it knows the font, else classified
+from the style map's own licence text) and ``may_lend(i, policy)`` for whether the licence
+policy lets that font's glyphs into a generated font.
 
 ``Library.load`` never fails on an optional asset: one that is missing, not a regular file,
 damaged or made for other fonts is left out and ``problems`` says why (the pipeline turns
@@ -19,7 +22,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from model.data import licences as L
 from model.data.letter_bank import LetterBank
+from model.data.licence_asset import for_style_map
 from model.data.letter_turning import LetterTurning
 from model.data.nearest import NearestOutlines
 from model.data.style_map import StyleMap
@@ -59,6 +64,7 @@ class Library:
     problems: dict = field(default_factory=dict)  # asset → why it was left out
     named: set = field(default_factory=set)  # the assets a path was given for
     warnings: list = field(default_factory=list)
+    _entries: dict = field(default_factory=dict, repr=False)
 
     @classmethod
     def load(cls, style_map: str | None, nearest: str | None, letter_turning: str | None = None,
@@ -115,6 +121,24 @@ class Library:
 
     def licence(self, i: int) -> str:
         return self.style_map.meta[int(i)].get("license") or ""
+
+    @property
+    def licence_asset(self):
+        """The shipped licence asset of this style map's fonts, or None."""
+        return for_style_map(self.style_map) if self.style_map is not None else None
+
+    def entry(self, i: int) -> dict:
+        """Style-map font ``i``'s licence entry (the module text), classified once."""
+        i = int(i)
+        if i not in self._entries:
+            asset = self.licence_asset
+            found = asset.get(self.name(i)) if asset is not None else None
+            self._entries[i] = found or L.as_entry(self.licence(i))
+        return self._entries[i]
+
+    def may_lend(self, i: int, policy: str) -> bool:
+        """Whether font ``i``'s glyphs may be borrowed under the licence ``policy``."""
+        return L.allowed(self.entry(i), policy)
 
     def has(self, row: int, char: str) -> bool:
         """Whether the font of dataset row ``row`` has a glyph of ``char`` in the outline asset."""

@@ -7,6 +7,9 @@ references' code μ and how well the decoder redraws them) and the library into 
 - ``synthesized``: DeepVecFont's own 64² and 256² images of the code;
 - ``ranking``: the training fonts closest to the design (``model.synthesis.retrieval``: by the
   references where there are any, else by code), asked by every "nearest fonts" question;
+  ``lenders``: those of them whose licence lets them lend glyphs under ``Settings.licences``
+  (``retrieval.lenders``), the only fonts whose glyphs enter the target, the pool or the
+  letter check's fall-back;
 - ``target``: the images candidates are judged against (``model.synthesis.target``): with
   references the retrieval-conditioned synthesis net's where the studio has one, else the
   blend of the synthesized images with the retrieved fonts' glyphs; without, the synthesized
@@ -37,9 +40,11 @@ class Brief:
     synthesized: tuple  # (64² (n, 64, 64), 256² (n, 256, 256))
     target: target.Target
     ranking: retrieval.Retrieval | None
+    lenders: retrieval.Retrieval | None
     budgets: dict
     check: LetterCheck
     settings: Settings = DEFAULTS
+    lending: frozenset = frozenset()  # the names of the lenders' fonts
     notes: list = field(default_factory=list)
 
     @property
@@ -62,15 +67,17 @@ def prepare(library, z: np.ndarray, refs, chars: str, synthesized: tuple, mu=Non
     retrieval-conditioned synthesis net, or None."""
     img64, img256 = synthesized
     ranking = retrieval.retrieve(library, mu if refs else z, refs, s)
+    lenders = retrieval.lenders(library, ranking, z, s.licences, s)
     if refs and s.blend:
         if analogy is not None:
-            tgt = target.synthesize(analogy, library, ranking, refs, chars, img64, img256, far,
+            tgt = target.synthesize(analogy, library, lenders, refs, chars, img64, img256, far,
                                     retrieval.reference_images(refs))
         else:
-            tgt = target.blend(library, ranking, chars, img64, img256, far, s)
+            tgt = target.blend(library, lenders, chars, img64, img256, far, s)
     else:
         tgt = target.Target(img64, img256)
     plan = budgets(library, z, refs, chars, ranking, s)
     check = LetterCheck.build(library, z, chars, tgt.images256, ranking, refs, s) if s.check_letters \
         else LetterCheck(settings=s)
-    return Brief(np.asarray(z), refs, chars, synthesized, tgt, ranking, plan, check, s)
+    lending = frozenset(library.name(i) for i in lenders.order) if lenders is not None else frozenset()
+    return Brief(np.asarray(z), refs, chars, synthesized, tgt, ranking, lenders, plan, check, s, lending)

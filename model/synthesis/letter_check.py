@@ -225,11 +225,13 @@ class LetterCheck:
                     expected[c].add(topology(renders[c, rows[0]], s.speck))
         return cls(expected, gaps, partners, expectation(library, turns, rows, refs, s), fonts, library, s)
 
-    def designs(self, char: str) -> list:
-        """(font name, licence, outline) of ``char`` in the fonts the check asked, each as drawn."""
+    def designs(self, char: str, may_lend=None) -> list:
+        """(font name, licence, outline) of ``char`` in the fonts the check asked (those
+        ``may_lend(name)`` allows), each as drawn."""
         if self.near is None or not self.near.holds(char):
             return []
-        return [(name, lic, self.near.glyph(r, char)) for r, name, lic in self.fonts if self.near.has(r, char)]
+        return [(name, lic, self.near.glyph(r, char)) for r, name, lic in self.fonts
+                if self.near.has(r, char) and (may_lend is None or may_lend(name))]
 
     def lumpiness(self, char: str, outline) -> float:
         """|log| of how much more (or less) the outline turns than the nearest fonts' same

@@ -63,6 +63,7 @@ class Result:
     check = property(lambda self: self.brief.check)
     target = property(lambda self: self.brief.target.weights)
     references = property(lambda self: list(self.brief.refs.chars) if self.brief.refs else [])
+    licence_policy = property(lambda self: self.brief.settings.licences)
 
     def slot(self, char: str) -> int:
         """The index of a character's images."""
@@ -97,7 +98,7 @@ def assemble(res: Result, library, notes: list) -> None:
     res.advances = spacing.advances(library, brief.z, res.final, brief.refs, brief.chars, brief.ranking,
                                     brief.settings)
     res.info = fontmeta.font_info(library.style_map, brief.z, brief.refs, brief.ranking)
-    res.licences = fontmeta.licences(library.style_map, res.pool)
+    res.licences = fontmeta.licences(library.style_map, res.pool, library.licence_asset)
     if brief.ranking is not None:
         res.closest = brief.ranking.named(library, 3)
     res.notes = (list(brief.refs.notes) if brief.refs else []) + notes + library.damaged()

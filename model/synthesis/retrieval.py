@@ -105,6 +105,20 @@ def retrieve(library, z: np.ndarray, refs=None, s: Settings = DEFAULTS) -> Retri
     return by_code(library, z, s.shortlist)
 
 
+def lenders(library, ranking: Retrieval | None, z: np.ndarray, policy: str, s: Settings = DEFAULTS) -> Retrieval | None:
+    """The fonts of ``ranking`` (by code where there is none) whose licence lets them lend
+    glyphs under ``policy`` (``model.data.licences``), in the ranking's order: the nearest-font
+    and as-is candidates, the target's retrieved glyphs and the letter check's fall-back come
+    from these only."""
+    if library.style_map is None:
+        return None
+    ranking = ranking if ranking is not None else by_code(library, z, s.shortlist)
+    if policy == "any":
+        return ranking
+    keep = np.array([library.may_lend(i, policy) for i in ranking.order], bool)
+    return Retrieval(ranking.order[keep], ranking.distance[keep], ranking.by)
+
+
 def nearest(library, z: np.ndarray, k: int, ranking: Retrieval | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The ``k`` closest fonts of ``ranking`` where there is one, else the ``k`` nearest in code."""
     return ranking.nearest(k) if ranking is not None else library.nearest(z, k)

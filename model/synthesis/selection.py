@@ -150,7 +150,7 @@ def designed_instead(res, c: str) -> None:
     drawn, wins, unless it is over ``fallback_l1`` from the image."""
     brief = res.brief
     goal = brief.images256[brief.slot(c)]
-    found = [(name, lic, align(o, goal)) for name, lic, o in brief.check.designs(c)]
+    found = [(name, lic, align(o, goal)) for name, lic, o in brief.check.designs(c, brief.lending.__contains__)]
     found = [f for f, bad in zip(found, brief.check.broken([c] * len(found), [o for _, _, o in found])) if not bad]
     if not found:
         return

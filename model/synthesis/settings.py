@@ -40,6 +40,7 @@ class Settings:
     check_letters: bool = True  # candidates that break their letter's structure rank last [The letter check of the selection]
     blend: bool = True  # with references, judge against the synthesized images blended with retrieved fonts
     keep_references: bool = True  # the user's reference glyphs come back as given
+    licences: str = "ofl"  # whose glyphs may be borrowed: "ofl" (fonts the result may ship under the OFL) or "any"
     # --- scores ------------------------------------------------------------------------
     compactness: float = 0.005  # score per share of commands over the letter's budget [Generation]
     default_budget: float = 25.0  # commands per letter when neither references nor the outline asset say

@@ -5,7 +5,8 @@ library, pool) → notes``, which appends its ``Candidate``s to the pool's glyph
 
 - ``model`` (``Model``): the decoder's sampled sequences of the code (the studio samples
   them, ``Settings.samples`` per glyph at ``Settings.seq_temperature``);
-- ``nearest`` (``Nearest``): the ``Settings.k_nearest`` closest training fonts' own glyphs,
+- ``nearest`` (``Nearest``): the ``Settings.k_nearest`` closest training fonts' own glyphs
+  (of those whose licence lets them lend, ``Brief.lenders``),
   scaled and moved onto the target's ink box (``align``), and, with references, the same
   fonts' glyphs as they are, where the font places them, never refined (``AsIs``: a font that
   draws the references almost exactly lends its glyphs unchanged);
@@ -100,7 +101,7 @@ class Nearest:
     name: str = "nearest"
 
     def offer(self, brief, library, pool: dict) -> list:
-        idx, _ = retrieval.nearest(library, brief.z, brief.settings.k_nearest, brief.ranking)
+        idx, _ = brief.lenders.nearest(brief.settings.k_nearest)
         offered = set()
         for i in idx:
             row, name = library.row(i), library.name(i)
@@ -118,9 +119,9 @@ class AsIs:
     name: str = "nearest"
 
     def offer(self, brief, library, pool: dict) -> list:
-        if brief.ranking is None or brief.ranking.by != "references":
+        if brief.lenders is None or brief.lenders.by != "references":
             return []
-        idx, _ = brief.ranking.nearest(brief.settings.k_nearest)
+        idx, _ = brief.lenders.nearest(brief.settings.k_nearest)
         for i in idx:
             row, name = library.row(i), library.name(i)
             for c in pool:
