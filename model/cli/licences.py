@@ -12,6 +12,8 @@ import json
 import os
 import sys
 
+from model.outline.files import MAX_FONT_BYTES, regular_file
+from model.outline.fonts import open_font
 from model import DEFAULT_LICENCES
 from model.data import licences as L
 from model.data.licence_asset import LicenceAsset, build
@@ -39,9 +41,6 @@ def parser() -> argparse.ArgumentParser:
 
 
 def _classify(path: str) -> dict:
-    from model.outline.fonts import open_font
-    from model.outline.files import MAX_FONT_BYTES, regular_file
-
     regular_file(path, "font", MAX_FONT_BYTES)
     info = open_font(path)[0].info()
     return L.entry(info.license, info.license_url, info.copyright)

@@ -17,11 +17,12 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 from fontTools.pens.boundsPen import BoundsPen
 
+from model.data.licences import clean
 from model.outline.charset import LETTERS
 
 WEIGHT_NAMES = {100: "Thin", 200: "ExtraLight", 300: "Light", 400: "Regular", 500: "Medium",
@@ -239,8 +240,6 @@ def _fixed_advance(font, best, upm):
 def name_text(font, *ids) -> str:
     """The first non-empty name record among ``ids``, whole (Windows English first), its
     PostScript-style escapes decoded."""
-    from model.data.licences import clean
-
     table = font["name"] if "name" in font else None
     for i in ids if table is not None else ():
         try:

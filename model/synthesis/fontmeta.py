@@ -39,17 +39,19 @@ from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.transformPen import TransformPen
 
 from model.data import licences as L
+from model.data.licence_asset import for_style_map
 from model.outline import fontinfo
 from model.outline.fontinfo import FontInfo
 from model.outline.glyph import CANVAS_EM, GlyphError, OutlinePen, draw_outline, path_data
+from model.synthesis.settings import DEFAULTS, FORMATS
 
-NEIGHBOURS = 5
-FIT = 0.96  # a monospace glyph's ink may fill this much of its cell
+NEIGHBOURS = DEFAULTS.neighbours  # the training fonts whose metrics a font without a reference takes
+FIT = DEFAULTS.mono_fit  # a monospace glyph's ink may fill this much of its cell
 GENERATOR = "DeepVecFont studio (dual-modality vector font synthesis)"
 OFL_URL = L.URLS["OFL"]
 LICENCE_NOTE = "licence: "  # how a licence notice starts among a result's notes
-MAX_FAMILY = 31  # Windows' limit on name ID 1 (fontbakery's name/family_and_style_max_length)
-DEFAULT_BUDGET = 24  # a default family leaves room in ID 1 for a style word such as " SemiBold"
+MAX_FAMILY = FORMATS.max_family  # Windows' limit on name ID 1 (fontbakery's name/family_and_style_max_length)
+DEFAULT_BUDGET = FORMATS.family_budget  # a default family leaves room in ID 1 for a style word such as " SemiBold"
 SUFFIX = "DVF"
 
 
@@ -148,9 +150,7 @@ def interpolation_family(a: str, b: str, t: float) -> str:
 
 def random_family(seed: int, temperature: float, default: float | None = None) -> str:
     """"Random 7" (or "Random 7 T120" where the temperature is not the default one)."""
-    from model.synthesis.latent import RANDOM_TEMPERATURE
-
-    default = RANDOM_TEMPERATURE if default is None else default
+    default = DEFAULTS.random_temperature if default is None else default
     name = f"Random {int(seed)}"
     if abs(float(temperature) - float(default)) > 1e-9:
         name += f" T{round(100 * float(temperature))}"
@@ -230,8 +230,6 @@ def licences(style_map, pool: dict, asset=None) -> dict:
     if style_map is None or not lent:
         return {}
     if asset is None:
-        from model.data.licence_asset import for_style_map
-
         asset = for_style_map(style_map)
     out = {}
     for m in style_map.meta:
@@ -241,7 +239,7 @@ def licences(style_map, pool: dict, asset=None) -> dict:
     return out
 
 
-STYLE_MAP_TEXT = 120  # characters of a licence text a style map keeps (``model.data.style_map_build``)
+STYLE_MAP_TEXT = FORMATS.style_map_text  # characters of a licence text a style map keeps
 
 
 def _from_style_map(text: str) -> dict:

@@ -39,6 +39,7 @@ from model.outline.glyph import GlyphError, command_count, path_data, svg_docume
 from model.outline import fontinfo
 from model.outline.fontfiles import FILES, write_fonts
 from model.synthesis import fontmeta
+from model.synthesis.settings import FORMATS
 from model.synthesis.pool import candidate_row
 
 
@@ -46,11 +47,11 @@ def _checkpoint_name(checkpoint: str) -> str:
     return os.path.relpath(checkpoint, ROOT) if checkpoint.startswith(ROOT) else checkpoint
 
 
-NEED_BYTES = 16 * 1024 * 1024  # free space a result needs (a 75-glyph folder takes 1.5 MB; room for more)
-DEEPEST = 64  # the longest path a result holds below its folder (font.ufo/glyphs/<name>.glif), with room
+NEED_BYTES = FORMATS.need_bytes  # free space a result needs (a 75-glyph folder takes 1.5 MB; room for more)
+DEEPEST = FORMATS.deepest  # the longest path a result holds below its folder (font.ufo/glyphs/<name>.glif)
 TMP_TAG = ".tmp-"  # a folder being written: .NAME.tmp-PID-XXXXXXXX beside --out
 OLD_TAG = ".old-"  # an earlier output being replaced: .NAME.old-PID-XXXXXXXX
-LEGACY_AGE = 3600.0  # seconds after which a temporary folder of a run that named no pid is stale
+LEGACY_AGE = FORMATS.legacy_age  # seconds after which a temporary folder of a run that named no pid is stale
 
 
 def _name_max(folder: str) -> int:

@@ -137,3 +137,18 @@ class Limits:
 
 
 LIMITS = Limits()
+
+
+@dataclass(frozen=True)
+class Files:
+    """What the written fonts and folders must obey: formats and file systems, no tuning."""
+
+    max_family: int = 31  # Windows' limit on name ID 1 (fontbakery's name/family_and_style_max_length)
+    family_budget: int = 24  # a default family leaves room in ID 1 for a style word such as " SemiBold"
+    need_bytes: int = 16 * 1024 * 1024  # free space a result needs (a 75-glyph folder takes 1.5 MB)
+    deepest: int = 64  # the longest path a result holds below its folder (font.ufo/glyphs/<name>.glif)
+    legacy_age: float = 3600.0  # seconds after which a temporary folder of a run that named no pid is stale
+    style_map_text: int = 120  # characters of a licence text a style map keeps (``model.data.style_map_build``)
+
+
+FORMATS = Files()

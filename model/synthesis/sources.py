@@ -25,7 +25,6 @@ from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.transformPen import TransformPen
 
 from model.outline.glyph import GlyphError, OutlinePen, canonicalize, draw_outline
-from model.synthesis import retrieval
 from model.synthesis.pool import Candidate
 from model.synthesis.trace import simplify, trace
 
