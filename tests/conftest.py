@@ -37,13 +37,16 @@ def dejavu_sans():
 @pytest.fixture(scope="session")
 def dejavu_serif():
     return find_font("DejaVuSerif.ttf")
+OFL_NOTICE = ("This Font Software is licensed under the SIL Open Font License, Version 1.1. This license is "
+              "available with a FAQ at: https://openfontlicense.org")
 
 
 def build_cff_font(path: str, source: str, chars: str = CHARS, empty: str = "",
-                   family: str = "Test Cff", style: str = "Regular", slant: float = 0.0) -> str:
+                   family: str = "Test Cff", style: str = "Regular", slant: float = 0.0, licence: str = "") -> str:
     """An OpenType/CFF font whose letters are the source font's outlines (cubic, reversed
     to PostScript orientation by the CFF pen's conventions), optionally slanted; letters in
-    ``empty`` get an empty outline, letters outside ``chars`` are left out."""
+    ``empty`` get an empty outline, letters outside ``chars`` are left out; ``licence``: its
+    name ID 13."""
     src = TTFont(source)
     gs = src.getGlyphSet()
     cmap = src.getBestCmap()
@@ -66,12 +69,12 @@ def build_cff_font(path: str, source: str, chars: str = CHARS, empty: str = "",
         charstrings[gname] = pen.getCharString()
         metrics[gname] = (adv, lsb)
         out_cmap[ord(c)] = gname
-    return save_cff(path, upm, names, out_cmap, charstrings, metrics, family, style,
+    return save_cff(path, upm, names, out_cmap, charstrings, metrics, family, style, licence=licence,
                     os2=dict(sTypoAscender=int(upm * 0.9), usWinAscent=int(upm * 0.9), usWinDescent=int(upm * 0.25)))
 
 
 def save_cff(path: str, upm: int, names: list, cmap: dict, charstrings: dict, metrics: dict,
-             family: str = "Test Cff", style: str = "Regular", os2: dict | None = None) -> str:
+             family: str = "Test Cff", style: str = "Regular", os2: dict | None = None, licence: str = "") -> str:
     """An OpenType/CFF font of ready charstrings (glyph order ``names``, ``cmap`` code → name,
     ``metrics`` name → (advance, lsb)) written to ``path``."""
     fb = FontBuilder(upm, isTTF=False)
@@ -80,7 +83,7 @@ def save_cff(path: str, upm: int, names: list, cmap: dict, charstrings: dict, me
     fb.setupCFF(f"{family.replace(' ', '')}-{style}", {"FullName": f"{family} {style}"}, charstrings, {})
     fb.setupHorizontalMetrics(metrics)
     fb.setupHorizontalHeader(ascent=int(upm * 0.9), descent=-int(upm * 0.25))
-    fb.setupNameTable({"familyName": family, "styleName": style})
+    fb.setupNameTable({"familyName": family, "styleName": style, **({"licenseDescription": licence} if licence else {})})
     fb.setupOS2(**(os2 or {}))
     fb.setupPost()
     fb.save(path)
@@ -122,7 +125,8 @@ def font_folder(tmp_path, dejavu_sans, dejavu_serif):
 
 @pytest.fixture(scope="session")
 def dejavu_dataset(tmp_path_factory, dejavu_sans):
-    """A dataset built from the machine's DejaVu fonts plus slanted CFF versions of them."""
+    """A dataset built from the machine's DejaVu fonts (Bitstream Vera: outside the default licence
+    policy) plus slanted CFF versions of them under the OFL (which may lend glyphs)."""
     from model.data.corpus import build
 
     root = tmp_path_factory.mktemp("dejavu_ds")
@@ -134,7 +138,7 @@ def dejavu_dataset(tmp_path_factory, dejavu_sans):
     for i, slant in enumerate((0.15, 0.3)):
         for s in srcs[:3]:
             build_cff_font(str(fonts / f"Slant{i}-{os.path.basename(s)[:-4]}.otf"), s,
-                           family=f"Slant{i} {os.path.basename(s)[:-4]}", slant=slant)
+                           family=f"Slant{i} {os.path.basename(s)[:-4]}", slant=slant, licence=OFL_NOTICE)
     out = root / "ds"
     build([str(fonts)], str(out), max_commands=50, workers=2, progress=False)
     return str(out)

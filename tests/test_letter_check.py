@@ -159,10 +159,11 @@ def test_a_glyph_whose_refined_candidates_all_broke_takes_the_intact_one(setup):
 def test_a_glyph_no_candidate_ever_drew_whole_takes_a_checked_fonts_own(setup):
     """Every J candidate split, before refinement and after (an image with a gap in the stroke,
     as a stencil font retrieved first makes): the J comes from one of the fonts the check asked,
-    drawn as that font draws it, aligned to the image, with that font's licence named."""
+    drawn as that font draws it, aligned to the image, with that font's licence named (DejaVu
+    Sans's nearest fonts are Bitstream Vera's: every licence may lend here)."""
     studio, face, check = setup
     refs = studio.references_from_font(SANS, "ABab")
-    res = studio.generate(studio.encode(refs), refs, samples=2, refine=False, seed=0)
+    res = studio.generate(studio.encode(refs), refs, samples=2, refine=False, seed=0, licences="any")
     two = _cut(face.outline("J"), 0.45, 0.47)
     res.pool["J"] = [P.Candidate("trace", "split", two)]
     res.check.mark([("J", x) for x in res.pool["J"]])

@@ -147,7 +147,7 @@ def test_a_twins_glyphs_win_when_the_references_are_the_twins(studio, dejavu_ser
     """DejaVu Serif is a training font: given its A B a b, the pool's winners are its own
     glyphs as they are, and the font comes back as DejaVu Serif draws it."""
     d = studio.design("few-shot", font=dejavu_serif, chars="ABab")
-    res = studio.make_font(d, replace(DEFAULTS, samples=4))
+    res = studio.make_font(d, replace(DEFAULTS, samples=4, licences="any"))  # DejaVu: Bitstream Vera
     assert res.retrieval.by == "references" and res.retrieval.distance[0] < DEFAULTS.twin
     assert res.closest[0][0] == "DejaVu Serif"
     others = [c for c in LETTERS if c not in "ABab"]

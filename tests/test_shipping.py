@@ -5,6 +5,7 @@ fontTools' FontBuilder and judged by fontbakery, OTS and ufoLib2."""
 import json
 import os
 import signal
+from dataclasses import replace
 import subprocess
 import sys
 import time
@@ -20,6 +21,8 @@ from model.outline.fontfiles import FILES, write_fonts
 from model.outline.fonts import display_names, open_font
 from model.outline.glyph import GlyphError
 from model.synthesis import fontmeta, output
+from model.synthesis.settings import DEFAULTS
+from model.synthesis.studio import Studio
 from tests.conftest import build_cff_font
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -485,3 +488,31 @@ def test_borrowed_glyphs_name_their_font_copyright_and_licence(tiny_checkpoint, 
     other.write_text(json.dumps({"version": 1, "split": "train", "texts": [""], "fonts": [
         {"row": 0, "full_name": "Not On The Map", "class": "OFL", "license": 0}]}))
     assert for_style_map(studio.style_map, str(other)) is None  # another dataset's asset is refused
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("font", ["DejaVuSans.ttf", "DejaVuSerif-Bold.ttf", "DejaVuSansMono.ttf"])
+def test_by_default_no_font_outside_the_policy_lends_a_glyph(font):
+    """The shipped checkpoint, style map and outlines: from DejaVu references (DejaVu's own
+    Bitstream Vera licence is outside the OFL policy, and DejaVu is in the library) every
+    nearest-font candidate of the pool, every font the target was made of and every lender in
+    the provenance is a font the policy allows; with ``licences="any"`` DejaVu lends again."""
+    studio = _shipped_studio()
+    d = studio.design("few-shot", font=f"/usr/share/fonts/truetype/dejavu/{font}", chars="ABab")
+    res = studio.make_font(d, replace(DEFAULTS, samples=4), refine=False)
+    lenders = {x.detail for cands in res.pool.values() for x in cands if x.source == "nearest"}
+    assert lenders and all(studio.library.may_lend(studio.style_map.find(n), "ofl") for n in lenders)
+    assert all("DejaVu" not in n for n, _ in res.target[1:] if n != "retrieval-conditioned synthesis")
+    prov = fontmeta.provenance(res)
+    assert prov["borrowed"] and all(L.allowed(res.licences[r["font"]]) for r in prov["borrowed"])
+    anyone = studio.make_font(d, replace(DEFAULTS, samples=4, licences="any"), refine=False)
+    assert any("DejaVu" in x.detail for cands in anyone.pool.values() for x in cands if x.source == "nearest")
+
+
+_STUDIO = []
+
+
+def _shipped_studio():
+    if not _STUDIO:
+        _STUDIO.append(Studio())
+    return _STUDIO[0]

@@ -18,7 +18,8 @@ characters; by default "<reference family> DVF", "Drawn <code> DVF" for SVG refe
 "DejaVu Sans x Serif 50" for an interpolation, "Random 7" for a random draw
 (``model.synthesis.fontmeta``). ``--licences``: "ofl" (the default) lends glyphs only from fonts
 whose licence lets the result ship under the OFL-1.1; "any" from every font, the font's licence
-then the strictest one used (``docs/licences.md``).
+then the strictest one used (``docs/licences.md``); the candidate sources, the target and the
+letter check's fall-back take glyphs from allowed fonts only (``Settings.licences``).
 
 FONT in ``interpolate`` is a font's name on the style map or a font file. Every command
 writes the output contract's folder (``docs/glyph-canvas.md``): ``svg/`` (refined glyphs),
@@ -207,8 +208,9 @@ def main(argv=None):
                                compactness=a.compactness, keep_references=not a.regenerate_references,
                                check_letters=not a.no_letter_check, licences=a.licences)
             res = studio.make_font(d, settings, refine=not a.no_refine)
+            family = a.family or default_family(a, d)
         res.notes += [f"fontTools: {m}" for m in logged]
-        studio.write(res, a.out, a.family or default_family(a, d), d.extra)
+        studio.write(res, a.out, family, d.extra)
     except (GlyphError, OSError) as e:
         print(f"error: {' '.join(str(e).split())}", file=sys.stderr)
         return 2

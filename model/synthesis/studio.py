@@ -270,7 +270,8 @@ class Studio:
                a: str | None = None, b: str | None = None, t: float = 0.5, seed: int = 0,
                temperature: float = DEFAULTS.random_temperature, fit_steps: int = DEFAULTS.fit_steps,
                svg_scale: float = 1.0, svg_shift: float = 0.0) -> Design:
-        """The code of ``few-shot`` (``font`` or ``svg``, ``chars``; ``svg_scale``, ``svg_shift``:
+        """The code of ``few-shot`` (``font`` or ``svg``, ``chars``: a string of reference characters,
+        or for SVG files one character or None (from the file's name) per file; ``svg_scale``, ``svg_shift``:
         a person's correction of the SVG files' placement), ``interpolate`` (``a``, ``b``, ``t``)
         or ``random`` (``seed``, ``temperature``)."""
         refs, extra = None, {}
@@ -278,7 +279,7 @@ class Studio:
         if cmd == "few-shot":
             if bool(font) == bool(svg):
                 raise GlyphError("references", "give either --font FILE or --svg FILE …")
-            if chars is not None and not chars.strip():
+            if isinstance(chars, str) and not chars.strip():
                 raise GlyphError("references", "--chars is empty: name 1 to 8 reference characters, e.g. ABab")
             refs = self.references_from_font(font, chars or "ABab") if font else self.references_from_svg(
                 svg, chars, svg_scale, svg_shift)
