@@ -18,7 +18,10 @@ characters; by default "<reference family> DVF", "Drawn <code> DVF" for SVG refe
 "DejaVu Sans x Serif 50" for an interpolation, "Random 7" for a random draw
 (``model.synthesis.fontmeta``). ``--licences``: "ofl" (the default) lends glyphs only from fonts
 whose licence lets the result ship under the OFL-1.1; "any" from every font, the font's licence
-then the strictest one used (``docs/licences.md``).
+then the strictest one used (``docs/licences.md``). The policy is set on the result
+(``Result.licence_policy``) for its provenance; the candidate sources apply it once the
+pipeline passes it to them (``model.data.licences.allowed``) — until then the notes and
+PROVENANCE.txt name every glyph borrowed outside it and the licence that follows.
 
 FONT in ``interpolate`` is a font's name on the style map or a font file. Every command
 writes the output contract's folder (``docs/glyph-canvas.md``): ``svg/`` (refined glyphs),
@@ -81,8 +84,9 @@ def _common(sp):
     sp.add_argument("--family", "--name", dest="family", default=None,
                     help="family name of the fonts (letters, digits and spaces, at most 31 characters)")
     sp.add_argument("--licences", default=DEFAULT_POLICY, choices=POLICIES,
-                    help="ofl: borrow glyphs only from fonts whose licence lets the result ship under the OFL-1.1 "
-                         "(default); any: from every font, the result under the strictest licence used")
+                    help="the licence policy of borrowed glyphs (docs/licences.md): ofl, the default, only fonts "
+                         "whose licence lets the result ship under the OFL-1.1; any: every font, the result under "
+                         "the strictest licence used. The notes name every glyph borrowed outside the policy")
     sp.add_argument("--seed", type=int, default=0)
     sp.add_argument("--seq-temperature", type=float, default=0.6)
     sp.add_argument("--sources", default=",".join(DEFAULT_SOURCES),
@@ -209,9 +213,10 @@ def main(argv=None):
                             sources=[s.strip() for s in a.sources.split(",") if s.strip()],
                             k_nearest=a.k_nearest, compactness=a.compactness,
                             keep_references=not a.regenerate_references, check_letters=not a.no_letter_check)
+            family = a.family or default_family(a, d)
         res.notes += [f"fontTools: {m}" for m in logged]
         res.licence_policy = a.licences
-        studio.write(res, a.out, a.family or default_family(a, d), d.extra)
+        studio.write(res, a.out, family, d.extra)
     except (GlyphError, OSError) as e:
         print(f"error: {' '.join(str(e).split())}", file=sys.stderr)
         return 2
