@@ -4,7 +4,9 @@ validate, and print one line per font plus a JSON summary.
 
     python scripts/ship_check.py OUT_DIR [OUT_DIR ...] [--json report.json]
 
-Google Fonts checks that judge the Google Fonts collection's own conventions rather than the
+The Google Fonts profile needs fontbakery's googlefonts extras (``pip install shaperglot
+beautifulsoup4 gfsubsets lxml axisregistry collidoscope stringbrewer``: the pinned extra of
+fontbakery 1.1.0 does not resolve). Google Fonts checks that judge the Google Fonts collection's own conventions rather than the
 font are listed as not applicable (``GF_POLICY``), with why; checks that need a METADATA.pb,
 a google/fonts repository layout or the internet are SKIPped by fontbakery itself offline.
 """
@@ -96,7 +98,8 @@ def main(argv=None) -> int:
         for fmt in ("otf", "ttf"):
             x = r[fmt]
             print(f"{os.path.basename(folder.rstrip('/'))} {fmt}: OTS {'ok' if x['ots'] else 'FAIL'}, FontForge "
-                  f"{ {k: v for k, v in (x['fontforge'] or {}).items() if v} }, universal {x['universal'].get('FAIL', 0)} FAIL "
+                  f"{ {k: v for k, v in (x['fontforge'] or {}).items() if v} }, "
+                  f"universal {x['universal'].get('FAIL', 0)} FAIL "
                   f"{x['universal'].get('ERROR', 0)} ERROR {sorted(x['universal_bad'])}, googlefonts "
                   f"{x['googlefonts'].get('FAIL', 0)} FAIL {x['googlefonts'].get('ERROR', 0)} ERROR, applicable "
                   f"{sorted(x['googlefonts_bad_applicable'])}", flush=True)

@@ -7,7 +7,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 
 import pytest
 import ufoLib2
@@ -169,7 +168,8 @@ def test_the_corpus_records_licences_and_the_asset_keeps_them_whole(tmp_path, de
                             split, "--out", str(asset_path)], cwd=ROOT, capture_output=True, text=True, timeout=120)
         assert r.returncode == 0, r.stderr
         asset = LicenceAsset.load(str(asset_path))
-        meta = [{"full_name": display_names(f)["full_name"], "row": f["row"]} for f in load_split(str(data), split).fonts]
+        meta = [{"full_name": display_names(f)["full_name"], "row": f["row"]}
+                for f in load_split(str(data), split).fonts]
         assert asset.matches(meta) and not asset.matches(meta[:-1] + [{"full_name": "Other", "row": 99}])
         for m in meta:
             e = asset.get(m["full_name"])

@@ -140,7 +140,8 @@ _TEXT = [  # (pattern in the licence text, URL or copyright; class), the first t
     (r"gust font licen[cs]e|gust\.org\.pl/.*licen|latex project public licen[cs]e|\blppl\b", "LPPL"),
     (r"bitstream vera|vera licen[cs]e|arev fonts|dejavu-fonts.*licen|dejavu.*/license", "Bitstream-Vera"),
     (r"(general public licen[cs]e|\bgnu gpl\b|\bgpl\b|gnu\.org/licenses/(a|l)?gpl)", "GPL"),
-    (r"creativecommons\.org/publicdomain|\bcc0\b|unlicense|\b(in|into|to) (the )?public domain|\b(is|are) (in )?(the )?public domain",
+    (r"creativecommons\.org/publicdomain|\bcc0\b|unlicense|\b(in|into|to) (the )?public domain|"
+     r"\b(is|are) (in )?(the )?public domain",
      "public-domain"),
     (r"\bmit licen[cs]e|opensource\.org/licenses/mit|\bbsd\b|\bx11 licen|\bzlib\b|\bisc licen|"
      r"permission is hereby granted, free of charge", "permissive"),
@@ -175,7 +176,8 @@ def reserved_names(*texts: str) -> list:
     for t in texts:
         t = clean(t)
         for m in re.finditer(r"reserved\s+font\s+names?\s*:?\s*(.+?)(?:\.(?:\s|$)|\n|$)", t, re.I):
-            for name in re.findall(r"[\"'“”‘’]([^\"'“”‘’]+)[\"'“”‘’]", m.group(1)) or [m.group(1)]:
+            quoted = re.findall(r"[\"'“”‘’]([^\"'“”‘’]+)[\"'“”‘’]", m.group(1))
+            for name in quoted or [m.group(1)]:
                 name = name.strip(" ,.;")
                 if name and len(name) <= 40 and name.lower() not in ("none", "n/a"):
                     found.append(name)

@@ -35,7 +35,8 @@ _WEIGHT_WORDS = {"thin": 100, "hairline": 100, "extralight": 200, "ultralight": 
                  "demibold": 600, "demi": 600, "bold": 700, "extrabold": 800, "ultrabold": 800, "heavy": 900,
                  "black": 900, "ultrablack": 900, "extrablack": 900, "fat": 900}
 _WIDTH_WORDS = {"ultracondensed": 1, "extracondensed": 2, "condensed": 3, "cond": 3, "narrow": 3,
-                "semicondensed": 4, "demicondensed": 4, "semiexpanded": 6, "demiexpanded": 6, "expanded": 7, "extended": 7, "wide": 7,
+                "semicondensed": 4, "demicondensed": 4, "semiexpanded": 6, "demiexpanded": 6, "expanded": 7,
+                "extended": 7, "wide": 7,
                 "extraexpanded": 8, "ultraexpanded": 9}
 _PREFIXES = ("extra", "ultra", "semi", "demi")
 MAX_ID1 = 31  # Windows' limit on name ID 1 (fontbakery's name/family_and_style_max_length)
@@ -289,7 +290,8 @@ def _clamped(info: FontInfo) -> FontInfo:
     for a, d in (("ascender", "descender"), ("typo_ascender", "typo_descender")):
         asc, desc = _finite(getattr(info, a)), _finite(getattr(info, d))
         if desc is not None and desc > 0 and asc is not None and asc > 0:
-            setattr(info, d, fix(d.replace("_", " "), -desc, f"({desc:.3f} em) is stored positive: read as {-desc:.3f}"))
+            setattr(info, d, fix(d.replace("_", " "), -desc,
+                                 f"({desc:.3f} em) is stored positive: read as {-desc:.3f}"))
             desc = -desc
         if asc is None or not 0 < asc <= EM_LIMIT or desc is None or not -EM_LIMIT <= desc <= 0:
             setattr(info, a, fix(a.replace("_", " "), DEFAULT.ascender, "and descender are out of range: the "

@@ -32,7 +32,6 @@ glyphs came from and what licence the whole font is under (``provenance``, ``doc
 from __future__ import annotations
 
 import hashlib
-import re
 from dataclasses import replace
 
 from fontTools.pens.boundsPen import BoundsPen
