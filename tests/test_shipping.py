@@ -481,6 +481,12 @@ def test_borrowed_glyphs_name_their_font_copyright_and_licence(tiny_checkpoint, 
     assert not any(L.allowed(e) for e in lent.values())
     if lent[lender]["class"] == "Bitstream-Vera":
         assert "Permission is hereby granted" in lent[lender]["license"]
+    from model.data.licence_asset import allowed_mask
+
+    mask = allowed_mask(studio.style_map, "ofl", asset)
+    assert mask.shape == (len(studio.style_map.meta),) and not mask.any()  # what a source passes as among=
+    assert allowed_mask(studio.style_map, "any", asset).all()
+    assert len(studio.style_map.nearest(res.z, 3, among=mask)[0]) == 0
     other = tmp_path / "other.json"
     other.write_text(json.dumps({"version": 1, "split": "train", "texts": [""], "fonts": [
         {"row": 0, "full_name": "Not On The Map", "class": "OFL", "license": 0}]}))

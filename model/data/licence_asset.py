@@ -123,3 +123,26 @@ def for_style_map(style_map, path: str = DEFAULT_LICENCES):
                 asset = None
         _CACHE[key] = (style_map, asset)  # the map is held so that its id is not reused
     return _CACHE[key][1]
+
+
+_MASKS: dict = {}
+
+
+def allowed_mask(style_map, policy=L.DEFAULT_POLICY, asset=None):
+    """(N,) bool over the style map's fonts: which may lend glyphs under ``policy``
+    (``licences.allowed``), judged by the licence asset where it knows the font (``asset``, else
+    the shipped one for this map) and by the style map's own licence text otherwise. What a
+    candidate source passes as ``StyleMap.nearest(z, k, among=mask)``; computed once per map,
+    policy and asset."""
+    import numpy as np
+
+    if asset is None:
+        asset = for_style_map(style_map)
+    key = (id(style_map), str(policy), id(asset))
+    if key not in _MASKS:
+        mask = np.zeros(len(style_map.meta), bool)
+        for i, m in enumerate(style_map.meta):
+            e = asset.get(m["full_name"]) if asset is not None else None
+            mask[i] = L.allowed(e if e is not None else L.as_entry(m.get("license") or ""), policy)
+        _MASKS[key] = (style_map, asset, mask)
+    return _MASKS[key][2]

@@ -311,7 +311,10 @@ def as_entry(value) -> dict:
     if isinstance(value, dict):
         return entry(value.get("license", ""), value.get("url", ""), value.get("copyright", ""),
                      value.get("licence_id"))
-    return entry(str(value or ""))
+    text = str(value or "").strip()
+    if text and len(text) <= 40 and not any(ch.isspace() for ch in text) and classify_id(text):
+        return entry("", "", "", text)  # an SPDX id, as a style map keeps a fontsource font's ("OFL-1.1")
+    return entry(text)
 
 
 def allowed(value, policy=DEFAULT_POLICY) -> bool:
