@@ -8,7 +8,6 @@ import signal
 from dataclasses import replace
 import subprocess
 import sys
-import time
 
 import pytest
 import ufoLib2
@@ -172,7 +171,8 @@ def test_the_corpus_records_licences_and_the_asset_keeps_them_whole(tmp_path, de
                             split, "--out", str(asset_path)], cwd=ROOT, capture_output=True, text=True, timeout=120)
         assert r.returncode == 0, r.stderr
         asset = LicenceAsset.load(str(asset_path))
-        meta = [{"full_name": display_names(f)["full_name"], "row": f["row"]} for f in load_split(str(data), split).fonts]
+        meta = [{"full_name": display_names(f)["full_name"], "row": f["row"]}
+                for f in load_split(str(data), split).fonts]
         assert asset.matches(meta) and not asset.matches(meta[:-1] + [{"full_name": "Other", "row": 99}])
         for m in meta:
             e = asset.get(m["full_name"])
@@ -484,6 +484,12 @@ def test_borrowed_glyphs_name_their_font_copyright_and_licence(tiny_checkpoint, 
     assert not any(L.allowed(e) for e in lent.values())
     if lent[lender]["class"] == "Bitstream-Vera":
         assert "Permission is hereby granted" in lent[lender]["license"]
+    from model.data.licence_asset import allowed_mask
+
+    mask = allowed_mask(studio.style_map, "ofl", asset)
+    assert mask.shape == (len(studio.style_map.meta),) and not mask.any()  # what a source passes as among=
+    assert allowed_mask(studio.style_map, "any", asset).all()
+    assert len(studio.style_map.nearest(res.z, 3, among=mask)[0]) == 0
     other = tmp_path / "other.json"
     other.write_text(json.dumps({"version": 1, "split": "train", "texts": [""], "fonts": [
         {"row": 0, "full_name": "Not On The Map", "class": "OFL", "license": 0}]}))

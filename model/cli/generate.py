@@ -84,8 +84,9 @@ def _common(sp):
     sp.add_argument("--family", "--name", dest="family", default=None,
                     help="family name of the fonts (letters, digits and spaces, at most 31 characters)")
     sp.add_argument("--licences", default=DEFAULT_POLICY, choices=POLICIES,
-                    help="ofl: borrow glyphs only from fonts whose licence lets the result ship under the OFL-1.1 "
-                         "(default); any: from every font, the result under the strictest licence used")
+                    help="the licence policy of borrowed glyphs (docs/licences.md): ofl, the default, only fonts "
+                         "whose licence lets the result ship under the OFL-1.1; any: every font, the result under "
+                         "the strictest licence used")
     sp.add_argument("--seed", type=int, default=DEFAULTS.seed)
     sp.add_argument("--seq-temperature", type=float, default=DEFAULTS.seq_temperature)
     sp.add_argument("--sources", default=",".join(DEFAULTS.sources),
