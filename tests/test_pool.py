@@ -81,7 +81,7 @@ def test_pool_is_never_worse_than_the_best_single_source(studio, dejavu_serif):
     refs = studio.references_from_font(dejavu_serif, "ABab")
     z = studio.encode(refs)
     # every glyph competes here, by L1 alone (the letter check's own tests: tests/test_letter_check.py)
-    kw = dict(samples=4, seed=0, compactness=0.0, keep_references=False, check_letters=False)
+    kw = dict(samples=4, seed=0, compactness=0.0, keep_references=False, check_letters=False, licences="any")
     single = {}
     for s in ("model", "nearest", "trace"):
         res = studio.generate(z, refs, sources=[s], **kw)
@@ -163,18 +163,25 @@ def test_outline_asset_byte_coding_round_trips_every_delta():
 
 @pytest.mark.slow
 def test_missing_nearest_asset_runs_with_the_other_sources(tiny_checkpoint, dejavu_serif, tmp_path):
+    """A nearest-font asset that is not there: the command line refuses a --nearest it was given
+    (one line, exit 2, before the model loads); the studio, given one, makes the font from the
+    other sources and says so."""
+    from model.synthesis.studio import Studio
+
     ckpt, smap = tiny_checkpoint
     out = tmp_path / "o"
+    gone = str(tmp_path / "gone.npz")
     r = subprocess.run([sys.executable, "-m", "model.generate", "few-shot", "--font", dejavu_serif, "--out", str(out),
-                        "--checkpoint", ckpt, "--style-map", smap, "--nearest", str(tmp_path / "gone.npz"),
+                        "--checkpoint", ckpt, "--style-map", smap, "--nearest", gone,
                         "--samples", "2", "--no-refine"], cwd=ROOT, capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, r.stderr
-    assert "nearest-font candidates are off" in r.stdout and "gone.npz is missing" in r.stdout
-    s = json.loads((out / "summary.json").read_text())
-    assert s["sources"] == ["model", "trace"]
-    assert any("nearest-font candidates are off" in n for n in s["notes"])
-    assert all(x["source"] != "nearest" for c in CHARS for x in s["pool"][c])
-    assert (out / "font.otf").exists()
+    assert r.returncode == 2 and "gone.npz" in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert not out.exists()
+    st = Studio(ckpt, smap, nearest=gone)
+    refs = st.references_from_font(dejavu_serif, "ABab")
+    res = st.generate(st.encode(refs), refs, samples=2, refine=False)
+    assert res.sources == ["model", "trace"]
+    assert any("nearest-font candidates are off" in n and "gone.npz is missing" in n for n in res.notes)
+    assert all(x.source != "nearest" for c in CHARS for x in res.pool[c])
 
 
 @pytest.mark.slow

@@ -23,6 +23,8 @@ import json
 import os
 from collections import Counter
 
+import numpy as np
+
 from model import DEFAULT_LICENCES
 from model.data import licences as L
 from model.outline.fonts import display_names, usable_name
@@ -134,8 +136,6 @@ def allowed_mask(style_map, policy=L.DEFAULT_POLICY, asset=None):
     the shipped one for this map) and by the style map's own licence text otherwise. What a
     candidate source passes as ``StyleMap.nearest(z, k, among=mask)``; computed once per map,
     policy and asset."""
-    import numpy as np
-
     if asset is None:
         asset = for_style_map(style_map)
     key = (id(style_map), str(policy), id(asset))

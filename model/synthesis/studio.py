@@ -295,15 +295,15 @@ class Studio:
         else:
             check_temperature(temperature)
             z, draws = self.random_code(seed, temperature)
-            name = f"DVF Random {seed}"
+            name = fontmeta.random_family(seed, temperature)
             extra = {"random": {"seed": seed, "temperature": temperature, "draws": draws["draws"],
                                 "passed_check": draws["passed"], "checks": draws["attempts"]}}
         return Design(z, refs, name, extra, time.perf_counter() - t0)
 
     def interpolation(self, za: np.ndarray, zb: np.ndarray, t: float, a: str, b: str, seconds: float = 0.0) -> Design:
         """The design at λ = ``t`` between the codes of fonts ``a`` and ``b``."""
-        return Design(interpolate(za, zb, t), None, "DVF Interpolated", {"interpolation": {"a": a, "b": b, "t": t}},
-                      seconds)
+        return Design(interpolate(za, zb, t), None, fontmeta.interpolation_family(a, b, t),
+                      {"interpolation": {"a": a, "b": b, "t": t}}, seconds)
 
     def brief(self, z: np.ndarray, refs: References | None, s: Settings = DEFAULTS) -> tuple:
         """The brief of a code (``model.synthesis.brief``) and the model source's samples, from
