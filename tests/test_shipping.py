@@ -453,7 +453,7 @@ def test_borrowed_glyphs_name_their_font_copyright_and_licence(tiny_checkpoint, 
 
     studio = Studio(*tiny_checkpoint, nearest=tiny_nearest)
     refs = studio.references_from_font(dejavu_serif, "ABab")
-    res = pipeline.generate(studio, studio.encode(refs), refs, samples=2, refine=False, sources=("model", "nearest"))
+    res = studio.generate(studio.encode(refs), refs, samples=2, refine=False, sources=("model", "nearest"))
     k = next(i for i, x in enumerate(res.pool["g"]) if x.source == "nearest")
     pipeline.choose(res, "g", k)
     lender = res.pool["g"][k].detail
@@ -502,7 +502,7 @@ def test_by_default_no_font_outside_the_policy_lends_a_glyph(font):
     """The shipped checkpoint, style map and outlines: from DejaVu references (DejaVu's own
     Bitstream Vera licence is outside the OFL policy, and DejaVu is in the library) every
     nearest-font candidate of the pool, every font the target was made of and every lender in
-    the provenance is a font the policy allows; with ``licences="any"`` DejaVu lends again."""
+    the provenance is a font the policy allows; with ``licences="any"`` the closest font lends again."""
     studio = _shipped_studio()
     d = studio.design("few-shot", font=f"/usr/share/fonts/truetype/dejavu/{font}", chars="ABab")
     res = studio.make_font(d, replace(DEFAULTS, samples=4), refine=False)
@@ -511,8 +511,11 @@ def test_by_default_no_font_outside_the_policy_lends_a_glyph(font):
     assert all("DejaVu" not in n for n, _ in res.target[1:] if n != "retrieval-conditioned synthesis")
     prov = fontmeta.provenance(res)
     assert prov["borrowed"] and all(L.allowed(res.licences[r["font"]]) for r in prov["borrowed"])
+    # under any licence the closest font lends, whatever its licence: here one the policy refuses
     anyone = studio.make_font(d, replace(DEFAULTS, samples=4, licences="any"), refine=False)
-    assert any("DejaVu" in x.detail for cands in anyone.pool.values() for x in cands if x.source == "nearest")
+    first = anyone.closest[0][0]
+    assert not studio.library.may_lend(studio.style_map.find(first), "ofl") and first not in lenders
+    assert {x.detail for cands in anyone.pool.values() for x in cands if x.source == "nearest"} == {first}
 
 
 _STUDIO = []
