@@ -14,7 +14,7 @@ import ufoLib2
 from fontTools.ttLib import TTFont
 
 from model.data import licences as L
-from model.data.licence_asset import LicenceAsset, build as build_asset
+from model.data.licence_asset import LicenceAsset, allowed_mask, build as build_asset, for_style_map
 from model.outline import fontinfo
 from model.outline.fontfiles import FILES, write_fonts
 from model.outline.fonts import display_names, open_font
@@ -471,25 +471,22 @@ def test_borrowed_glyphs_name_their_font_copyright_and_licence(tiny_checkpoint, 
     assert any("does not allow" in n and lender in n for n in prov["notes"])
     text = fontmeta.provenance_text(prov, "Prov Test")
     assert "Copyright 2016 A Gpl Author" in text and GPL_TEXT in text and f"  g  {lender}" in text
-    # the licence asset of the style map's own dataset: found for the map, whole texts, and the
-    # DejaVu lenders (Bitstream Vera) and their slanted copies (no licence) lend nothing by default
-    from model.data.licence_asset import for_style_map
-
+    # the licence asset of the style map's own dataset: found for the map, whole texts; the DejaVu
+    # fonts (Bitstream Vera) lend nothing by default, their slanted copies (OFL, tests/conftest.py) do
     asset_path = str(tmp_path / "font_licences.json")
     build_asset(dejavu_dataset, asset_path)
     asset = for_style_map(studio.style_map, asset_path)
     assert asset is not None and len(asset) == len(studio.style_map.meta)
     lent = fontmeta.licences(studio.style_map, res.pool, asset)
-    assert lender in lent and lent[lender]["class"] in ("Bitstream-Vera", "unknown")
-    assert not any(L.allowed(e) for e in lent.values())
-    if lent[lender]["class"] == "Bitstream-Vera":
-        assert "Permission is hereby granted" in lent[lender]["license"]
-    from model.data.licence_asset import allowed_mask
-
-    mask = allowed_mask(studio.style_map, "ofl", asset)
-    assert mask.shape == (len(studio.style_map.meta),) and not mask.any()  # what a source passes as among=
+    assert lender in lent and lent[lender]["class"] == "OFL" and all(L.allowed(e) for e in lent.values())
+    names = studio.style_map.names()
+    vera = [n for n in names if n.startswith("DejaVu") and asset.get(n)["class"] == "Bitstream-Vera"]
+    assert vera and any("Permission is hereby granted" in asset.get(n)["license"] for n in vera)  # kept whole
+    mask = allowed_mask(studio.style_map, "ofl", asset)  # what a source may pass as among=
+    assert mask.shape == (len(names),) and [bool(m) for m in mask] == [n.startswith("Slant") for n in names]
     assert allowed_mask(studio.style_map, "any", asset).all()
-    assert len(studio.style_map.nearest(res.z, 3, among=mask)[0]) == 0
+    near = studio.style_map.nearest(res.z, 3, among=mask)[0]
+    assert len(near) and all(names[int(i)].startswith("Slant") for i in near)
     other = tmp_path / "other.json"
     other.write_text(json.dumps({"version": 1, "split": "train", "texts": [""], "fonts": [
         {"row": 0, "full_name": "Not On The Map", "class": "OFL", "license": 0}]}))
