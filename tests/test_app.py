@@ -317,15 +317,22 @@ def test_interpolation_ends_are_the_fonts_themselves(app, client):
     assert np.abs(stack[0.5] - own_mid).max() <= tol
     if np.abs(own_a - own_b).mean() > 1e-3:  # a model whose images tell the two fonts apart
         assert np.abs(stack[0.5] - own_a).mean() > 1e-4 and np.abs(stack[0.5] - own_b).mean() > 1e-4
-    # a word previews only its letters, and the whole font at λ = 0 is A's own reconstruction
+    # a word previews only its letters
     word = _cell_images(client.predict(a, b, 0.3, "Hamburg", api_name="/interp_preview"))
     assert sorted(word) == sorted("Hamburg")
+    # the whole font at λ = 0 is A itself: its own outlines where its licence lets it lend (the
+    # tiny library's slanted copies are OFL; DejaVu's Vera licence is not, tests/conftest.py)
+    lending = [n for n in names if n.startswith("Slant")]
+    a, b = lending[0], lending[-1]
     at0 = _named(client.predict(a, b, 0.0, False, 0, 3, "", api_name="/interpolate"))
-    recon = _named(client.predict(a, False, 0, 3, "", api_name="/reconstruct"))
-    assert at0["status"].startswith("Generated") and recon["status"].startswith("Generated")
-    with _zip(url, at0) as z0, _zip(url, recon) as zr:
-        assert np.abs(_raw_images(z0) - _raw_images(zr)).max() < 1e-6
+    assert at0["status"].startswith("Generated"), at0["status"]
+    lib = studio.library
+    row = lib.row(studio.style_map.find(a))
+    own = render([path_data(lib.glyph(row, c)) for c in CHARS], 64)
+    with _zip(url, at0) as z0:
+        got = _raw_images(z0, "svg")
         assert json.loads(z0.read("summary.json"))["interpolation"] == {"a": a, "b": b, "t": 0.0}
+    assert np.abs(got - own).mean() < 1e-3 and np.abs(got - own).max() < 0.2  # the written coordinates' rounding
 
 
 def test_a_generated_font_is_an_interpolation_end(app, client):

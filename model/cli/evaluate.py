@@ -32,7 +32,7 @@ from dataclasses import replace
 
 from model import DEFAULT_CHECKPOINT, DEFAULT_LETTER_BANK, DEFAULT_NEAREST, DEFAULT_STYLE_MAP, cpu_threads
 from model.data.letter_bank import LetterBank
-from model.report import unseen
+from model.report import identity, unseen
 from model.report.evaluate import evaluate, parse_settings, prior_markdown, prior_report, write_report
 from model.report.random_fonts import interpolation_report, markdown, random_font_report
 from model.synthesis.settings import DEFAULTS
@@ -85,8 +85,10 @@ def main(argv=None):
             print("\n".join(prior_markdown(rep["prior"], rep["spread"])))
         if a.ocr_seeds or a.pairs:
             studio = Studio(a.checkpoint, a.style_map)
+            lib = identity.LibraryImages.cached(studio.library, a.identity_cache) \
+                if a.ocr_seeds and studio.library.outlines is not None else None
             fonts = random_font_report(studio, range(a.ocr_seeds), a.temperature, LetterBank.load(a.letter_bank),
-                                       a.samples) if a.ocr_seeds else None
+                                       a.samples, library=lib) if a.ocr_seeds else None
             interp = interpolation_report(studio, [p.split("|") for p in a.pairs], samples=a.samples) if a.pairs else None
             print(json.dumps({"random_fonts": fonts, "interpolation": interp}))
             print("\n".join(markdown(fonts, interp) if fonts else []))

@@ -48,6 +48,7 @@ SIZE = 64
 CHUNK = 256  # library fonts compared at a time (256 × 48 × 64² bytes = 50 MB per temporary)
 RENDER_FONTS = 64  # library fonts rendered per sheet
 FORMAT = 1  # the cache's layout
+TWIN = 0.01  # mean L1 of the 48 letters at 64²: two fonts closer than this are one design (a twin)
 
 
 class StaleCache(ValueError):

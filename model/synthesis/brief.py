@@ -16,6 +16,8 @@ references' code μ and how well the decoder redraws them) and the library into 
   images. The synthesized images' distance in the blend is the references' L1 at the code they
   were drawn from (the fitted one);
 - ``budgets``: commands per glyph (``model.synthesis.budgets``);
+- ``ends``: an interpolation's two fonts (``model.synthesis.ends``), whose outlines, where they
+  are compatible, are the glyphs between them (``blending``);
 - ``check``: the expectation of each letter — its structures, the stroke that tells it from its
   partner, how much it turns (``model.synthesis.letter_check``).
 """
@@ -46,6 +48,19 @@ class Brief:
     settings: Settings = DEFAULTS
     lending: frozenset = frozenset()  # the names of the lenders' fonts
     notes: list = field(default_factory=list)
+    ends: object = None  # an interpolation's two fonts (``model.synthesis.ends.Ends``), or None
+
+    @property
+    def between(self) -> bool:
+        """Whether this is an interpolation whose glyphs come from its two fonts or the model
+        alone, never a third font (``Settings.morph`` and the two fonts' outlines known)."""
+        return self.ends is not None and self.settings.morph
+
+    @property
+    def blending(self) -> bool:
+        """Whether the interpolation's glyphs come from its two fonts' outlines (``between``, and
+        the licence policy lets both fonts lend)."""
+        return self.between and self.ends.lends(self.settings.licences)
 
     @property
     def images64(self) -> np.ndarray:
@@ -61,10 +76,10 @@ class Brief:
 
 
 def prepare(library, z: np.ndarray, refs, chars: str, synthesized: tuple, mu=None, far: float | None = None,
-            analogy=None, s: Settings = DEFAULTS) -> Brief:
+            analogy=None, s: Settings = DEFAULTS, ends=None) -> Brief:
     """The brief of the module text. ``mu``: the references' code (the encoder's μ), which ranks
     the training fonts; ``far``: the decoder's references' L1 at ``z``; ``analogy``: the
-    retrieval-conditioned synthesis net, or None."""
+    retrieval-conditioned synthesis net, or None; ``ends``: an interpolation's two fonts."""
     img64, img256 = synthesized
     ranking = retrieval.retrieve(library, mu if refs else z, refs, s)
     lenders = retrieval.lenders(library, ranking, z, s.licences, s)
@@ -80,4 +95,4 @@ def prepare(library, z: np.ndarray, refs, chars: str, synthesized: tuple, mu=Non
     check = LetterCheck.build(library, z, chars, tgt.images256, ranking, refs, s) if s.check_letters \
         else LetterCheck(settings=s)
     lending = frozenset(library.name(i) for i in lenders.order) if lenders is not None else frozenset()
-    return Brief(np.asarray(z), refs, chars, synthesized, tgt, ranking, lenders, plan, check, s, lending)
+    return Brief(np.asarray(z), refs, chars, synthesized, tgt, ranking, lenders, plan, check, s, lending, ends=ends)

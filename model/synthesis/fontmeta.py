@@ -260,7 +260,8 @@ def reference_entry(refs) -> dict | None:
 
 
 def _glyph_sources(res) -> dict:
-    """char → ("reference" | "nearest" | "generated", font name or "") of the glyphs the font holds."""
+    """char → ("reference" | "nearest" | "blend" | "generated", font name or "") of the glyphs the
+    font holds (a blend: its two fonts' names joined by " × ")."""
     out = {}
     kept = set(getattr(res, "kept", []) or [])
     for c in res.chars:
@@ -269,7 +270,9 @@ def _glyph_sources(res) -> dict:
         i = res.choice.get(c)
         cands = res.pool.get(c, [])
         cand = cands[i] if i is not None and i < len(cands) else None
-        if c in kept:
+        if cand is not None and cand.source == "blend":
+            out[c] = ("blend", cand.detail)
+        elif c in kept:
             out[c] = ("reference", res.refs.source if res.refs is not None else "")
         elif cand is not None and cand.source == "nearest":
             out[c] = ("nearest", cand.detail)
@@ -294,9 +297,13 @@ def provenance(res, entries: dict | None = None, policy=None) -> dict:
     ref_entry = reference_entry(refs)
     src = refs.source if refs is not None else ""
     borrowed = {}
+    ends = getattr(getattr(res, "brief", None), "ends", None)
     for c, (kind, font) in sources.items():
         if kind == "nearest":
             borrowed.setdefault(font, []).append(c)
+        elif kind == "blend":
+            for name in ends.names:
+                borrowed.setdefault(name, []).append(c)
     rows = []
     for font, cs in borrowed.items():
         e = L.as_entry(known.get(font, ""))

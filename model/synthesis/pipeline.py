@@ -6,7 +6,8 @@ its networks (``model.synthesis.studio.Studio.font_stages``):
 - ``generate(library, brief, samples, sources, seconds)`` → the raw font: every source's
   candidates into the pool (``model.synthesis.sources``); the judge's raw verdicts and the
   best model samples kept (``model.synthesis.judge``, ``selection.keep_best``); the user's
-  references kept as given (``keep_given``); advances (``model.synthesis.spacing``), metrics
+  references kept as given (``keep_given``), an interpolation's glyphs interpolated from its
+  fonts' outlines (``keep_blends``); advances (``model.synthesis.spacing``), metrics
   (``fontmeta``), the licences of the fonts that lent candidates, the closest fonts' names and
   the notes (``assemble``);
 - ``finish(res, refine)``: the stages and the pick (``refine_result`` →
@@ -88,6 +89,8 @@ def generate(library, brief: Brief, samples: list | None, sources, seconds: dict
     res = Result(brief, pool, choice, raw, dict(raw), list(sources), {k: round(v, 3) for k, v in seconds.items()})
     if brief.refs and s.keep_references:
         keep_given(res)
+    if brief.blending:
+        keep_blends(res)
     assemble(res, library, notes + lacking)
     return res
 
@@ -99,6 +102,11 @@ def assemble(res: Result, library, notes: list) -> None:
                                     brief.settings)
     res.info = fontmeta.font_info(library.style_map, brief.z, brief.refs, brief.ranking)
     res.licences = fontmeta.licences(library.style_map, res.pool, library.licence_asset)
+    if brief.ends is not None:  # the interpolation's fonts lend as themselves (a font file is in no style map)
+        res.licences.update({e.name: e.entry for e in (brief.ends.a, brief.ends.b)})
+    if brief.blending:
+        for c in res.kept:
+            res.advances[c] = brief.ends.advance(c) or res.advances[c]
     if brief.ranking is not None:
         res.closest = brief.ranking.named(library, 3)
     res.notes = (list(brief.refs.notes) if brief.refs else []) + notes + library.damaged()
@@ -120,6 +128,22 @@ def keep_given(res: Result) -> None:
         res.pool[c].append(cand)
         res.choice[c] = len(res.pool[c]) - 1
         res.raw[c] = res.final[c] = refs.outlines[c]
+        res.kept.append(c)
+
+
+def keep_blends(res: Result) -> None:
+    """An interpolation's glyphs interpolated from its two fonts' outlines are chosen as they
+    are and never refined (``kept``); the other candidates stay in the pool to switch to."""
+    for c in res.chars:
+        at = [k for k, x in enumerate(res.pool[c]) if x.source == "blend"]
+        if not at:
+            continue
+        cand = res.pool[c][at[0]]
+        img = render([path_data(cand.outline)], 256)[0]
+        l1 = float(np.abs(img - res.images256[res.slot(c)]).mean())
+        cand.attempt("fine", cand.outline, l1=l1, raw_l1=l1, score=0.0, ink=float(img.sum()))
+        res.choice[c] = at[0]
+        res.raw[c] = res.final[c] = cand.outline
         res.kept.append(c)
 
 

@@ -118,7 +118,8 @@ class Candidate:
         return {"model": f"model {self.detail}",
                 "nearest": f"nearest font {self.detail}" + (", as it is" if self.frozen else ""),
                 "trace": f"traced image ({self.detail})",
-                "reference": f"your reference ({self.detail})"}.get(self.source, self.source)
+                "reference": f"your reference ({self.detail})",
+                "blend": f"interpolated outline ({self.detail})"}.get(self.source, self.source)
 
 
 # ---------------------------------------------------------------------- summaries

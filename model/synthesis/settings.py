@@ -41,6 +41,11 @@ class Settings:
     blend: bool = True  # with references, judge against the synthesized images blended with retrieved fonts
     keep_references: bool = True  # the user's reference glyphs come back as given
     licences: str = "ofl"  # whose glyphs may be borrowed: "ofl" (fonts the result may ship under the OFL) or "any"
+    # --- interpolation between two fonts' outlines ---------------------------------------
+    morph: bool = True  # an interpolation's glyphs are its two fonts' outlines interpolated where compatible [Interpolation between outlines]
+    morph_max_shift: float = 0.25  # paired contours' centres at most this far apart (canvas units)
+    morph_pair_tol: float = 0.02  # points of the two contours this close in length fraction are one point
+    morph_min_area: float = 0.3  # half way, a contour keeps this share of its smaller end's area (no twist)
     # --- scores ------------------------------------------------------------------------
     compactness: float = 0.005  # score per share of commands over the letter's budget [Generation]
     default_budget: float = 25.0  # commands per letter when neither references nor the outline asset say

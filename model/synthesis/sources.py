@@ -10,7 +10,12 @@ library, pool) → notes``, which appends its ``Candidate``s to the pool's glyph
   scaled and moved onto the target's ink box (``align``), and, with references, the same
   fonts' glyphs as they are, where the font places them, never refined (``AsIs``: a font that
   draws the references almost exactly lends its glyphs unchanged);
-- ``trace`` (``Trace``): the target image traced by vtracer and simplified to the glyph's budget.
+- ``trace`` (``Trace``): the target image traced by vtracer and simplified to the glyph's budget;
+- for an interpolation whose two fonts may lend (``Brief.blending``), ``Blend``: the two fonts'
+  outlines interpolated where they are compatible (``model.synthesis.ends``), chosen as they
+  are (``pipeline.keep_blends``); and in place of the nearest fonts, ``EndGlyphs``: the two
+  fonts' own glyphs aligned to the target, refined like the nearest fonts' — never a third
+  font's glyphs (where the licence policy keeps the two fonts out: the model's and traces' only).
 
 ``check_names`` reads the command line's names, ``usable`` drops ``nearest`` (with a note) where
 the library lacks its outlines or style map. A source offers nothing for a character the
@@ -24,6 +29,7 @@ import numpy as np
 from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.transformPen import TransformPen
 
+from model.data import licences as L
 from model.outline.glyph import GlyphError, OutlinePen, canonicalize, draw_outline
 from model.synthesis.pool import Candidate
 from model.synthesis.trace import simplify, trace
@@ -130,6 +136,36 @@ class AsIs:
 
 
 @dataclass
+class Blend:
+    """An interpolation's glyphs from its two fonts' outlines (frozen: they are the design)."""
+
+    name: str = "blend"
+
+    def offer(self, brief, library, pool: dict) -> list:
+        e = brief.ends
+        for c in pool:
+            o = e.blend(c)
+            if o:
+                pool[c].append(Candidate("blend", " × ".join(e.names), o, frozen=True))
+        return [c for c in pool if not pool[c] or pool[c][-1].source != "blend"]
+
+
+@dataclass
+class EndGlyphs:
+    """An interpolation's two fonts' own glyphs aligned to the target (refined like the
+    nearest fonts'), for the glyphs their outlines cannot be interpolated."""
+
+    name: str = "nearest"
+
+    def offer(self, brief, library, pool: dict) -> list:
+        for j, c in enumerate(pool):
+            for end in (brief.ends.a, brief.ends.b):
+                if end.outlines.get(c):
+                    pool[c].append(Candidate("nearest", end.name, align(end.outlines[c], brief.images256[j])))
+        return []
+
+
+@dataclass
 class Trace:
     """Each target image traced and simplified to its glyph's budget."""
 
@@ -154,7 +190,21 @@ def gather(brief, library, sources: tuple, samples: list | None) -> tuple[dict, 
     notes = []
     if "model" in sources:
         Model(samples).offer(brief, library, pool)
-    if "nearest" in sources:
+    if brief.blending:
+        unmatched = Blend().offer(brief, library, pool)
+        if unmatched:
+            notes.append(f"interpolated outlines: {' '.join(unmatched)} of {' and '.join(brief.ends.names)} are "
+                         f"drawn too differently to interpolate point for point; those glyphs are the model's "
+                         f"and traces' of the interpolated code" +
+                         (", or the two fonts' own refined toward it" if "nearest" in sources else ""))
+        if "nearest" in sources:
+            EndGlyphs().offer(brief, library, pool)
+    elif brief.between:
+        refused = [e.name for e in (brief.ends.a, brief.ends.b) if not L.allowed(e.entry, brief.settings.licences)]
+        notes.append(f"interpolated outlines are off: the licence of {' and '.join(refused)} does not let its "
+                     f"glyphs into a font you may ship under the OFL (allow any licence to use them); every glyph "
+                     f"is the model's or a trace of the interpolated code, none a third font's")
+    elif "nearest" in sources:
         lacking = Nearest().offer(brief, library, pool)
         AsIs().offer(brief, library, pool)
         if lacking:

@@ -39,7 +39,7 @@ from model.outline import fontinfo
 from model.outline.files import regular_file
 from model.outline.glyph import (GlyphError, GlyphTensor, OutlinePen, canonicalize, draw, path_data, render,
                                  render_outlines)
-from model.synthesis import brief as B, fitting, fontmeta, neighbours, output, pipeline, references, spacing
+from model.synthesis import brief as B, ends as E, fitting, fontmeta, neighbours, output, pipeline, references, spacing
 from model.synthesis.draws import checked_random_latent
 from model.synthesis.latent import interpolate
 from model.synthesis.limits import check_int, check_range, check_settings, check_temperature
@@ -82,6 +82,7 @@ class Design:
     name: str  # the family name unless one is given
     extra: dict  # what summary.json records about the design
     seconds: float = 0.0  # reading and encoding the references, or finding the codes
+    ends: object = None  # an interpolation's two fonts (``model.synthesis.ends.Ends``)
 
 
 def options(base: Settings = DEFAULTS, **given) -> Settings:
@@ -300,12 +301,16 @@ class Studio:
                                 "passed_check": draws["passed"], "checks": draws["attempts"]}}
         return Design(z, refs, name, extra, time.perf_counter() - t0)
 
-    def interpolation(self, za: np.ndarray, zb: np.ndarray, t: float, a: str, b: str, seconds: float = 0.0) -> Design:
-        """The design at λ = ``t`` between the codes of fonts ``a`` and ``b``."""
+    def interpolation(self, za: np.ndarray, zb: np.ndarray, t: float, a: str, b: str, seconds: float = 0.0,
+                      s: Settings = DEFAULTS) -> Design:
+        """The design at λ = ``t`` between the codes of fonts ``a`` and ``b`` (style-map names or
+        font files), with the two fonts' own outlines where they can be had (``model.synthesis.ends``)."""
+        ea, eb = E.read(self.library, a, self.chars), E.read(self.library, b, self.chars)
+        ends = E.Ends(ea, eb, float(t), s) if ea is not None and eb is not None else None
         return Design(interpolate(za, zb, t), None, fontmeta.interpolation_family(a, b, t),
-                      {"interpolation": {"a": a, "b": b, "t": t}}, seconds)
+                      {"interpolation": {"a": a, "b": b, "t": t}}, seconds, ends)
 
-    def brief(self, z: np.ndarray, refs: References | None, s: Settings = DEFAULTS) -> tuple:
+    def brief(self, z: np.ndarray, refs: References | None, s: Settings = DEFAULTS, ends=None) -> tuple:
         """The brief of a code (``model.synthesis.brief``) and the model source's samples, from
         the networks → (brief, samples, seconds)."""
         t0 = time.perf_counter()
@@ -313,7 +318,9 @@ class Studio:
         tr = time.perf_counter()
         mu = self.encode(refs) if refs else None
         far = self.reference_l1(z, refs) if refs and s.blend else None
-        brief = B.prepare(self.library, z, refs, self.chars, synthesized, mu, far, self.analogy, s)
+        if ends is not None and ends.settings is not s:
+            ends = replace(ends, settings=s, _matches={})
+        brief = B.prepare(self.library, z, refs, self.chars, synthesized, mu, far, self.analogy, s, ends)
         t1 = time.perf_counter()
         samples = self.candidates(z, s.samples, s.seq_temperature, s.seed) if "model" in s.sources else None
         t2 = time.perf_counter()
@@ -324,7 +331,7 @@ class Studio:
         refinement, when ``refine``: the app shows it at once) and then the finished one — the
         brief, the pool, the stages and the pick (``model.synthesis.pipeline``)."""
         check_settings(s)
-        brief, samples, seconds = self.brief(d.z, d.refs, s)
+        brief, samples, seconds = self.brief(d.z, d.refs, s, d.ends)
         seconds["encode"] = d.seconds
         res = pipeline.generate(self.library, brief, samples, s.sources, seconds)
         if refine:
