@@ -75,3 +75,26 @@ def test_tesseract_reads_a_real_font_and_not_boxes(dejavu_sans, tmp_path):
     assert ocr.font_cer(dejavu_sans) <= 0.02
     assert ocr.font_cer(build_picture_font(str(tmp_path / "boxes.otf"), "Boxes", [(50, 0), (550, 0), (550, 700), (50, 700)], 600)) >= 0.5
     assert ocr.cer("abc def", "abc  dxf") == pytest.approx(1 / 7)
+
+
+@pytest.mark.parametrize("seed", [0, 5])
+def test_a_random_font_written_is_no_training_font(seed):
+    """Issue 28, item 5, on the shipped checkpoint, style map and outlines: the refined font of a
+    random draw, by its written letters (48 at 64², ``model.report.identity``), is farther than
+    the twin threshold from every font that lent it a candidate and from its 16 nearest fonts on
+    the map — the only fonts it could be a copy of (the whole library: ``python -m model.evaluate
+    --prior-only --ocr-seeds 16``, 0.0243 at the closest over seeds 0–15)."""
+    from model.report import identity as I
+
+    studio = Studio()
+    d = studio.design("random", seed=seed)
+    res = studio.make_font(d, replace(DEFAULTS, samples=4))
+    lib = studio.library
+    names = {x.detail for cands in res.pool.values() for x in cands if x.source == "nearest"}
+    names |= {studio.style_map.names()[int(i)] for i in studio.style_map.nearest(res.z, 16)[0]}
+    assert len(names) >= 8  # the map's names repeat
+    out = I.letter_images({c: res.final.get(c) or [] for c in I.LETTERS})
+    for name in names:
+        row = lib.row(studio.style_map.find(name))
+        own = I.letter_images({c: lib.glyph(row, c) if lib.has(row, c) else [] for c in I.LETTERS})
+        assert I.mean_l1(out, own) >= I.TWIN, name

@@ -187,6 +187,8 @@ def match(a, b, max_shift: float = 0.25, pair_tol: float = 0.02, min_area: float
         sa, sb = ca[i], cb[j]
         k = _rotation(sa, sb)
         sa, sb = _pair(sa, sb[k:] + sb[:k], pair_tol)
+        if len(sa) != len(sb):  # two points fell on one spot of a segment: no point-for-point pairing
+            return None
         mid = _area([(CURVE, *[(p + q) / 2 for p, q in zip(x[1:], y[1:])]) for x, y in zip(sa, sb)])
         if np.sign(mid) != np.sign(area_a[i]) or abs(mid) < min_area * min(abs(area_a[i]), abs(area_b[j])):
             return None

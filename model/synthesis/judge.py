@@ -8,6 +8,11 @@
   the compactness penalty and ``Settings.turn_weight`` × its lumpiness: |log| of how much more
   (or less) it turns than the brief expects of that letter (``LetterCheck.lumpiness``; lumpy
   traces turn more, traces that melted serifs less);
+- ``fine_score``: at the fine stage, a borrowed glyph (a nearest font's, refined or as it is)
+  is also charged ``Settings.identity_weight`` × how much closer it stayed to the glyph it
+  entered as than the image is — (L1 of the entered glyph to the image − L1 it moved)⁺, both at
+  256² — so that a font's glyph wins only where it was brought to the design, not where it is
+  still its own font's (issue 28: outputs the visual search recognises as the target);
 - ``check``: the letter check's word on (char, candidate) pairs at a stage (``LetterCheck.mark``):
   a candidate that fails may win only where every candidate fails.
 """
@@ -43,8 +48,13 @@ def score(brief, c: str, l1: float, outline) -> float:
 
 
 def fine_score(brief, c: str, x) -> float:
-    """A fine candidate's selection score (``score`` of its latest attempt's 256² L1)."""
-    return score(brief, c, x.l1, x.outline)
+    """A fine candidate's selection score (``score`` of its latest attempt's 256² L1, and a
+    borrowed glyph's identity charge: the module text)."""
+    out = score(brief, c, x.l1, x.outline)
+    w = brief.settings.identity_weight
+    if w and x.source == "nearest" and np.isfinite(x.last.moved):
+        out += w * max(0.0, x.raw_l1 - x.last.moved)
+    return out
 
 
 def check(brief, items: list, stage: str = "raw") -> None:

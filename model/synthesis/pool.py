@@ -33,6 +33,7 @@ class Attempt:
     score: float = NAN  # the selection score of this stage (raw: L1 at 64² + compactness)
     raw_l1: float = NAN  # fine: the unrefined outline's L1 at 256²
     ink: float = 0.0  # fine: coverage sum at 64²
+    moved: float = NAN  # fine: L1 at 256² between this outline and the one the candidate entered with
     broken: bool = False  # fails the letter check (``model.synthesis.letter_check``)
     checked: bool = False  # the letter check has seen this attempt
 

@@ -53,6 +53,7 @@ class Settings:
     typical_letter: float = 20.7  # the corpus' mean commands of a letter
     min_budget: int = 5  # no glyph's budget is below this
     turn_weight: float = 0.2  # score per unit of |log| turning off the expected [Outlines that turn like the design]
+    identity_weight: float = 0.0  # score per unit of a borrowed glyph's closeness to its own font beyond the image's [A selection that prefers identity]
     # --- refinement --------------------------------------------------------------------
     refined_samples: int = 1  # model samples per glyph that refinement takes [A font in 15 s]
     coarse_steps: tuple = (12,)  # steps of the 64² stage [A font in 15 s]
@@ -97,6 +98,10 @@ class Settings:
     fit_steps: int = 60  # Adam steps fitting z to the references [Retrieval by the references]
     fit_lr: float = 0.03  # Adam's step size on z
     fit_reg: float = 1e-3  # pull of z towards μ
+    adapt_steps: int = 0  # Adam steps adapting the image decoder to the references (0: off) [Test-time adaptation]
+    adapt_lr: float = 1e-3  # its step size
+    adapt_reg: float = 1.0  # pull of the adapted weights back to the trained ones (× mean squared change)
+    adapt_part: str = "norm"  # what adapts: "norm" (GroupNorm scales and shifts), "net" (the shared layers), "all"
     random_temperature: float = 0.8  # z ~ N(0, T² I) [Random fonts]
     max_draws: int = 8  # draws of a random seed before the best is taken
     min_letters: float = 0.8  # share of synthesized letters the letter bank must read

@@ -78,10 +78,26 @@ def fine(brief, items: list) -> None:
     outlines = list(outlines) + [remove_overlaps(x.raw) for _, x in frozen]
     after = list(after) + list(raw_l1[len(free):])
     inks = render_outlines(outlines, 64).sum((1, 2))
-    for (c, x), o, v, r, k in zip(items, outlines, after, raw_l1, inks):
-        a = x.attempt("fine", o, l1=float(v), raw_l1=float(r), ink=float(k))
+    moved = _moved(brief, items, outlines)
+    for (c, x), o, v, r, k, m in zip(items, outlines, after, raw_l1, inks, moved):
+        a = x.attempt("fine", o, l1=float(v), raw_l1=float(r), ink=float(k), moved=m)
         a.score = judge.fine_score(brief, c, x)
     judge.check(brief, items, "fine")
+
+
+def _moved(brief, items: list, outlines: list) -> list:
+    """How far (L1 at 256²) each borrowed glyph moved from the outline it entered with — what
+    the identity charge needs (``judge.fine_score``); NaN for the others and when it is off."""
+    out = [float("nan")] * len(items)
+    if not brief.settings.identity_weight:
+        return out
+    at = [k for k, (_, x) in enumerate(items) if x.source == "nearest"]
+    if at:
+        now = render_outlines([outlines[k] for k in at], 256)
+        then = render_outlines([items[k][1].raw for k in at], 256)
+        for k, v in zip(at, np.abs(now - then).mean((1, 2))):
+            out[k] = float(v)
+    return out
 
 
 def better_of(brief, free: list, start: list, refined: list, after: list, t256) -> tuple:

@@ -221,12 +221,21 @@ class Studio:
 
     # -------------------------------------------------------------------- decoding
 
+    def adapted(self, z: np.ndarray, refs: References, s: Settings = DEFAULTS):
+        """The image decoder adapted to the references at code ``z`` (``fitting.adapted_decoder``)."""
+        tensors = refs.tensors(self.cfg.max_commands)
+        images = render([path_data(tensors[c]) for c in refs.chars], self.cfg.image_size)
+        return fitting.adapted_decoder(self.model, z, images, [self.cfg.chars.index(c) for c in refs.chars],
+                                       s.adapt_steps, s.adapt_lr, s.adapt_reg, s.adapt_part)[0]
+
     @torch.no_grad()
-    def images(self, z: np.ndarray):
+    def images(self, z: np.ndarray, decoder=None):
         """The synthesized images of a code, one per character of ``chars``:
-        (64² (n, 64, 64), 256² (n, 256, 256))."""
+        (64² (n, 64, 64), 256² (n, 256, 256)); ``decoder``: an adapted image decoder (``adapted``)."""
         n = len(self.chars)
-        img64 = self.model.decode_image(_codes(z, n), torch.arange(n))
+        codes, slots = _codes(z, n), torch.arange(n)
+        img64 = decoder(self.model.condition(codes, slots)) if decoder is not None else \
+            self.model.decode_image(codes, slots)
         img256 = self.sr(img64) if self.sr is not None else torch.nn.functional.interpolate(
             img64[:, None], scale_factor=4, mode="bilinear")[:, 0]
         return img64.numpy(), img256.numpy()
@@ -314,7 +323,7 @@ class Studio:
         """The brief of a code (``model.synthesis.brief``) and the model source's samples, from
         the networks → (brief, samples, seconds)."""
         t0 = time.perf_counter()
-        synthesized = self.images(z)
+        synthesized = self.images(z, self.adapted(z, refs, s) if refs and s.adapt_steps else None)
         tr = time.perf_counter()
         mu = self.encode(refs) if refs else None
         far = self.reference_l1(z, refs) if refs and s.blend else None
