@@ -47,6 +47,7 @@ class Candidate:
     raw: list  # the outline as it entered the pool
     frozen: bool = False  # judged as it is, never refined (a retrieved font's own glyph)
     attempts: list = field(default_factory=list)
+    variant: str = ""  # how a borrowed glyph was changed before it entered ("weight-matched")
 
     def attempt(self, stage: str, outline, **verdict) -> Attempt:
         """A new attempt at ``stage`` (the letter check's last word carries over until it speaks)."""
@@ -117,7 +118,8 @@ class Candidate:
 
     def label(self) -> str:
         return {"model": f"model {self.detail}",
-                "nearest": f"nearest font {self.detail}" + (", as it is" if self.frozen else ""),
+                "nearest": f"nearest font {self.detail}" + (", as it is" if self.frozen else "") +
+                           (f", {self.variant}" if self.variant else ""),
                 "trace": f"traced image ({self.detail})",
                 "reference": f"your reference ({self.detail})",
                 "blend": f"interpolated outline ({self.detail})"}.get(self.source, self.source)
@@ -135,6 +137,8 @@ def candidate_row(x: Candidate, stage: bool = False) -> dict:
     row = {"source": x.source, "detail": x.detail}
     if x.frozen:
         row["as_is"] = True  # a retrieved font's own glyph, never refined
+    if x.variant:
+        row["variant"] = x.variant
     if stage:
         row["stage"] = x.stage
     row.update({"raw_l1": _r(x.raw_l1), "refined_l1": _r(x.l1) if x.stage == "fine" else None,

@@ -7,7 +7,8 @@ library, pool) → notes``, which appends its ``Candidate``s to the pool's glyph
   them, ``Settings.samples`` per glyph at ``Settings.seq_temperature``);
 - ``nearest`` (``Nearest``): the ``Settings.k_nearest`` closest training fonts' own glyphs
   (of those whose licence lets them lend, ``Brief.lenders``),
-  scaled and moved onto the target's ink box (``align``), and, with references, the same
+  scaled and moved onto the target's ink box (``align``) — with ``Settings.weight_transfer``
+  also each offset to the references' weight first (``model.outline.offset``) — and, with references, the same
   fonts' glyphs as they are, where the font places them, never refined (``AsIs``: a font that
   draws the references almost exactly lends its glyphs unchanged);
 - ``trace`` (``Trace``): the target image traced by vtracer and simplified to the glyph's budget;
@@ -31,6 +32,7 @@ from fontTools.pens.transformPen import TransformPen
 
 from model.data import licences as L
 from model.outline.glyph import GlyphError, OutlinePen, canonicalize, draw_outline
+from model.outline.offset import offset, weight_offset
 from model.synthesis.pool import Candidate
 from model.synthesis.trace import simplify, trace
 
@@ -106,15 +108,28 @@ class Nearest:
     name: str = "nearest"
 
     def offer(self, brief, library, pool: dict) -> list:
-        idx, _ = brief.lenders.nearest(brief.settings.k_nearest)
+        s = brief.settings
+        idx, _ = brief.lenders.nearest(s.k_nearest)
         offered = set()
         for i in idx:
             row, name = library.row(i), library.name(i)
+            d = weight_of(brief, library, row) if s.weight_transfer and brief.refs else 0.0
             for j, c in enumerate(pool):
                 if library.has(row, c):
-                    pool[c].append(Candidate("nearest", name, align(library.glyph(row, c), brief.images256[j])))
+                    own = library.glyph(row, c)
+                    pool[c].append(Candidate("nearest", name, align(own, brief.images256[j])))
+                    if abs(d) >= s.min_weight_offset:
+                        pool[c].append(Candidate("nearest", name, align(offset(own, d), brief.images256[j]),
+                                                 variant="weight-matched"))
                     offered.add(c)
         return [c for c in pool if c not in offered]
+
+
+def weight_of(brief, library, row: int) -> float:
+    """The offset that gives the library font of ``row`` the references' weight
+    (``model.outline.offset.weight_offset`` on the reference letters both have)."""
+    own = {c: library.glyph(row, c) for c in brief.refs.chars if library.has(row, c)}
+    return weight_offset({c: brief.refs.outlines[c] for c in own}, own)
 
 
 @dataclass
