@@ -13,8 +13,9 @@ Designs rarely come compatible, so ``match`` makes them so where it can:
   its points closest to the first's at the same fraction of the length round the contour;
 - each contour gets the other's points it lacks: both contours' points are placed by their
   fraction of the length; a point of one with no point of the other within ``pair_tol`` of its
-  fraction is inserted into the other there (a segment split by de Casteljau, so that the
-  contour's shape does not change);
+  fraction is inserted into the other where that one passes closest to it, between the
+  neighbouring points the other has (a segment split by de Casteljau, so that the contour's
+  shape does not change; a serif's points then grow out of the plain stem's corner);
 - the pair is checked half way: its area keeps its sign and at least ``min_area`` of the
   smaller end's (a contour that twists through itself on the way fails).
 
@@ -110,19 +111,38 @@ def _rotation(sa, sb, n: int = 128) -> int:
     return int(np.argmin(cost))
 
 
+def _nearest_fraction(segs, point, lo: float, hi: float, n: int = 256) -> float:
+    """The fraction in (``lo``, ``hi``) of the contour's length at which it passes closest to
+    ``point`` (sampled at ``n`` fractions), or the middle of the range where no sample lies in it."""
+    u = np.arange(n) / n
+    inside = (u > lo) & (u < hi)
+    if not inside.any():
+        return (lo + hi) / 2
+    d = np.hypot(*(_samples(segs, n)[inside] - point).T)
+    return float(u[inside][int(np.argmin(d))])
+
+
 def _pair(sa, sb, tol: float) -> tuple:
-    """Both contours with the points they lack inserted, point for point in order."""
+    """Both contours with the points they lack inserted, point for point in order: a point of
+    one with no partner goes into the other where that one passes closest to it, between the
+    neighbouring points it does have (a serif's points grow out of the plain stem's corner, not
+    out of the middle of its edges)."""
     fa, fb = _starts(sa), _starts(sb)
     add_a, add_b = [], []
     i = j = 0
+    gap = tol / 4
     while i < len(fa) or j < len(fb):
         if i < len(fa) and j < len(fb) and abs(fa[i] - fb[j]) < tol:
             i, j = i + 1, j + 1
         elif j >= len(fb) or (i < len(fa) and fa[i] < fb[j]):
-            add_b.append(fa[i])
+            lo = max(fb[j - 1] if j else 0.0, add_b[-1] if add_b else 0.0) + gap
+            hi = (fb[j] if j < len(fb) else 1.0) - gap
+            add_b.append(_nearest_fraction(sb, sa[i][1], lo, hi))
             i += 1
         else:
-            add_a.append(fb[j])
+            lo = max(fa[i - 1] if i else 0.0, add_a[-1] if add_a else 0.0) + gap
+            hi = (fa[i] if i < len(fa) else 1.0) - gap
+            add_a.append(_nearest_fraction(sa, sb[j][1], lo, hi))
             j += 1
     return _insert(sa, add_a), _insert(sb, add_b)
 
