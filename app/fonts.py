@@ -18,6 +18,7 @@ from .checks import MAX_NAME, Refused, limited, quoted
 
 FONT_TYPES = [".ttf", ".otf", ".ttc", ".otc", ".pfb", ".pfa", ".t1"]  # what the font upload takes
 GENERATED = "★ "  # prefix that tells a session's generated fonts from the map's in the A/B lists
+OFFERED = 50  # the most of the map's names a font list holds at once; typing asks the server for others
 
 
 def example_fonts() -> dict:
@@ -55,9 +56,27 @@ class Fonts:
             self.names.append(shown)
             self.index[shown] = i
 
-    def choices(self, state) -> list:
-        """The A/B lists: the session's fonts, newest first, then the map's."""
-        return [GENERATED + n for n in session.generated_names(state)] + self.names
+    def choices(self, state, query: str = "") -> list:
+        """What a font list (A, B, the selected font) offers for the text typed into it: the
+        session's fonts whose name holds ``query`` (any case), newest first, then the map's
+        (``find``). A few dozen names: the page never carries the map's thousands."""
+        q = query.strip().lower()
+        own = [GENERATED + n for n in session.generated_names(state) if q in n.lower()] if state else []
+        return own + self.find(query)
+
+    def find(self, query: str, limit: int = OFFERED) -> list:
+        """The map's names that contain ``query`` (any case), at most ``limit``: the exact name
+        first, then those that begin with it, then the others, each group in the map's order;
+        nothing typed: the map's first ``limit``."""
+        q = limited(query, MAX_NAME, "the search").strip().lower()
+        if not q:
+            return self.names[:limit]
+        exact, starts, rest = [], [], []
+        for n in self.names:
+            low = n.lower()
+            if q in low:
+                (exact if low == q else starts if low.startswith(q) else rest).append(n)
+        return (exact + starts + rest)[:limit]
 
     def latent(self, name: str, state) -> np.ndarray:
         """The code of a font the page names: one of the map's, or one this session made

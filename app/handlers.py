@@ -28,6 +28,8 @@ from .fonts import GENERATED, Fonts
 TARGETS = ["selection only", "interpolation A", "interpolation B"]  # what a click on the map sets
 STRIP_STEPS = 7
 STRIP_TEXT = "Hamburg"
+NAVIGATION_KEYS = {"ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight", "Enter", "Escape", "Tab", "Home", "End",
+                   "PageUp", "PageDown", "Shift", "Control", "Alt", "Meta"}
 
 
 def _guarded(gen, uploads=()):
@@ -305,6 +307,26 @@ class StyleMap:
             return state, session.map_value(state), gr.update(), f"No font on the map matches “{query}”."
         msg = f"{len(hits)} font(s) match “{query}”; selected **{self.fonts.names[best]}**."
         return state, session.map_value(state), self.fonts.names[best], msg
+
+    def font_list(self, value, state, evt: gr.KeyUpData):
+        """A font list's choices as the person types into it (its ``key_up``): the font it
+        shows (``value``, first: the list marks its choice by position), then the session's
+        fonts and the map's names that hold the typed text, found here (the list itself holds
+        a few dozen; Gradio's own filter sees only those). Keys that move within the list, and
+        a text over the length limit, leave it as it is."""
+        if evt.key in NAVIGATION_KEYS:
+            return gr.skip()
+        try:
+            found = self.fonts.choices(state, evt.input_value)
+        except checks.Refused:
+            return gr.skip()
+        shown = [value] if isinstance(value, str) and value else []
+        return gr.update(choices=shown + [n for n in found if n not in shown])
+
+    def find_fonts(self, query: str) -> list[str]:
+        """The map's fonts whose name contains ``query`` (any case): the exact name, then
+        names that begin with it, then the others; at most 50 (the font lists' own search)."""
+        return self.fonts.find(query)
 
     @staticmethod
     def colour(field, state):

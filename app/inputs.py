@@ -75,9 +75,15 @@ class CheckboxGroup(gr.CheckboxGroup):
 
 
 class Dropdown(gr.Dropdown):
-    """One choice of a list (``allow_custom_value``: any text, for the handler to check)."""
+    """One choice of a list (``allow_custom_value``: any text, for the handler to check; its
+    choices are then a hint, not the API schema's enum)."""
 
     is_template = True
+
+    def api_info(self):
+        if self.allow_custom_value and not self.multiselect:
+            return {"type": "string"}
+        return super().api_info()
 
     def preprocess(self, payload):
         if payload is not None and not self.allow_custom_value and not self.multiselect:

@@ -16,10 +16,13 @@ Named endpoints (``api_name``), usable from ``gradio_client``:
   candidates(char)                                             one glyph's candidate pool (a list)
   use_candidate(char, index, text)                             switch that glyph; downloads follow
   select_font(name), search(query), colour(field)              the style map
+  find_fonts(query)                                            the map's fonts whose names hold it (≤ 50)
 Generating endpoints return (grid html, info, status, zip, files, map, tester html, A, B)
 (``text`` is the type tester's); a refused input leaves every result as it was and says
 why in the status. A session's fonts are named "★ <name>" as A or B of an interpolation;
 a font name is looked up on the map and among the session's fonts, never opened as a path.
+The font lists hold a few dozen names, filled from the server as the person types: the
+page's config and API schema never list the map's thousands (the page stays light).
 Every free-text input has a length limit (``app.checks``), checked by the handler as well
 as by the page. A session idle for the session TTL ends (``app.expiry``).
 """
@@ -34,7 +37,7 @@ from model.outline.charset import LETTERS
 from model.outline.svg.placement import SCALE_RANGE, SHIFT_RANGE_EM
 from model.synthesis.settings import DEFAULTS, LIMITS
 
-from . import html, inputs, session
+from . import compress, html, inputs, session
 from . import map as stylemap
 from .checks import MAX_LETTERS, MAX_QUERY, MAX_SAMPLES, MAX_SEED, MAX_TEXT, MAX_WORD
 from .css import CSS, THEME
@@ -47,13 +50,15 @@ MAX_REFERENCES, RANDOM_TEMPERATURE = LIMITS.max_references, DEFAULTS.random_temp
 
 DEFAULT_TEXT = "Hamburgefonstiv\nThe quick brown fox jumps over the lazy dog"
 DEFAULT_REFERENCES = list("ABab")
+SEARCH_HINT = "type a part of its name to search the map and your fonts"
 # what a generating endpoint returns, in order
 OUTPUTS = ("state", "grid", "info", "status", "download", "files", "map", "tester", "a", "b")
 
 
 def build(studio, work_dir: str | None = None, session_ttl: float = DEFAULT_TTL_S) -> tuple[gr.Blocks, dict]:
-    """The Blocks and what ``launch`` needs besides (css, the session sweeper's lifespan;
-    head-free: scripts ride on the map). Gradio's copies of the files go after a TTL too."""
+    """The Blocks and what ``launch`` needs besides (css, the session sweeper's lifespan,
+    gzip for the page and its JSON; head-free: scripts ride on the map). Gradio's copies of
+    the files go after a TTL too."""
     fonts, downloads = Fonts(studio), Downloads(work_dir, session_ttl)
     expiry = Expiry(session_ttl, downloads)
     c = {}
@@ -79,7 +84,7 @@ def build(studio, work_dir: str | None = None, session_ttl: float = DEFAULT_TTL_
     demo.queue(default_concurrency_limit=1, max_size=64)
     demo.dvf = {"downloads": downloads, "expiry": expiry}  # for the tests to look into
     return demo, {"css": CSS, "allowed_paths": [stylemap.PLOTLY_JS, downloads.work], "theme": THEME,
-                  "app_kwargs": {"lifespan": expiry.lifespan}}
+                  "app_kwargs": {"lifespan": expiry.lifespan, "middleware": compress.middleware()}}
 
 
 # ---------------------------------------------------------------------------- the tree
@@ -93,9 +98,10 @@ def _map_panel(c: dict, fonts: Fonts, warnings: list):
             c["search"] = gr.Textbox(label="Find a font on the map (Enter)", placeholder="e.g. Serif Bold",
                                      elem_id="search", max_length=MAX_QUERY)
             # custom values reach the handlers, which refuse any name not on the map (a short
-            # message, where Gradio's own check would list all the map's names)
-            c["selected"] = inputs.Dropdown(fonts.names, value=None, label="Selected font (click the map, or pick "
-                                            "it here)", elem_id="selected-font", allow_custom_value=True)
+            # message, where Gradio's own check would list all the map's names); the list holds
+            # what the server finds for the text typed (``_wire_font_lists``), not the whole map
+            c["selected"] = inputs.Dropdown([], value=None, label="Selected font (click the map, or pick it here)",
+                                            info=SEARCH_HINT, elem_id="selected-font", allow_custom_value=True)
             with gr.Row():
                 c["recon"] = gr.Button("Generate this font", variant="secondary", elem_id="recon-btn", scale=2,
                                        min_width=140)
@@ -163,8 +169,10 @@ def _interpolation_tab(c: dict, fonts: Fonts):
     a0, b0 = fonts.ends()
     with gr.Tab("Interpolation", id="interp"):
         with gr.Row():
-            c["a"] = inputs.Dropdown(fonts.names, value=a0, label="Font A", allow_custom_value=True, elem_id="font-a")
-            c["b"] = inputs.Dropdown(fonts.names, value=b0, label="Font B", allow_custom_value=True, elem_id="font-b")
+            c["a"] = inputs.Dropdown([a0] if a0 else [], value=a0, label="Font A", info=SEARCH_HINT,
+                                     allow_custom_value=True, elem_id="font-a")
+            c["b"] = inputs.Dropdown([b0] if b0 else [], value=b0, label="Font B", info=SEARCH_HINT,
+                                     allow_custom_value=True, elem_id="font-b")
             c["word"] = gr.Textbox("", label="Preview a word (empty: all 52 letters)", placeholder="e.g. Hamburg",
                                    elem_id="word", max_length=MAX_WORD)
         with gr.Row():
@@ -285,3 +293,13 @@ def _wire_map(c: dict, smap: StyleMap, clickable: bool):
                     api_name=False)
     c["as_b"].click(lambda n, s: smap.use_as("B", n, s), [c["selected"], c["state"]], [c["b"], c["status"]],
                     api_name=False)
+    _wire_font_lists(c, smap)
+
+
+def _wire_font_lists(c: dict, smap: StyleMap):
+    """The font lists (selected, A, B) fill as the person types: each key asks the server
+    for the names that hold the text. ``find_fonts`` is the same search for API clients."""
+    for key in ("selected", "a", "b"):
+        c[key].key_up(smap.font_list, [c[key], c["state"]], c[key], api_name=False, queue=False,
+                      show_progress="hidden")
+    gr.api(smap.find_fonts, api_name="find_fonts", queue=False)

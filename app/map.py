@@ -3,8 +3,10 @@ custom ``gr.HTML`` whose script forwards point clicks to Python (``gr.Plot`` has
 events), hover cards with thumbnails fetched from the server, colouring by metadata,
 search highlights and the session's generated fonts as marked points.
 
-The points (positions, names, categories) travel once, as a prop of the component; the
-``value`` is a small JSON of what changes: colouring, selection, highlights, generated.
+The points (positions, names, categories) travel once, fetched by the map's script from a
+server function when it first draws (thousands of names: kept out of the page's config,
+which every visitor loads before anything shows); the ``value`` is a small JSON of what
+changes: colouring, selection, highlights, generated.
 """
 from __future__ import annotations
 
@@ -91,6 +93,7 @@ def value(colour: str = "serif", selected: int | None = None, highlight=(), gene
 _JS = r"""
 const COLOURS = ['#4363d8', '#e6194b', '#3cb44b', '#f58231', '#911eb4', '#0fa3b1', '#d6338a', '#9a6324'];
 const thumbCache = {};
+let P = null, asked = false;  // the points, fetched once from the server
 function card(i, name, extra) {
   const box = element.querySelector('.dvf-map-card');
   box.querySelector('.dvf-card-name').textContent = name;
@@ -106,7 +109,10 @@ function card(i, name, extra) {
 function draw() {
   const div = element.querySelector('.dvf-map-plot');
   if (!div || typeof Plotly === 'undefined') { setTimeout(draw, 100); return; }
-  const P = props.points;
+  if (!P) {
+    if (!asked) { asked = true; server.all_points().then((p) => { P = p; draw(); }); }
+    return;
+  }
   const v = JSON.parse(props.value || '{}');
   const field = v.colour || 'serif';
   const traces = [];
@@ -199,6 +205,11 @@ def style_map_component(style_map, elem_id: str = "style-map") -> gr.HTML:
     """The clickable map: ``.click`` carries ``{index, name}`` in ``gr.EventData`` (a negative
     index is the session's generated font ``-1 - index``)."""
 
+    every = points(style_map)  # the same for every page: made once
+
+    def all_points(_=None):  # a server function always gets the call's one argument
+        return every
+
     def thumb(i):
         i = int(i)
         if style_map.thumbs is None or not 0 <= i < len(style_map):
@@ -206,5 +217,5 @@ def style_map_component(style_map, elem_id: str = "style-map") -> gr.HTML:
         return data_uri(thumb_png(style_map.thumbs[i]))
 
     return gr.HTML(value(), html_template=_TEMPLATE, css_template=_CSS, js_on_load=_JS,
-                   head=f'<script src="/gradio_api/file={PLOTLY_JS}"></script>', points=points(style_map),
-                   server_functions=[thumb], elem_id=elem_id)
+                   head=f'<script src="/gradio_api/file={PLOTLY_JS}"></script>',
+                   server_functions=[all_points, thumb], elem_id=elem_id)

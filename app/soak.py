@@ -200,7 +200,7 @@ def _percentiles(log: list) -> list:
 def mix(server: Server, clients: int, requests: int) -> int:
     """Mode 1; → the number of errors."""
     probe = Client(server.url, verbose=False)
-    names, examples = _choices(probe, "font-a"), _choices(probe, "example-font")
+    names, examples = probe.predict("", api_name="/find_fonts"), _choices(probe, "example-font")
     chars = "".join(_choices(probe, "font-chars")) or LETTERS  # the reference choices: the checkpoint's set
     if len(names) < 2 or not examples:
         raise SystemExit("the studio offers no map fonts or no example fonts to soak with")

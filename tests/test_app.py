@@ -437,6 +437,28 @@ def test_the_map_finds_colours_and_selects(app, client):
     assert json.loads(client.predict(names[2], api_name="/select_font"))["selected"] == 2
 
 
+def test_fonts_found_by_the_search_are_the_ones_used(app, client):
+    """The font lists' search (``/find_fonts``, what typing into A, B or the selected font
+    asks): the names that hold the text, the exact one first; the preview of two of them is
+    those fonts' own. The API schema names no font: any map name is taken."""
+    _, studio, _ = app
+    names = studio.style_map.names()
+    found = client.predict("dejavu serif", api_name="/find_fonts")
+    assert found[0] == "DejaVu Serif" and all("dejavu serif" in n.lower() for n in found)
+    assert sorted(found) == sorted(n for n in names if "dejavu serif" in n.lower())
+    assert client.predict("zzzz-no-such", api_name="/find_fonts") == []
+    a, b = found[-1], client.predict("mono", api_name="/find_fonts")[0]
+    cells = _cell_images(client.predict(a, b, 0.0, "Ab", api_name="/interp_preview"))
+    own, _ = studio.preview(studio.style_map.latents[names.index(a)], "Ab")
+    assert np.abs(np.stack([cells["A"], cells["b"]]) - own).max() <= 1 / 255 + 1e-6
+    info = client.view_api(return_format="dict")["named_endpoints"]["/interp_preview"]["parameters"]
+    assert [p["type"] for p in info[:2]] == [{"type": "string"}] * 2
+    # a generation offers the session's fonts and the map's first few dozen as A and B, not all
+    out = _named(client.predict(23, 0.8, False, 2, "", api_name="/random_font"))
+    offered = [c[0] for c in out["a"]["choices"]]
+    assert offered[0].startswith("★ Random seed 23") and len(offered) <= 1 + 50 + 50
+
+
 def test_bound_to_this_machine_by_default(app):
     from app.__main__ import parser
 

@@ -137,6 +137,30 @@ def test_dragging_lambda_changes_the_live_preview(page):
     _wait(lambda: int(plot.get_attribute("data-generated") or 0) >= 1, what="a generated point on the map")
 
 
+def test_a_font_found_by_typing_is_chosen_and_previewed(page):
+    """Font A's list starts with its one font; typing asks the server, and the list fills
+    with the map's fonts whose names hold the text; the one clicked is A, and the live
+    preview redraws for it (the names were never in the page)."""
+    page.get_by_role("tab", name="Interpolation").click()
+    field = page.locator("#font-a input")
+    before, preview = page.input_value("#font-a input"), page.inner_html("#live-preview")
+    assert "mono" not in before.lower()
+    field.click()
+    field.fill("")
+    field.press_sequentially("Mono", delay=80)
+    options = page.locator("[role=option]")
+    texts = lambda: [options.nth(i).inner_text().replace("✓", "").strip() for i in range(options.count())]  # noqa: E731
+    _wait(lambda: len([t for t in texts() if "mono" in t.lower()]) >= 2, what="the fonts the server found")
+    found = [t for t in texts() if "mono" in t.lower()]
+    assert all(t == before or "mono" in t.lower() for t in texts()), texts()
+    pick = found[-1]
+    options.nth(texts().index(pick)).click()
+    _wait(lambda: page.input_value("#font-a input") == pick, what="A to be the font clicked")
+    _wait(lambda: page.inner_html("#live-preview") != preview and "⚠️" not in page.inner_text("#live-preview"),
+          what="the preview of the font found")
+    assert len(re.findall(r'href="data:image/png', page.inner_html("#live-preview"))) == 52
+
+
 def test_upload_generate_download(page, tmp_path, dejavu_serif):
     from model.outline.fonts import open_font
 
