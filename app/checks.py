@@ -10,6 +10,7 @@ import re
 
 from model.outline.charset import LETTERS
 from model.outline.glyph import GlyphError
+from model.synthesis import fontmeta
 from model.synthesis.settings import LIMITS
 
 MAX_UPLOAD_BYTES = 5 * 1024 * 1024
@@ -24,6 +25,7 @@ MAX_WORD = LIMITS.max_word  # the interpolation's preview word
 MAX_QUERY = 100  # the map's search box
 MAX_NAME = 200  # a font's name (Font A / B, the selected font)
 MAX_LETTERS = 64  # "which letter each file is"
+MAX_FAMILY_TEXT = 64  # the "Font name" field (a family itself: at most fontmeta.MAX_FAMILY = 31)
 
 
 class Refused(Exception):
@@ -81,6 +83,16 @@ def settings(refine, seed_, samples_, text) -> tuple:
     """A generating endpoint's settings (refine, seed, samples, type tester text), checked
     before any work starts."""
     return bool(refine), seed(seed_), samples(samples_), limited(text, MAX_TEXT, "the type tester text")
+
+
+def family(name) -> str | None:
+    """The "Font name" field: None (left empty) for the name the command line gives by
+    default, else the family as ``--family`` takes it (``fontmeta.check_family``: letters,
+    digits and spaces, at most 31 characters; its refusal, in the field's name)."""
+    name = limited(name, MAX_FAMILY_TEXT, "the font name")
+    if not name.strip():
+        return None
+    return fontmeta.check_family(name, "the font name")
 
 
 def flag(v) -> bool:

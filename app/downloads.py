@@ -32,14 +32,15 @@ class Downloads:
             raise ValueError("a session id is 32 hex digits")
         return os.path.join(self.work, session_id)
 
-    def write(self, studio, res, name: str, extra: dict, session_id: str) -> list:
-        """[zip, font.otf, contact_sheet.png] of ``res``, the font family named ``name`` less its "#n"."""
+    def write(self, studio, res, name: str, extra: dict, session_id: str, family: str | None = None) -> list:
+        """[zip, font.otf, contact_sheet.png] of ``res``, the zip named after ``name``, the font
+        family ``family`` (None: ``name`` less its "#n")."""
         mine = self.folder(session_id)  # (old folders are pruned by app.expiry's sweep, which knows the live sessions)
         os.makedirs(mine, exist_ok=True)
         folder = tempfile.mkdtemp(dir=mine, prefix=f"{time.time_ns():020d}-")  # names sort by age
         base = re.sub(r"[^A-Za-z0-9]+", "-", name).strip("-")[:80] or "font"
         zip_path = os.path.join(folder, f"{base}.zip")
-        P.bundle(studio, res, zip_path, re.sub(r"\s*#\d+$", "", name), extra)
+        P.bundle(studio, res, zip_path, family or re.sub(r"\s*#\d+$", "", name), extra)
         with zipfile.ZipFile(zip_path) as zf:
             for fn in LOOSE:
                 with open(os.path.join(folder, fn), "wb") as f:

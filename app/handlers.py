@@ -42,6 +42,11 @@ def _guarded(gen, uploads=()):
         yield {"status": html.not_done(msg)}
 
 
+def _naming(family) -> tuple:
+    """The "Font name" field, checked: (family or None, the licence policy: None, the default)."""
+    return checks.family(family), None
+
+
 def _word_chars(word: str, chars: str) -> str:
     """The distinct characters of ``word`` that the checkpoint draws (``chars``), in order;
     none: the 52 letters."""
@@ -62,19 +67,19 @@ class Generate:
     # settings = (refine, seed, samples, text), the last the type tester's
 
     def fewshot_svg(self, files, chars, refine, seed, samples, text, regenerate=False, scale=1.0, shift=0.0,
-                    state=None, progress=gr.Progress()):
+                    family=None, state=None, progress=gr.Progress()):
         """``scale``, ``shift``: the placement the person confirmed in the preview
         (``svg_placement``)."""
         paths = [checks.upload_path(f, str(f)) for f in (files or [])]
 
         def run():
-            settings = checks.settings(refine, seed, samples, text)
+            settings, naming = checks.settings(refine, seed, samples, text), _naming(family)
             checks.svg_files(paths)
             d = self.studio.design("few-shot", svg=paths, chars=checks.letters_per_file(chars, len(paths)),
                                    svg_scale=scale, svg_shift=shift)
             d.extra["references_from"] = "svg"
             yield from self._generate(state, d, "Few-shot (SVG)", f"{len(paths)} SVG file(s)", settings, progress,
-                                      keep_references=not checks.flag(regenerate))
+                                      keep_references=not checks.flag(regenerate), naming=naming)
 
         yield from _guarded(run(), paths)
 
@@ -91,62 +96,68 @@ class Generate:
             return html.problem(checks.without_folders(checks.message(e), paths))
         return html.placement(P.placement_svg(refs.outlines, refs.advances, refs.chars), refs.notes)
 
-    def fewshot_font(self, file, chars, refine, seed, samples, text, regenerate=False, state=None,
+    def fewshot_font(self, file, chars, refine, seed, samples, text, regenerate=False, family=None, state=None,
                      progress=gr.Progress()):
         path = checks.upload_path(file)
 
         def run():
-            settings = checks.settings(refine, seed, samples, text)
+            settings, naming = checks.settings(refine, seed, samples, text), _naming(family)
             checks.font_file(path)
             yield from self._from_font(path, os.path.basename(path), chars, settings, state, progress,
-                                       not checks.flag(regenerate))
+                                       not checks.flag(regenerate), naming)
 
         yield from _guarded(run(), [path])
 
-    def fewshot_example(self, example, chars, refine, seed, samples, text, regenerate=False, state=None,
-                        progress=gr.Progress()):
+    def fewshot_example(self, example, chars, refine, seed, samples, text, regenerate=False, family=None,
+                        state=None, progress=gr.Progress()):
         def run():
-            settings = checks.settings(refine, seed, samples, text)
+            settings, naming = checks.settings(refine, seed, samples, text), _naming(family)
             if not isinstance(example, str) or example not in self.fonts.examples:
                 raise checks.Refused(f"no example font named {checks.quoted(example)}")
             yield from self._from_font(self.fonts.examples[example], example, chars, settings, state, progress,
-                                       not checks.flag(regenerate))
+                                       not checks.flag(regenerate), naming)
 
         yield from _guarded(run())
 
-    def _from_font(self, path, label, ticked, settings, state, progress, keep_references=True):
+    def _from_font(self, path, label, ticked, settings, state, progress, keep_references=True, naming=(None, None)):
         d = self.studio.design("few-shot", font=path, chars=checks.ticked_letters(ticked, self.studio.chars))
         d.extra["references_from"] = label
         yield from self._generate(state, d, f"Few-shot ({d.refs.source})", label, settings, progress,
-                                  keep_references=keep_references)
+                                  keep_references=keep_references, naming=naming)
 
-    def reconstruct(self, font, refine, seed, samples, text, state, progress=gr.Progress()):
+    def reconstruct(self, font, refine, seed, samples, text, family=None, state=None,
+                    progress=gr.Progress()):
         def run():
-            settings = checks.settings(refine, seed, samples, text)
+            settings, naming = checks.settings(refine, seed, samples, text), _naming(family)
             z = self.fonts.latent(font, state)
             short = font[len(GENERATED):] if font.startswith(GENERATED) else font
             d = Design(z, None, f"{short} DVF", {"reconstruct": short})
             yield from self._generate(state, d, f"{short} (re-drawn)", "its code on the style map", settings,
-                                      progress)
+                                      progress, naming=naming)
 
         yield from _guarded(run())
 
-    def interpolate(self, a, b, t, refine, seed, samples, text, state, progress=gr.Progress()):
+    def interpolate(self, a, b, t, refine, seed, samples, text, family=None, state=None,
+                    progress=gr.Progress()):
         def run():
             settings, t_ = checks.settings(refine, seed, samples, text), checks.mix(t)
+            naming = _naming(family)
             d = self.studio.interpolation(self.fonts.latent(a, state), self.fonts.latent(b, state), t_, a, b)
-            yield from self._generate(state, d, f"Interpolation λ={t_:.2f}", f"{a} → {b}", settings, progress)
+            yield from self._generate(state, d, f"Interpolation λ={t_:.2f}", f"{a} → {b}", settings, progress,
+                                      naming=naming)
 
         yield from _guarded(run())
 
-    def random_font(self, seed, temperature, refine, samples, text, state, progress=gr.Progress()):
+    def random_font(self, seed, temperature, refine, samples, text, family=None, state=None,
+                    progress=gr.Progress()):
         """The seed draws both the code and the glyph samples, as the CLI's --seed."""
         def run():
             settings, temp = checks.settings(refine, seed, samples, text), checks.temperature(temperature)
+            naming = _naming(family)
             s = settings[1]
             d = self.studio.design("random", seed=s, temperature=temp)
             yield from self._generate(state, d, f"Random seed {s} T={temp:g}", "the latent prior", settings,
-                                      progress)
+                                      progress, naming=naming)
 
         yield from _guarded(run())
 
@@ -157,19 +168,24 @@ class Generate:
         except checks.Refused:
             return 0
 
-    def _generate(self, state, d: Design, name, source, settings, progress, keep_references=True):
+    def _generate(self, state, d: Design, name, source, settings, progress, keep_references=True,
+                  naming=(None, None)):
         """Raw glyphs first (shown at once), then refinement with progress, then the downloads.
         ``settings``: as ``checks.settings`` returns them; ``keep_references``: the user's
-        reference glyphs come back as given (False: drawn anew, the app's checkbox)."""
+        reference glyphs come back as given (False: drawn anew, the app's checkbox);
+        ``naming``: (family, licence policy) as ``_naming`` returns them — no family: the
+        design's own name, the command line's default."""
         refine, seed, samples, text = settings
+        family, policy = naming
         extra = d.extra
         state, name = session.numbered(state, name)
         t0 = time.perf_counter()
         progress(0.05, desc="drawing glyphs")
-        stages = self.studio.font_stages(d, options(samples=samples, seed=seed, keep_references=keep_references),
+        stages = self.studio.font_stages(d, options(samples=samples, seed=seed, keep_references=keep_references,
+                                                    licences=policy),
                                          refine, progress=lambda f: progress(f, desc="refining glyphs"))
         res = next(stages)
-        state = session.with_font(state, name, d.z, self.fonts.place(d.z), res, source, extra)
+        state = session.with_font(state, name, d.z, self.fonts.place(d.z), res, source, extra, family or d.name)
         if refine:
             out = self._shown(state, text, refining=True,
                               status=f"Raw glyphs of **{name}** shown; refining the vectors…")
@@ -177,7 +193,7 @@ class Generate:
             yield out
             res = next(stages)  # the same result, refined in place
         progress(0.98, desc="writing the font and the zip")
-        files = self.downloads.write(self.studio, res, name, extra, state["id"])
+        files = self.downloads.write(self.studio, res, name, extra, state["id"], session.current(state)["family"])
         done = "refined" if refine else "raw, unrefined"
         yield self._shown(state, text, files=files,
                           status=f"Generated **{name}** ({done}) in {time.perf_counter() - t0:.1f} s.")
@@ -186,7 +202,8 @@ class Generate:
         """Every output of a generating endpoint for the session's current font."""
         cur = session.current(state)
         res = cur["result"]
-        out = {"state": state, "grid": html.grid(res, refining), "info": html.info(cur["name"], cur["source"], res),
+        out = {"state": state, "grid": html.grid(res, refining),
+               "info": html.info(cur["name"], cur["source"], res, cur["family"]),
                "status": status, "map": session.map_value(state), "tester": html.tester(res, text),
                "a": gr.update(choices=self.fonts.choices(state)), "b": gr.update(choices=self.fonts.choices(state))}
         if files is not None:
@@ -219,7 +236,7 @@ class Generate:
         i = checks.switchable(cur, char, index)
         res = cur["result"]
         self.studio.choose(res, char, i)
-        files = self.downloads.write(self.studio, res, cur["name"], cur["extra"], state["id"])
+        files = self.downloads.write(self.studio, res, cur["name"], cur["extra"], state["id"], cur["family"])
         x = res.pool[char][i]
         out = self._shown(state, text, files=files, status=f"**{char}** now uses candidate {i + 1}: {x.label()} "
                                                              f"(L1 {x.l1:.4f}, {x.commands} commands).")

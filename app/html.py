@@ -94,14 +94,17 @@ def grid(res, refining: bool = False) -> str:
     return legend + (' (refining…)' if refining else '') + '</div><div class="dvf-grid">' + cells + "</div>"
 
 
-def info(name: str, source: str, res) -> str:
-    """The current font's heading (Markdown): where it came from, timing, nearest training fonts."""
+def info(name: str, source: str, res, family: str | None = None) -> str:
+    """The current font's heading (Markdown): where it came from, the family its files carry,
+    timing, nearest training fonts."""
     by_refs = res.retrieval is not None and res.retrieval.by == "references"
     near = ", ".join(f"**{n}** ({d:.4f})" if by_refs else f"**{n}** ({d:.2f})" for n, d in res.closest) or "—"
     refs = " ".join(res.references) if res.references else "none (its own code)"
     secs = res.seconds
     timing = f"{secs.get('total', 0):.1f} s" + (f" (refinement {secs['refine']:.1f} s)" if secs.get("refine") else "")
-    lines = [f"### {name}", f"{source} · references: {refs} · {timing}", (f"**closest existing fonts** (L1 of your references to their same letters): {near}" if by_refs
+    named = [f"font name **{html.escape(fontmeta.font_family(family))}**"] if family else []
+    lines = [f"### {name}", f"{source} · references: {refs} · {timing}", *named,
+             (f"**closest existing fonts** (L1 of your references to their same letters): {near}" if by_refs
                  else f"**3 nearest training fonts:** {near}")]
     # the licence notices follow the glyphs chosen now (a switch to a nearest font's glyph adds one)
     notices = fontmeta.provenance(res)["notes"]

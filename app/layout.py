@@ -2,14 +2,16 @@
 of ``app.handlers``. Results live in the session's ``gr.State`` (``app.session``).
 
 Named endpoints (``api_name``), usable from ``gradio_client``:
-  fewshot_svg(files, chars, refine, seed, samples, text, regenerate, scale, shift)
+  fewshot_svg(files, chars, refine, seed, samples, text, regenerate, scale, shift, family)
                                                                references from SVG glyph files
   svg_placement(files, chars, scale, shift)                    how those files are placed (a preview)
-  fewshot_font(file, chars, refine, seed, samples, text)       references from a TTF/OTF/Type 1 file
-  fewshot_example(example, chars, refine, seed, samples, text) a test-split example font
-  reconstruct(font, refine, seed, samples, text)               a style-map font from its own code
-  interpolate(a, b, t, refine, seed, samples, text)            the font at λ
-  random_font(seed, temperature, refine, samples, text)        a font from the latent prior
+  fewshot_font(file, chars, refine, seed, samples, text, regenerate, family)
+                                                               references from a TTF/OTF/Type 1 file
+  fewshot_example(example, chars, refine, seed, samples, text, regenerate, family)
+                                                               a test-split example font
+  reconstruct(font, refine, seed, samples, text, family)      a style-map font from its own code
+  interpolate(a, b, t, refine, seed, samples, text, family)    the font at λ
+  random_font(seed, temperature, refine, samples, text, family)  a font from the latent prior
   interp_preview(a, b, t, word)                                the slider's live view (cheap)
   interp_strip(a, b, word)                                     7 steps from A to B
   typeset(text)                                                the type tester
@@ -18,9 +20,9 @@ Named endpoints (``api_name``), usable from ``gradio_client``:
   select_font(name), search(query), colour(field)              the style map
   find_fonts(query)                                            the map's fonts whose names hold it (≤ 50)
 Generating endpoints return (grid html, info, status, zip, files, map, tester html, A, B)
-(``text`` is the type tester's); a refused input leaves every result as it was and says
-why in the status. A session's fonts are named "★ <name>" as A or B of an interpolation;
-a font name is looked up on the map and among the session's fonts, never opened as a path.
+(``text`` is the type tester's; ``family`` the "Font name" field, as ``--family``, empty:
+the command line's default name); a refused input leaves every result as it was and says why in the status.
+A session's fonts are named "★ <name>" as A or B of an interpolation; a font name is looked up on the map and among the session's fonts, never opened as a path.
 The font lists hold a few dozen names, filled from the server as the person types: the
 page's config and API schema never list the map's thousands (the page stays light).
 Every free-text input has a length limit (``app.checks``), checked by the handler as well
@@ -39,7 +41,7 @@ from model.synthesis.settings import DEFAULTS, LIMITS
 
 from . import compress, html, inputs, session
 from . import map as stylemap
-from .checks import MAX_LETTERS, MAX_QUERY, MAX_SAMPLES, MAX_SEED, MAX_TEXT, MAX_WORD
+from .checks import MAX_FAMILY_TEXT, MAX_LETTERS, MAX_QUERY, MAX_SAMPLES, MAX_SEED, MAX_TEXT, MAX_WORD
 from .css import CSS, THEME
 from .downloads import Downloads
 from .expiry import DEFAULT_TTL_S, Expiry
@@ -112,6 +114,9 @@ def _map_panel(c: dict, fonts: Fonts, warnings: list):
             c["colour"] = inputs.Radio(list(stylemap.COLOUR_FIELDS), value=session.DEFAULT_COLOUR,
                                        label="Colour the map by", elem_id="colour-by")
             c["status"] = gr.Markdown(html.startup_status(warnings), elem_id="status", elem_classes=["dvf-status"])
+            c["family"] = gr.Textbox(label="Font name of the fonts you make (empty: named after their source)",
+                                     placeholder="e.g. My Sans (letters, digits and spaces, at most 31)",
+                                     elem_id="family", max_length=MAX_FAMILY_TEXT)
             with gr.Accordion("Generation settings", open=False):
                 c["refine"] = gr.Checkbox(True, label="Refine the vector glyphs (slower, cleaner)", elem_id="refine")
                 c["samples"] = inputs.Slider(1, MAX_SAMPLES, value=20, step=1, label="Candidates per glyph (N_s)")
@@ -237,11 +242,14 @@ def _named(fn, c: dict):
 
 def _wire_generation(c: dict, gen: Generate):
     outs = [c[k] for k in OUTPUTS]
-    settings = [c["refine"], c["seed"], c["samples"], c["text"], c["state"]]
+    # the endpoints' own inputs, then the font's name (last: added after the others, so that
+    # calls that leave it out keep their order), then the session
+    naming = [c["family"], c["state"]]
+    settings = [c["refine"], c["seed"], c["samples"], c["text"]] + naming
     heavy = dict(outputs=outs, concurrency_id="generate", concurrency_limit=1)
-    few = settings[:-1] + [c["regen"], c["state"]]  # few-shot also asks whether to keep the references
+    few = settings[:4] + [c["regen"]] + naming  # few-shot also asks whether to keep the references
     placed = [c["svg_scale"], c["svg_shift"]]  # the placement the person confirmed in the preview
-    c["svg_go"].click(_named(gen.fewshot_svg, c), [c["svg_files"], c["svg_chars"]] + few[:-1] + placed + [c["state"]],
+    c["svg_go"].click(_named(gen.fewshot_svg, c), [c["svg_files"], c["svg_chars"]] + few[:5] + placed + naming,
                       api_name="fewshot_svg", **heavy)
     c["font_go"].click(_named(gen.fewshot_font, c), [c["font_file"], c["font_chars"]] + few,
                        api_name="fewshot_font", **heavy)
@@ -251,7 +259,7 @@ def _wire_generation(c: dict, gen: Generate):
     interp_in = [c["a"], c["b"], c["t"]] + settings
     c["interp_go"].click(_named(gen.interpolate, c), interp_in, api_name="interpolate", **heavy)
     c["t"].release(_named(gen.interpolate, c), interp_in, api_name=False, trigger_mode="always_last", **heavy)
-    random_in = [c["r_seed"], c["r_temp"], c["refine"], c["samples"], c["text"], c["state"]]
+    random_in = [c["r_seed"], c["r_temp"], c["refine"], c["samples"], c["text"]] + naming
     c["r_go"].click(_named(gen.random_font, c), random_in, api_name="random_font", **heavy)
     c["r_next"].click(gen.next_seed, c["r_seed"], c["r_seed"], api_name=False, queue=False).then(
         _named(gen.random_font, c), random_in, api_name=False, **heavy)

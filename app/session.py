@@ -3,7 +3,8 @@ it. Each change returns a new dict (Gradio compares the old and the new); nothin
 session lives in a module or on the shared ``Studio``.
 
     id          a random name for the session's folder of downloads (``app.downloads``)
-    current     the font on screen: {name, source, result (a Studio Result), extra}, or None
+    current     the font on screen: {name, source, result (a Studio Result), extra, family (its
+                files' family name)}, or None
     generated   the session's fonts, oldest first: {name, z, x, y, nearest}, the last
                 ``MAX_GENERATED`` of them
     selected    the style map's selected point, highlight: its search hits
@@ -46,12 +47,13 @@ def numbered(state, name: str) -> tuple[dict, str]:
     return state, f"{name} #{state['counter']}"
 
 
-def with_font(state, name: str, z, xy, res, source: str, extra: dict) -> dict:
-    """``res`` becomes the current font and a point ``xy`` of the map's generated fonts."""
+def with_font(state, name: str, z, xy, res, source: str, extra: dict, family: str | None = None) -> dict:
+    """``res`` becomes the current font and a point ``xy`` of the map's generated fonts;
+    ``family``: the name its files are written under (None: ``name`` less its "#n")."""
     state = dict(state)
     entry = {"name": name, "z": [float(v) for v in z], "x": xy[0], "y": xy[1], "nearest": [n for n, _ in res.closest]}
     state["generated"] = ([g for g in state["generated"] if g["name"] != name] + [entry])[-MAX_GENERATED:]
-    state["current"] = {"name": name, "source": source, "result": res, "extra": extra}
+    state["current"] = {"name": name, "source": source, "result": res, "extra": extra, "family": family}
     return state
 
 

@@ -459,6 +459,51 @@ def test_fonts_found_by_the_search_are_the_ones_used(app, client):
     assert offered[0].startswith("★ Random seed 23") and len(offered) <= 1 + 50 + 50
 
 
+def _name_table(url, out, tmp_path):
+    """The name table of the font.otf in a reply's zip."""
+    with _zip(url, out) as z:
+        (tmp_path / "named.otf").write_bytes(z.read("font.otf"))
+    return TTFont(str(tmp_path / "named.otf"))["name"]
+
+
+def test_the_font_name_names_every_kind_of_font(app, client, serif_svgs, dejavu_sans, tmp_path, capsys):
+    """The "Font name" field: given, each kind of generation writes it into font.otf's name
+    table; left empty, the name the command line gives by default; a bad one is refused in
+    one line, in the words of the command line's --family check, before any work."""
+    from model.cli.generate import main
+
+    url, _, _ = app
+    kinds = {  # kind → (call with a font name, the command line's default family)
+        "svg": (lambda f: client.predict([handle_file(p) for p in serif_svgs], "", False, 0, 2, "", False, 1.0, 0.0,
+                                         f, api_name="/fewshot_svg"), "Drawn "),
+        "font": (lambda f: client.predict(handle_file(dejavu_sans), ["A", "B", "a", "b"], False, 0, 2, "", False, f,
+                                          api_name="/fewshot_font"), "DejaVu Sans DVF"),
+        "interpolation": (lambda f: client.predict("DejaVu Sans", "DejaVu Serif", 0.5, False, 0, 2, "", f,
+                                                   api_name="/interpolate"), "DejaVu Sans x Serif 50"),
+        "random": (lambda f: client.predict(7, 0.8, False, 2, "", f, api_name="/random_font"), "Random 7"),
+        "reconstruct": (lambda f: client.predict("DejaVu Serif", False, 0, 2, "", f, api_name="/reconstruct"),
+                        "DejaVu Serif DVF"),
+    }
+    for kind, (call, default) in kinds.items():
+        for given, want in (("Studio  Test 9", "Studio Test 9"), ("", default)):
+            out = _named(call(given))
+            assert out["status"].startswith("Generated"), (kind, out["status"])
+            names = _name_table(url, out, tmp_path)
+            family = names.getDebugName(16) or names.getDebugName(1)
+            assert family.startswith(want), (kind, given, family)
+            if given:
+                assert "font name **Studio Test 9**" in out["info"], out["info"]
+    before = client.predict("Ab", api_name="/typeset")
+    for bad in ("My/Font", "x" * 40):
+        status = _named(client.predict(3, 0.8, False, 2, "", bad, api_name="/random_font"))["status"]
+        assert main(["random", "--seed", "3", "--family", bad, "--out", str(tmp_path / "never")]) == 2
+        cli = capsys.readouterr().err.strip()
+        assert status.startswith("⚠️") and "\n" not in status, status
+        assert status.split("the font name", 1)[1] == cli.split("--family", 1)[1], (status, cli)
+    assert not (tmp_path / "never").exists()
+    assert client.predict("Ab", api_name="/typeset") == before  # the refusals kept the font on show
+
+
 def test_bound_to_this_machine_by_default(app):
     from app.__main__ import parser
 
