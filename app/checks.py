@@ -8,6 +8,7 @@ import math
 import os
 import re
 
+from model.data.licences import DEFAULT_POLICY, POLICIES
 from model.outline.charset import LETTERS
 from model.outline.glyph import GlyphError
 from model.synthesis import fontmeta
@@ -93,6 +94,16 @@ def family(name) -> str | None:
     if not name.strip():
         return None
     return fontmeta.check_family(name, "the font name")
+
+
+def licences(policy) -> str:
+    """The licence switch: "ofl" (the default, also for an API call that sends nothing) or
+    "any", as ``--licences`` takes them (``Settings.licences``)."""
+    if policy is None:
+        return DEFAULT_POLICY
+    if not isinstance(policy, str) or policy not in POLICIES:
+        raise Refused(f"the licence switch is one of {', '.join(POLICIES)}, not {quoted(policy, 20)}")
+    return policy
 
 
 def flag(v) -> bool:

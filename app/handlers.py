@@ -42,9 +42,9 @@ def _guarded(gen, uploads=()):
         yield {"status": html.not_done(msg)}
 
 
-def _naming(family) -> tuple:
-    """The "Font name" field, checked: (family or None, the licence policy: None, the default)."""
-    return checks.family(family), None
+def _naming(family, licences) -> tuple:
+    """The "Font name" field and the licence switch, checked: (family or None, policy)."""
+    return checks.family(family), checks.licences(licences)
 
 
 def _word_chars(word: str, chars: str) -> str:
@@ -67,13 +67,13 @@ class Generate:
     # settings = (refine, seed, samples, text), the last the type tester's
 
     def fewshot_svg(self, files, chars, refine, seed, samples, text, regenerate=False, scale=1.0, shift=0.0,
-                    family=None, state=None, progress=gr.Progress()):
+                    family=None, licences=None, state=None, progress=gr.Progress()):
         """``scale``, ``shift``: the placement the person confirmed in the preview
         (``svg_placement``)."""
         paths = [checks.upload_path(f, str(f)) for f in (files or [])]
 
         def run():
-            settings, naming = checks.settings(refine, seed, samples, text), _naming(family)
+            settings, naming = checks.settings(refine, seed, samples, text), _naming(family, licences)
             checks.svg_files(paths)
             d = self.studio.design("few-shot", svg=paths, chars=checks.letters_per_file(chars, len(paths)),
                                    svg_scale=scale, svg_shift=shift)
@@ -96,12 +96,12 @@ class Generate:
             return html.problem(checks.without_folders(checks.message(e), paths))
         return html.placement(P.placement_svg(refs.outlines, refs.advances, refs.chars), refs.notes)
 
-    def fewshot_font(self, file, chars, refine, seed, samples, text, regenerate=False, family=None, state=None,
-                     progress=gr.Progress()):
+    def fewshot_font(self, file, chars, refine, seed, samples, text, regenerate=False, family=None, licences=None,
+                     state=None, progress=gr.Progress()):
         path = checks.upload_path(file)
 
         def run():
-            settings, naming = checks.settings(refine, seed, samples, text), _naming(family)
+            settings, naming = checks.settings(refine, seed, samples, text), _naming(family, licences)
             checks.font_file(path)
             yield from self._from_font(path, os.path.basename(path), chars, settings, state, progress,
                                        not checks.flag(regenerate), naming)
@@ -109,9 +109,9 @@ class Generate:
         yield from _guarded(run(), [path])
 
     def fewshot_example(self, example, chars, refine, seed, samples, text, regenerate=False, family=None,
-                        state=None, progress=gr.Progress()):
+                        licences=None, state=None, progress=gr.Progress()):
         def run():
-            settings, naming = checks.settings(refine, seed, samples, text), _naming(family)
+            settings, naming = checks.settings(refine, seed, samples, text), _naming(family, licences)
             if not isinstance(example, str) or example not in self.fonts.examples:
                 raise checks.Refused(f"no example font named {checks.quoted(example)}")
             yield from self._from_font(self.fonts.examples[example], example, chars, settings, state, progress,
@@ -125,10 +125,10 @@ class Generate:
         yield from self._generate(state, d, f"Few-shot ({d.refs.source})", label, settings, progress,
                                   keep_references=keep_references, naming=naming)
 
-    def reconstruct(self, font, refine, seed, samples, text, family=None, state=None,
+    def reconstruct(self, font, refine, seed, samples, text, family=None, licences=None, state=None,
                     progress=gr.Progress()):
         def run():
-            settings, naming = checks.settings(refine, seed, samples, text), _naming(family)
+            settings, naming = checks.settings(refine, seed, samples, text), _naming(family, licences)
             z = self.fonts.latent(font, state)
             short = font[len(GENERATED):] if font.startswith(GENERATED) else font
             d = Design(z, None, f"{short} DVF", {"reconstruct": short})
@@ -137,23 +137,23 @@ class Generate:
 
         yield from _guarded(run())
 
-    def interpolate(self, a, b, t, refine, seed, samples, text, family=None, state=None,
+    def interpolate(self, a, b, t, refine, seed, samples, text, family=None, licences=None, state=None,
                     progress=gr.Progress()):
         def run():
             settings, t_ = checks.settings(refine, seed, samples, text), checks.mix(t)
-            naming = _naming(family)
+            naming = _naming(family, licences)
             d = self.studio.interpolation(self.fonts.latent(a, state), self.fonts.latent(b, state), t_, a, b)
             yield from self._generate(state, d, f"Interpolation λ={t_:.2f}", f"{a} → {b}", settings, progress,
                                       naming=naming)
 
         yield from _guarded(run())
 
-    def random_font(self, seed, temperature, refine, samples, text, family=None, state=None,
+    def random_font(self, seed, temperature, refine, samples, text, family=None, licences=None, state=None,
                     progress=gr.Progress()):
         """The seed draws both the code and the glyph samples, as the CLI's --seed."""
         def run():
             settings, temp = checks.settings(refine, seed, samples, text), checks.temperature(temperature)
-            naming = _naming(family)
+            naming = _naming(family, licences)
             s = settings[1]
             d = self.studio.design("random", seed=s, temperature=temp)
             yield from self._generate(state, d, f"Random seed {s} T={temp:g}", "the latent prior", settings,
@@ -196,7 +196,8 @@ class Generate:
         files = self.downloads.write(self.studio, res, name, extra, state["id"], session.current(state)["family"])
         done = "refined" if refine else "raw, unrefined"
         yield self._shown(state, text, files=files,
-                          status=f"Generated **{name}** ({done}) in {time.perf_counter() - t0:.1f} s.")
+                          status=f"Generated **{name}** ({done}) in {time.perf_counter() - t0:.1f} s. "
+                                 f"{html.licence_line(res)}")
 
     def _shown(self, state, text, refining=False, files=None, status="") -> dict:
         """Every output of a generating endpoint for the session's current font."""

@@ -94,16 +94,29 @@ def grid(res, refining: bool = False) -> str:
     return legend + (' (refining…)' if refining else '') + '</div><div class="dvf-grid">' + cells + "</div>"
 
 
+# how the licence switch (``Settings.licences``) read to the person
+POLICY_WORDS = {"ofl": "glyphs borrowed only from fonts it may ship under the OFL",
+                "any": "glyphs borrowed from fonts of any licence"}
+
+
+def licence_line(res) -> str:
+    """The licence the font as it stands can be shipped under, said plainly, and the policy
+    its glyphs were borrowed under (Markdown, one line)."""
+    prov = fontmeta.provenance(res)
+    policy = getattr(res, "licence_policy", None) or "ofl"
+    return f"Licence: **{html.escape(prov['license_name'])}** ({POLICY_WORDS.get(policy, policy)})."
+
+
 def info(name: str, source: str, res, family: str | None = None) -> str:
     """The current font's heading (Markdown): where it came from, the family its files carry,
-    timing, nearest training fonts."""
+    its licence, timing, nearest training fonts."""
     by_refs = res.retrieval is not None and res.retrieval.by == "references"
     near = ", ".join(f"**{n}** ({d:.4f})" if by_refs else f"**{n}** ({d:.2f})" for n, d in res.closest) or "—"
     refs = " ".join(res.references) if res.references else "none (its own code)"
     secs = res.seconds
     timing = f"{secs.get('total', 0):.1f} s" + (f" (refinement {secs['refine']:.1f} s)" if secs.get("refine") else "")
     named = [f"font name **{html.escape(fontmeta.font_family(family))}**"] if family else []
-    lines = [f"### {name}", f"{source} · references: {refs} · {timing}", *named,
+    lines = [f"### {name}", f"{source} · references: {refs} · {timing}", " · ".join(named + [licence_line(res)]),
              (f"**closest existing fonts** (L1 of your references to their same letters): {near}" if by_refs
                  else f"**3 nearest training fonts:** {near}")]
     # the licence notices follow the glyphs chosen now (a switch to a nearest font's glyph adds one)

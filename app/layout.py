@@ -2,16 +2,16 @@
 of ``app.handlers``. Results live in the session's ``gr.State`` (``app.session``).
 
 Named endpoints (``api_name``), usable from ``gradio_client``:
-  fewshot_svg(files, chars, refine, seed, samples, text, regenerate, scale, shift, family)
+  fewshot_svg(files, chars, refine, seed, samples, text, regenerate, scale, shift, family, licences)
                                                                references from SVG glyph files
   svg_placement(files, chars, scale, shift)                    how those files are placed (a preview)
-  fewshot_font(file, chars, refine, seed, samples, text, regenerate, family)
+  fewshot_font(file, chars, refine, seed, samples, text, regenerate, family, licences)
                                                                references from a TTF/OTF/Type 1 file
-  fewshot_example(example, chars, refine, seed, samples, text, regenerate, family)
+  fewshot_example(example, chars, refine, seed, samples, text, regenerate, family, licences)
                                                                a test-split example font
-  reconstruct(font, refine, seed, samples, text, family)      a style-map font from its own code
-  interpolate(a, b, t, refine, seed, samples, text, family)    the font at λ
-  random_font(seed, temperature, refine, samples, text, family)  a font from the latent prior
+  reconstruct(font, refine, seed, samples, text, family, licences)   a style-map font from its own code
+  interpolate(a, b, t, refine, seed, samples, text, family, licences)  the font at λ
+  random_font(seed, temperature, refine, samples, text, family, licences)  a font from the latent prior
   interp_preview(a, b, t, word)                                the slider's live view (cheap)
   interp_strip(a, b, word)                                     7 steps from A to B
   typeset(text)                                                the type tester
@@ -20,8 +20,9 @@ Named endpoints (``api_name``), usable from ``gradio_client``:
   select_font(name), search(query), colour(field)              the style map
   find_fonts(query)                                            the map's fonts whose names hold it (≤ 50)
 Generating endpoints return (grid html, info, status, zip, files, map, tester html, A, B)
-(``text`` is the type tester's; ``family`` the "Font name" field, as ``--family``, empty:
-the command line's default name); a refused input leaves every result as it was and says why in the status.
+(``text`` is the type tester's; ``family`` the "Font name" field, empty: the command line's
+default name; ``licences`` "ofl" or "any", the licence switch, as ``--family`` and
+``--licences``); a refused input leaves every result as it was and says why in the status.
 A session's fonts are named "★ <name>" as A or B of an interpolation; a font name is looked up on the map and among the session's fonts, never opened as a path.
 The font lists hold a few dozen names, filled from the server as the person types: the
 page's config and API schema never list the map's thousands (the page stays light).
@@ -35,6 +36,7 @@ import inspect
 
 import gradio as gr
 
+from model.data.licences import DEFAULT_POLICY
 from model.outline.charset import LETTERS
 from model.outline.svg.placement import SCALE_RANGE, SHIFT_RANGE_EM
 from model.synthesis.settings import DEFAULTS, LIMITS
@@ -53,6 +55,8 @@ MAX_REFERENCES, RANDOM_TEMPERATURE = LIMITS.max_references, DEFAULTS.random_temp
 DEFAULT_TEXT = "Hamburgefonstiv\nThe quick brown fox jumps over the lazy dog"
 DEFAULT_REFERENCES = list("ABab")
 SEARCH_HINT = "type a part of its name to search the map and your fonts"
+# the licence switch: what it says → Settings.licences (docs/licences.md)
+LICENCE_CHOICES = [("only from fonts I may ship under the OFL (default)", "ofl"), ("from fonts of any licence", "any")]
 # what a generating endpoint returns, in order
 OUTPUTS = ("state", "grid", "info", "status", "download", "files", "map", "tester", "a", "b")
 
@@ -117,6 +121,8 @@ def _map_panel(c: dict, fonts: Fonts, warnings: list):
             c["family"] = gr.Textbox(label="Font name of the fonts you make (empty: named after their source)",
                                      placeholder="e.g. My Sans (letters, digits and spaces, at most 31)",
                                      elem_id="family", max_length=MAX_FAMILY_TEXT)
+            c["licences"] = inputs.Radio(LICENCE_CHOICES, value=DEFAULT_POLICY, label="Borrow glyphs",
+                                         elem_id="licences")
             with gr.Accordion("Generation settings", open=False):
                 c["refine"] = gr.Checkbox(True, label="Refine the vector glyphs (slower, cleaner)", elem_id="refine")
                 c["samples"] = inputs.Slider(1, MAX_SAMPLES, value=20, step=1, label="Candidates per glyph (N_s)")
@@ -242,9 +248,9 @@ def _named(fn, c: dict):
 
 def _wire_generation(c: dict, gen: Generate):
     outs = [c[k] for k in OUTPUTS]
-    # the endpoints' own inputs, then the font's name (last: added after the others, so that
-    # calls that leave it out keep their order), then the session
-    naming = [c["family"], c["state"]]
+    # the endpoints' own inputs, then the font's name and licence switch (last: added after the
+    # others, so that calls that leave them out keep their order), then the session
+    naming = [c["family"], c["licences"], c["state"]]
     settings = [c["refine"], c["seed"], c["samples"], c["text"]] + naming
     heavy = dict(outputs=outs, concurrency_id="generate", concurrency_limit=1)
     few = settings[:4] + [c["regen"]] + naming  # few-shot also asks whether to keep the references

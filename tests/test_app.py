@@ -504,6 +504,35 @@ def test_the_font_name_names_every_kind_of_font(app, client, serif_svgs, dejavu_
     assert client.predict("Ab", api_name="/typeset") == before  # the refusals kept the font on show
 
 
+def test_the_licence_switch_decides_whose_glyphs_are_borrowed(app, client, dejavu_sans):
+    """By default only fonts the result may ship under the OFL lend glyphs (of the tiny
+    map, the OFL-licensed slanted copies, not DejaVu's own Bitstream Vera fonts); switched
+    to any licence, DejaVu Sans, the closest, lends its own, and PROVENANCE.txt, the info
+    and the status say which fonts lent and the licence that results."""
+    url, _, _ = app
+
+    def made(policy):
+        out = _named(client.predict(handle_file(dejavu_sans), ["A", "B", "a", "b"], False, 0, 4, "", True, "",
+                                    policy, api_name="/fewshot_font"))
+        assert out["status"].startswith("Generated"), out["status"]
+        with _zip(url, out) as z:
+            return out, json.loads(z.read("summary.json"))["provenance"], z.read("PROVENANCE.txt").decode()
+
+    ofl, ofl_prov, ofl_text = made("ofl")
+    anyone, any_prov, any_text = made("any")
+    assert all(r["font"].startswith("Slant") and r["allowed"] for r in ofl_prov["borrowed"]), ofl_prov["borrowed"]
+    assert "DejaVu Sans" not in {r["font"] for r in ofl_prov["borrowed"]}
+    vera = [r for r in any_prov["borrowed"] if r["font"].startswith("DejaVu")]
+    assert vera and vera[0]["class"] == "Bitstream-Vera", any_prov["borrowed"]
+    by_glyph = lambda text: dict(re.findall(r"^  (\S+)  (.+)$", text.split("Glyph by glyph:")[1], re.M))  # noqa: E731
+    assert by_glyph(any_text)[vera[0]["chars"][0]] == vera[0]["font"]
+    assert not any(f.startswith("DejaVu") for f in by_glyph(ofl_text).values()), by_glyph(ofl_text)
+    assert "only from fonts it may ship under the OFL" in ofl["status"] and "OFL" in ofl["info"]
+    assert "from fonts of any licence" in anyone["status"]
+    assert f"Licence: **{any_prov['license_name']}**" in anyone["info"]
+    assert f"Licence: **{ofl_prov['license_name']}**" in ofl["status"]
+
+
 def test_bound_to_this_machine_by_default(app):
     from app.__main__ import parser
 

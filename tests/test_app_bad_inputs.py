@@ -97,7 +97,7 @@ def _few(text=""):
     return _settings(text) + [False]  # few-shot also sends "regenerate the references"
 
 
-NAMING = [""]  # a generation's last input: the font name (empty: the default)
+NAMING = ["", "ofl"]  # a generation's last inputs: the font name (empty: the default) and the licence switch
 
 
 def _svgs(paths):
@@ -158,12 +158,15 @@ CASES = [
     ("lambda-nothing", "/interp_preview", lambda p: [A, B, None, ""], ["λ", "give a number"]),
     ("nan-from-the-client", "/random_font", lambda p: [float("nan"), 1.0, False, 2, ""], ["json"]),
     ("inf-from-the-client", "/interp_preview", lambda p: [A, B, float("inf"), ""], ["json"]),
-    # the font's name: the command line's --family check
+    # the font's name and the licence switch: the command line's --family check, the switch's two values
     ("family-not-a-family", "/random_font", lambda p: [1, 1.0, False, 2, "", "My/Font"],
      ["the font name", "only letters, digits and spaces"]),
     ("family-too-long", "/random_font", lambda p: [1, 1.0, False, 2, "", "x" * 40], ["the font name", "at most 31"]),
     ("family-48k", "/interpolate", lambda p: [A, B, 0.5, *_settings(), "x" * 48000], ["font name", "at most 64"]),
     ("family-not-text", "/reconstruct", lambda p: [A, *_settings(), ["My Sans"]], ["font name"]),
+    ("licences-other", "/random_font", lambda p: [1, 1.0, False, 2, "", "", "gpl"], ["not one of its 2"]),
+    ("licences-path", "/fewshot_example", lambda p: ["Gamaliel", ["A"], *_few(), "", "/etc/passwd"],
+     ["not one of its"]),
     # uploads
     ("font-text-renamed", "/fewshot_font", lambda p: [handle_file(p["text"]), ["A"], *_settings()],
      ["text.ttf", "not a font file"]),
@@ -263,9 +266,9 @@ def _file(path):
 
 
 RAW = [
-    ("seed-nan", "random_font", '{"data": [NaN, 1.0, false, 2, "", ""]}', ["seed", "finite"]),
-    ("samples-nan", "random_font", '{"data": [1, 1.0, false, NaN, "", ""]}', ["candidates", "finite"]),
-    ("temperature-inf", "random_font", '{"data": [1, Infinity, false, 2, "", ""]}', ["maximum"]),
+    ("seed-nan", "random_font", '{"data": [NaN, 1.0, false, 2, "", "", "ofl"]}', ["seed", "finite"]),
+    ("samples-nan", "random_font", '{"data": [1, 1.0, false, NaN, "", "", "ofl"]}', ["candidates", "finite"]),
+    ("temperature-inf", "random_font", '{"data": [1, Infinity, false, 2, "", "", "ofl"]}', ["maximum"]),
     ("lambda-nan", "interp_preview", f'{{"data": ["{A}", "{B}", NaN, ""]}}', ["λ", "finite"]),
     ("lambda-minus-inf", "interp_preview", f'{{"data": ["{A}", "{B}", -Infinity, ""]}}', ["minimum"]),
     ("server-path-shadow", "fewshot_font", json.dumps({"data": [_file("/etc/shadow"), ["A"], *_few(), *NAMING]}),
