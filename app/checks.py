@@ -83,7 +83,8 @@ def seed(v) -> int:
 def settings(refine, seed_, samples_, text) -> tuple:
     """A generating endpoint's settings (refine, seed, samples, type tester text), checked
     before any work starts."""
-    return bool(refine), seed(seed_), samples(samples_), limited(text, MAX_TEXT, "the type tester text")
+    return (flag(refine, "the refine checkbox"), seed(seed_), samples(samples_),
+            limited(text, MAX_TEXT, "the type tester text"))
 
 
 def family(name) -> str | None:
@@ -106,11 +107,12 @@ def licences(policy) -> str:
     return policy
 
 
-def flag(v) -> bool:
-    """A checkbox's value: True or False (None, as an API call that leaves it out sends, is False)."""
-    if v is None or isinstance(v, bool):
-        return bool(v)
-    raise Refused(f"a checkbox is true or false, not {quoted(v)}")
+def flag(v, what: str = "a checkbox") -> bool:
+    """A checkbox's value: True or False, nothing else — not nothing (None), a number, "nan"
+    or a list, which Python would take for true or false without a word."""
+    if isinstance(v, bool):
+        return v
+    raise Refused(f"{what} is true or false, not {'nothing' if v is None else quoted(v, 20)}")
 
 
 def without_folders(msg: str, uploads) -> str:

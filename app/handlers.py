@@ -28,6 +28,7 @@ from .fonts import GENERATED, Fonts
 TARGETS = ["selection only", "interpolation A", "interpolation B"]  # what a click on the map sets
 STRIP_STEPS = 7
 STRIP_TEXT = "Hamburg"
+REGENERATE = "the regenerate checkbox"  # few-shot's "regenerate my reference glyphs too", as a refusal names it
 NAVIGATION_KEYS = {"ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight", "Enter", "Escape", "Tab", "Home", "End",
                    "PageUp", "PageDown", "Shift", "Control", "Alt", "Meta"}
 
@@ -74,12 +75,13 @@ class Generate:
 
         def run():
             settings, naming = checks.settings(refine, seed, samples, text), _naming(family, licences)
+            keep = not checks.flag(regenerate, REGENERATE)
             checks.svg_files(paths)
             d = self.studio.design("few-shot", svg=paths, chars=checks.letters_per_file(chars, len(paths)),
                                    svg_scale=scale, svg_shift=shift)
             d.extra["references_from"] = "svg"
             yield from self._generate(state, d, "Few-shot (SVG)", f"{len(paths)} SVG file(s)", settings, progress,
-                                      keep_references=not checks.flag(regenerate), naming=naming)
+                                      keep_references=keep, naming=naming)
 
         yield from _guarded(run(), paths)
 
@@ -102,9 +104,9 @@ class Generate:
 
         def run():
             settings, naming = checks.settings(refine, seed, samples, text), _naming(family, licences)
+            keep = not checks.flag(regenerate, REGENERATE)
             checks.font_file(path)
-            yield from self._from_font(path, os.path.basename(path), chars, settings, state, progress,
-                                       not checks.flag(regenerate), naming)
+            yield from self._from_font(path, os.path.basename(path), chars, settings, state, progress, keep, naming)
 
         yield from _guarded(run(), [path])
 
@@ -112,10 +114,11 @@ class Generate:
                         licences=None, state=None, progress=gr.Progress()):
         def run():
             settings, naming = checks.settings(refine, seed, samples, text), _naming(family, licences)
+            keep = not checks.flag(regenerate, REGENERATE)
             if not isinstance(example, str) or example not in self.fonts.examples:
                 raise checks.Refused(f"no example font named {checks.quoted(example)}")
             yield from self._from_font(self.fonts.examples[example], example, chars, settings, state, progress,
-                                       not checks.flag(regenerate), naming)
+                                       keep, naming)
 
         yield from _guarded(run())
 
