@@ -23,9 +23,12 @@ import tempfile
 import time
 import urllib.request
 
+from playwright.sync_api import sync_playwright
+
 from model import DEFAULT_CHECKPOINT, DEFAULT_NEAREST, DEFAULT_STYLE_MAP
 
 from .chromium import FLAGS
+from .soak import Server
 
 ROUTES = ("", "config", "gradio_api/info")
 READY = "#style-map .scatterlayer .point"  # the map drawn: the page can be used
@@ -59,8 +62,6 @@ _TRANSFER = """() => {
 
 def browser_loads(url: str, chromium: str, loads: int) -> list:
     """``loads`` loads of the page, each in a fresh profile: {dom_s, ready_s, transferred}."""
-    from playwright.sync_api import sync_playwright
-
     out = []
     with sync_playwright() as pw:
         for _ in range(loads):
@@ -108,8 +109,6 @@ def main(argv=None):
         if a.url:
             url = a.url if a.url.endswith("/") else a.url + "/"
         else:
-            from .soak import Server
-
             server = Server(a, work)
             t0 = time.perf_counter()
             server.wait_up()

@@ -43,7 +43,8 @@ def test_command_lines_live_in_cli_and_assets_in_one_place():
         rel = _rel(path)
         src = open(path).read()
         if "argparse.ArgumentParser(" in src:
-            assert rel.startswith(("model/cli/", "app/__main__.py", "app/screenshot.py", "app/soak.py")), rel
+            assert rel.startswith(("model/cli/", "app/__main__.py", "app/screenshot.py", "app/soak.py",
+                                   "app/bench_page.py")), rel
         if rel != "model/__init__.py":
             assert '"assets"' not in src and "'assets'" not in src, f"{rel} spells an asset path"
 
