@@ -8,11 +8,11 @@ import math
 import os
 import re
 
-from model.data.licences import DEFAULT_POLICY, POLICIES
 from model.outline.charset import LETTERS
 from model.outline.glyph import GlyphError
 from model.synthesis import fontmeta
-from model.synthesis.settings import LIMITS
+from model.synthesis.limits import LICENCE_POLICIES
+from model.synthesis.settings import DEFAULTS, LIMITS
 
 MAX_UPLOAD_BYTES = 5 * 1024 * 1024
 # the model's ranges (``model.synthesis.settings.LIMITS``): the sliders' bounds and the handlers' checks
@@ -101,9 +101,9 @@ def licences(policy) -> str:
     """The licence switch: "ofl" (the default, also for an API call that sends nothing) or
     "any", as ``--licences`` takes them (``Settings.licences``)."""
     if policy is None:
-        return DEFAULT_POLICY
-    if not isinstance(policy, str) or policy not in POLICIES:
-        raise Refused(f"the licence switch is one of {', '.join(POLICIES)}, not {quoted(policy, 20)}")
+        return DEFAULTS.licences
+    if not isinstance(policy, str) or policy not in LICENCE_POLICIES:
+        raise Refused(f"the licence switch is one of {', '.join(LICENCE_POLICIES)}, not {quoted(policy, 20)}")
     return policy
 
 

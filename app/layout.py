@@ -36,7 +36,6 @@ import inspect
 
 import gradio as gr
 
-from model.data.licences import DEFAULT_POLICY
 from model.outline.charset import LETTERS
 from model.outline.svg.placement import SCALE_RANGE, SHIFT_RANGE_EM
 from model.synthesis.settings import DEFAULTS, LIMITS
@@ -121,7 +120,7 @@ def _map_panel(c: dict, fonts: Fonts, warnings: list):
             c["family"] = gr.Textbox(label="Font name of the fonts you make (empty: named after their source)",
                                      placeholder="e.g. My Sans (letters, digits and spaces, at most 31)",
                                      elem_id="family", max_length=MAX_FAMILY_TEXT)
-            c["licences"] = inputs.Radio(LICENCE_CHOICES, value=DEFAULT_POLICY, label="Borrow glyphs",
+            c["licences"] = inputs.Radio(LICENCE_CHOICES, value=DEFAULTS.licences, label="Borrow glyphs",
                                          elem_id="licences")
             with gr.Accordion("Generation settings", open=False):
                 c["refine"] = gr.Checkbox(True, label="Refine the vector glyphs (slower, cleaner)", elem_id="refine")

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 
+from model.data.licences import POLICIES
 from model.outline.glyph import GlyphError
 from model.synthesis.settings import LIMITS
 
@@ -23,6 +24,7 @@ MAX_SEED = LIMITS.max_seed
 MAX_NAME = LIMITS.max_name
 MAX_TEXT = LIMITS.max_text
 MAX_WORD = LIMITS.max_word
+LICENCE_POLICIES = POLICIES  # whose glyphs a font may borrow (``Settings.licences``, ``--licences``)
 
 
 def _finite(value, flag: str) -> float:
