@@ -10,7 +10,9 @@ import re
 
 from model.outline.charset import LETTERS
 from model.outline.glyph import GlyphError
-from model.synthesis.settings import LIMITS
+from model.synthesis import fontmeta
+from model.synthesis.limits import LICENCE_POLICIES
+from model.synthesis.settings import DEFAULTS, LIMITS
 
 MAX_UPLOAD_BYTES = 5 * 1024 * 1024
 # the model's ranges (``model.synthesis.settings.LIMITS``): the sliders' bounds and the handlers' checks
@@ -24,6 +26,7 @@ MAX_WORD = LIMITS.max_word  # the interpolation's preview word
 MAX_QUERY = 100  # the map's search box
 MAX_NAME = 200  # a font's name (Font A / B, the selected font)
 MAX_LETTERS = 64  # "which letter each file is"
+MAX_FAMILY_TEXT = 64  # the "Font name" field (a family itself: at most fontmeta.MAX_FAMILY = 31)
 
 
 class Refused(Exception):
@@ -80,14 +83,36 @@ def seed(v) -> int:
 def settings(refine, seed_, samples_, text) -> tuple:
     """A generating endpoint's settings (refine, seed, samples, type tester text), checked
     before any work starts."""
-    return bool(refine), seed(seed_), samples(samples_), limited(text, MAX_TEXT, "the type tester text")
+    return (flag(refine, "the refine checkbox"), seed(seed_), samples(samples_),
+            limited(text, MAX_TEXT, "the type tester text"))
 
 
-def flag(v) -> bool:
-    """A checkbox's value: True or False (None, as an API call that leaves it out sends, is False)."""
-    if v is None or isinstance(v, bool):
-        return bool(v)
-    raise Refused(f"a checkbox is true or false, not {quoted(v)}")
+def family(name) -> str | None:
+    """The "Font name" field: None (left empty) for the name the command line gives by
+    default, else the family as ``--family`` takes it (``fontmeta.check_family``: letters,
+    digits and spaces, at most 31 characters; its refusal, in the field's name)."""
+    name = limited(name, MAX_FAMILY_TEXT, "the font name")
+    if not name.strip():
+        return None
+    return fontmeta.check_family(name, "the font name")
+
+
+def licences(policy) -> str:
+    """The licence switch: "ofl" (the default, also for an API call that sends nothing) or
+    "any", as ``--licences`` takes them (``Settings.licences``)."""
+    if policy is None:
+        return DEFAULTS.licences
+    if not isinstance(policy, str) or policy not in LICENCE_POLICIES:
+        raise Refused(f"the licence switch is one of {', '.join(LICENCE_POLICIES)}, not {quoted(policy, 20)}")
+    return policy
+
+
+def flag(v, what: str = "a checkbox") -> bool:
+    """A checkbox's value: True or False, nothing else — not nothing (None), a number, "nan"
+    or a list, which Python would take for true or false without a word."""
+    if isinstance(v, bool):
+        return v
+    raise Refused(f"{what} is true or false, not {'nothing' if v is None else quoted(v, 20)}")
 
 
 def without_folders(msg: str, uploads) -> str:

@@ -2,24 +2,30 @@
 of ``app.handlers``. Results live in the session's ``gr.State`` (``app.session``).
 
 Named endpoints (``api_name``), usable from ``gradio_client``:
-  fewshot_svg(files, chars, refine, seed, samples, text, regenerate, scale, shift)
+  fewshot_svg(files, chars, refine, seed, samples, text, regenerate, scale, shift, family, licences)
                                                                references from SVG glyph files
   svg_placement(files, chars, scale, shift)                    how those files are placed (a preview)
-  fewshot_font(file, chars, refine, seed, samples, text)       references from a TTF/OTF/Type 1 file
-  fewshot_example(example, chars, refine, seed, samples, text) a test-split example font
-  reconstruct(font, refine, seed, samples, text)               a style-map font from its own code
-  interpolate(a, b, t, refine, seed, samples, text)            the font at λ
-  random_font(seed, temperature, refine, samples, text)        a font from the latent prior
+  fewshot_font(file, chars, refine, seed, samples, text, regenerate, family, licences)
+                                                               references from a TTF/OTF/Type 1 file
+  fewshot_example(example, chars, refine, seed, samples, text, regenerate, family, licences)
+                                                               a test-split example font
+  reconstruct(font, refine, seed, samples, text, family, licences)   a style-map font from its own code
+  interpolate(a, b, t, refine, seed, samples, text, family, licences)  the font at λ
+  random_font(seed, temperature, refine, samples, text, family, licences)  a font from the latent prior
   interp_preview(a, b, t, word)                                the slider's live view (cheap)
   interp_strip(a, b, word)                                     7 steps from A to B
   typeset(text)                                                the type tester
   candidates(char)                                             one glyph's candidate pool (a list)
   use_candidate(char, index, text)                             switch that glyph; downloads follow
   select_font(name), search(query), colour(field)              the style map
+  find_fonts(query)                                            the map's fonts whose names hold it (≤ 50)
 Generating endpoints return (grid html, info, status, zip, files, map, tester html, A, B)
-(``text`` is the type tester's); a refused input leaves every result as it was and says
-why in the status. A session's fonts are named "★ <name>" as A or B of an interpolation;
-a font name is looked up on the map and among the session's fonts, never opened as a path.
+(``text`` is the type tester's; ``family`` the "Font name" field, empty: the command line's
+default name; ``licences`` "ofl" or "any", the licence switch, as ``--family`` and
+``--licences``); a refused input leaves every result as it was and says why in the status.
+A session's fonts are named "★ <name>" as A or B of an interpolation; a font name is looked up on the map and among the session's fonts, never opened as a path.
+The font lists hold a few dozen names, filled from the server as the person types: the
+page's config and API schema never list the map's thousands (the page stays light).
 Every free-text input has a length limit (``app.checks``), checked by the handler as well
 as by the page. A session idle for the session TTL ends (``app.expiry``).
 """
@@ -34,9 +40,9 @@ from model.outline.charset import LETTERS
 from model.outline.svg.placement import SCALE_RANGE, SHIFT_RANGE_EM
 from model.synthesis.settings import DEFAULTS, LIMITS
 
-from . import html, inputs, session
+from . import compress, html, inputs, session
 from . import map as stylemap
-from .checks import MAX_LETTERS, MAX_QUERY, MAX_SAMPLES, MAX_SEED, MAX_TEXT, MAX_WORD
+from .checks import MAX_FAMILY_TEXT, MAX_LETTERS, MAX_QUERY, MAX_SAMPLES, MAX_SEED, MAX_TEXT, MAX_WORD
 from .css import CSS, THEME
 from .downloads import Downloads
 from .expiry import DEFAULT_TTL_S, Expiry
@@ -47,13 +53,17 @@ MAX_REFERENCES, RANDOM_TEMPERATURE = LIMITS.max_references, DEFAULTS.random_temp
 
 DEFAULT_TEXT = "Hamburgefonstiv\nThe quick brown fox jumps over the lazy dog"
 DEFAULT_REFERENCES = list("ABab")
+SEARCH_HINT = "type a part of its name to search the map and your fonts"
+# the licence switch: what it says → Settings.licences (docs/licences.md)
+LICENCE_CHOICES = [("only from fonts I may ship under the OFL (default)", "ofl"), ("from fonts of any licence", "any")]
 # what a generating endpoint returns, in order
 OUTPUTS = ("state", "grid", "info", "status", "download", "files", "map", "tester", "a", "b")
 
 
 def build(studio, work_dir: str | None = None, session_ttl: float = DEFAULT_TTL_S) -> tuple[gr.Blocks, dict]:
-    """The Blocks and what ``launch`` needs besides (css, the session sweeper's lifespan;
-    head-free: scripts ride on the map). Gradio's copies of the files go after a TTL too."""
+    """The Blocks and what ``launch`` needs besides (css, the session sweeper's lifespan,
+    gzip for the page and its JSON; head-free: scripts ride on the map). Gradio's copies of
+    the files go after a TTL too."""
     fonts, downloads = Fonts(studio), Downloads(work_dir, session_ttl)
     expiry = Expiry(session_ttl, downloads)
     c = {}
@@ -79,7 +89,7 @@ def build(studio, work_dir: str | None = None, session_ttl: float = DEFAULT_TTL_
     demo.queue(default_concurrency_limit=1, max_size=64)
     demo.dvf = {"downloads": downloads, "expiry": expiry}  # for the tests to look into
     return demo, {"css": CSS, "allowed_paths": [stylemap.PLOTLY_JS, downloads.work], "theme": THEME,
-                  "app_kwargs": {"lifespan": expiry.lifespan}}
+                  "app_kwargs": {"lifespan": expiry.lifespan, "middleware": compress.middleware()}}
 
 
 # ---------------------------------------------------------------------------- the tree
@@ -93,9 +103,10 @@ def _map_panel(c: dict, fonts: Fonts, warnings: list):
             c["search"] = gr.Textbox(label="Find a font on the map (Enter)", placeholder="e.g. Serif Bold",
                                      elem_id="search", max_length=MAX_QUERY)
             # custom values reach the handlers, which refuse any name not on the map (a short
-            # message, where Gradio's own check would list all the map's names)
-            c["selected"] = inputs.Dropdown(fonts.names, value=None, label="Selected font (click the map, or pick "
-                                            "it here)", elem_id="selected-font", allow_custom_value=True)
+            # message, where Gradio's own check would list all the map's names); the list holds
+            # what the server finds for the text typed (``_wire_font_lists``), not the whole map
+            c["selected"] = inputs.Dropdown([], value=None, label="Selected font (click the map, or pick it here)",
+                                            info=SEARCH_HINT, elem_id="selected-font", allow_custom_value=True)
             with gr.Row():
                 c["recon"] = gr.Button("Generate this font", variant="secondary", elem_id="recon-btn", scale=2,
                                        min_width=140)
@@ -106,6 +117,11 @@ def _map_panel(c: dict, fonts: Fonts, warnings: list):
             c["colour"] = inputs.Radio(list(stylemap.COLOUR_FIELDS), value=session.DEFAULT_COLOUR,
                                        label="Colour the map by", elem_id="colour-by")
             c["status"] = gr.Markdown(html.startup_status(warnings), elem_id="status", elem_classes=["dvf-status"])
+            c["family"] = gr.Textbox(label="Font name of the fonts you make (empty: named after their source)",
+                                     placeholder="e.g. My Sans (letters, digits and spaces, at most 31)",
+                                     elem_id="family", max_length=MAX_FAMILY_TEXT)
+            c["licences"] = inputs.Radio(LICENCE_CHOICES, value=DEFAULTS.licences, label="Borrow glyphs",
+                                         elem_id="licences")
             with gr.Accordion("Generation settings", open=False):
                 c["refine"] = gr.Checkbox(True, label="Refine the vector glyphs (slower, cleaner)", elem_id="refine")
                 c["samples"] = inputs.Slider(1, MAX_SAMPLES, value=20, step=1, label="Candidates per glyph (N_s)")
@@ -163,8 +179,10 @@ def _interpolation_tab(c: dict, fonts: Fonts):
     a0, b0 = fonts.ends()
     with gr.Tab("Interpolation", id="interp"):
         with gr.Row():
-            c["a"] = inputs.Dropdown(fonts.names, value=a0, label="Font A", allow_custom_value=True, elem_id="font-a")
-            c["b"] = inputs.Dropdown(fonts.names, value=b0, label="Font B", allow_custom_value=True, elem_id="font-b")
+            c["a"] = inputs.Dropdown([a0] if a0 else [], value=a0, label="Font A", info=SEARCH_HINT,
+                                     allow_custom_value=True, elem_id="font-a")
+            c["b"] = inputs.Dropdown([b0] if b0 else [], value=b0, label="Font B", info=SEARCH_HINT,
+                                     allow_custom_value=True, elem_id="font-b")
             c["word"] = gr.Textbox("", label="Preview a word (empty: all 52 letters)", placeholder="e.g. Hamburg",
                                    elem_id="word", max_length=MAX_WORD)
         with gr.Row():
@@ -229,11 +247,14 @@ def _named(fn, c: dict):
 
 def _wire_generation(c: dict, gen: Generate):
     outs = [c[k] for k in OUTPUTS]
-    settings = [c["refine"], c["seed"], c["samples"], c["text"], c["state"]]
+    # the endpoints' own inputs, then the font's name and licence switch (last: added after the
+    # others, so that calls that leave them out keep their order), then the session
+    naming = [c["family"], c["licences"], c["state"]]
+    settings = [c["refine"], c["seed"], c["samples"], c["text"]] + naming
     heavy = dict(outputs=outs, concurrency_id="generate", concurrency_limit=1)
-    few = settings[:-1] + [c["regen"], c["state"]]  # few-shot also asks whether to keep the references
+    few = settings[:4] + [c["regen"]] + naming  # few-shot also asks whether to keep the references
     placed = [c["svg_scale"], c["svg_shift"]]  # the placement the person confirmed in the preview
-    c["svg_go"].click(_named(gen.fewshot_svg, c), [c["svg_files"], c["svg_chars"]] + few[:-1] + placed + [c["state"]],
+    c["svg_go"].click(_named(gen.fewshot_svg, c), [c["svg_files"], c["svg_chars"]] + few[:5] + placed + naming,
                       api_name="fewshot_svg", **heavy)
     c["font_go"].click(_named(gen.fewshot_font, c), [c["font_file"], c["font_chars"]] + few,
                        api_name="fewshot_font", **heavy)
@@ -243,7 +264,7 @@ def _wire_generation(c: dict, gen: Generate):
     interp_in = [c["a"], c["b"], c["t"]] + settings
     c["interp_go"].click(_named(gen.interpolate, c), interp_in, api_name="interpolate", **heavy)
     c["t"].release(_named(gen.interpolate, c), interp_in, api_name=False, trigger_mode="always_last", **heavy)
-    random_in = [c["r_seed"], c["r_temp"], c["refine"], c["samples"], c["text"], c["state"]]
+    random_in = [c["r_seed"], c["r_temp"], c["refine"], c["samples"], c["text"]] + naming
     c["r_go"].click(_named(gen.random_font, c), random_in, api_name="random_font", **heavy)
     c["r_next"].click(gen.next_seed, c["r_seed"], c["r_seed"], api_name=False, queue=False).then(
         _named(gen.random_font, c), random_in, api_name=False, **heavy)
@@ -285,3 +306,13 @@ def _wire_map(c: dict, smap: StyleMap, clickable: bool):
                     api_name=False)
     c["as_b"].click(lambda n, s: smap.use_as("B", n, s), [c["selected"], c["state"]], [c["b"], c["status"]],
                     api_name=False)
+    _wire_font_lists(c, smap)
+
+
+def _wire_font_lists(c: dict, smap: StyleMap):
+    """The font lists (selected, A, B) fill as the person types: each key asks the server
+    for the names that hold the text. ``find_fonts`` is the same search for API clients."""
+    for key in ("selected", "a", "b"):
+        c[key].key_up(smap.font_list, [c[key], c["state"]], c[key], api_name=False, queue=False,
+                      show_progress="hidden")
+    gr.api(smap.find_fonts, api_name="find_fonts", queue=False)

@@ -444,6 +444,102 @@ def test_the_map_finds_colours_and_selects(app, client):
     assert json.loads(client.predict(names[2], api_name="/select_font"))["selected"] == 2
 
 
+def test_fonts_found_by_the_search_are_the_ones_used(app, client):
+    """The font lists' search (``/find_fonts``, what typing into A, B or the selected font
+    asks): the names that hold the text, the exact one first; the preview of two of them is
+    those fonts' own. The API schema names no font: any map name is taken."""
+    _, studio, _ = app
+    names = studio.style_map.names()
+    found = client.predict("dejavu serif", api_name="/find_fonts")
+    assert found[0] == "DejaVu Serif" and all("dejavu serif" in n.lower() for n in found)
+    assert sorted(found) == sorted(n for n in names if "dejavu serif" in n.lower())
+    assert client.predict("zzzz-no-such", api_name="/find_fonts") == []
+    a, b = found[-1], client.predict("mono", api_name="/find_fonts")[0]
+    cells = _cell_images(client.predict(a, b, 0.0, "Ab", api_name="/interp_preview"))
+    own, _ = studio.preview(studio.style_map.latents[names.index(a)], "Ab")
+    assert np.abs(np.stack([cells["A"], cells["b"]]) - own).max() <= 1 / 255 + 1e-6
+    info = client.view_api(return_format="dict")["named_endpoints"]["/interp_preview"]["parameters"]
+    assert [p["type"] for p in info[:2]] == [{"type": "string"}] * 2
+    # a generation offers the session's fonts and the map's first few dozen as A and B, not all
+    out = _named(client.predict(23, 0.8, False, 2, "", api_name="/random_font"))
+    offered = [c[0] for c in out["a"]["choices"]]
+    assert offered[0].startswith("★ Random seed 23") and len(offered) <= 1 + 50 + 50
+
+
+def _name_table(url, out, tmp_path):
+    """The name table of the font.otf in a reply's zip."""
+    with _zip(url, out) as z:
+        (tmp_path / "named.otf").write_bytes(z.read("font.otf"))
+    return TTFont(str(tmp_path / "named.otf"))["name"]
+
+
+def test_the_font_name_names_every_kind_of_font(app, client, serif_svgs, dejavu_sans, tmp_path, capsys):
+    """The "Font name" field: given, each kind of generation writes it into font.otf's name
+    table; left empty, the name the command line gives by default; a bad one is refused in
+    one line, in the words of the command line's --family check, before any work."""
+    from model.cli.generate import main
+
+    url, _, _ = app
+    kinds = {  # kind → (call with a font name, the command line's default family)
+        "svg": (lambda f: client.predict([handle_file(p) for p in serif_svgs], "", False, 0, 2, "", False, 1.0, 0.0,
+                                         f, api_name="/fewshot_svg"), "Drawn "),
+        "font": (lambda f: client.predict(handle_file(dejavu_sans), ["A", "B", "a", "b"], False, 0, 2, "", False, f,
+                                          api_name="/fewshot_font"), "DejaVu Sans DVF"),
+        "interpolation": (lambda f: client.predict("DejaVu Sans", "DejaVu Serif", 0.5, False, 0, 2, "", f,
+                                                   api_name="/interpolate"), "DejaVu Sans x Serif 50"),
+        "random": (lambda f: client.predict(7, 0.8, False, 2, "", f, api_name="/random_font"), "Random 7"),
+        "reconstruct": (lambda f: client.predict("DejaVu Serif", False, 0, 2, "", f, api_name="/reconstruct"),
+                        "DejaVu Serif DVF"),
+    }
+    for kind, (call, default) in kinds.items():
+        for given, want in (("Studio  Test 9", "Studio Test 9"), ("", default)):
+            out = _named(call(given))
+            assert out["status"].startswith("Generated"), (kind, out["status"])
+            names = _name_table(url, out, tmp_path)
+            family = names.getDebugName(16) or names.getDebugName(1)
+            assert family.startswith(want), (kind, given, family)
+            if given:
+                assert "font name **Studio Test 9**" in out["info"], out["info"]
+    before = client.predict("Ab", api_name="/typeset")
+    for bad in ("My/Font", "x" * 40):
+        status = _named(client.predict(3, 0.8, False, 2, "", bad, api_name="/random_font"))["status"]
+        assert main(["random", "--seed", "3", "--family", bad, "--out", str(tmp_path / "never")]) == 2
+        cli = capsys.readouterr().err.strip()
+        assert status.startswith("⚠️") and "\n" not in status, status
+        assert status.split("the font name", 1)[1] == cli.split("--family", 1)[1], (status, cli)
+    assert not (tmp_path / "never").exists()
+    assert client.predict("Ab", api_name="/typeset") == before  # the refusals kept the font on show
+
+
+def test_the_licence_switch_decides_whose_glyphs_are_borrowed(app, client, dejavu_sans):
+    """By default only fonts the result may ship under the OFL lend glyphs (of the tiny
+    map, the OFL-licensed slanted copies, not DejaVu's own Bitstream Vera fonts); switched
+    to any licence, DejaVu Sans, the closest, lends its own, and PROVENANCE.txt, the info
+    and the status say which fonts lent and the licence that results."""
+    url, _, _ = app
+
+    def made(policy):
+        out = _named(client.predict(handle_file(dejavu_sans), ["A", "B", "a", "b"], False, 0, 4, "", True, "",
+                                    policy, api_name="/fewshot_font"))
+        assert out["status"].startswith("Generated"), out["status"]
+        with _zip(url, out) as z:
+            return out, json.loads(z.read("summary.json"))["provenance"], z.read("PROVENANCE.txt").decode()
+
+    ofl, ofl_prov, ofl_text = made("ofl")
+    anyone, any_prov, any_text = made("any")
+    assert all(r["font"].startswith("Slant") and r["allowed"] for r in ofl_prov["borrowed"]), ofl_prov["borrowed"]
+    assert "DejaVu Sans" not in {r["font"] for r in ofl_prov["borrowed"]}
+    vera = [r for r in any_prov["borrowed"] if r["font"].startswith("DejaVu")]
+    assert vera and vera[0]["class"] == "Bitstream-Vera", any_prov["borrowed"]
+    by_glyph = lambda text: dict(re.findall(r"^  (\S+)  (.+)$", text.split("Glyph by glyph:")[1], re.M))  # noqa: E731
+    assert by_glyph(any_text)[vera[0]["chars"][0]] == vera[0]["font"]
+    assert not any(f.startswith("DejaVu") for f in by_glyph(ofl_text).values()), by_glyph(ofl_text)
+    assert "only from fonts it may ship under the OFL" in ofl["status"] and "OFL" in ofl["info"]
+    assert "from fonts of any licence" in anyone["status"]
+    assert f"Licence: **{any_prov['license_name']}**" in anyone["info"]
+    assert f"Licence: **{ofl_prov['license_name']}**" in ofl["status"]
+
+
 def test_bound_to_this_machine_by_default(app):
     from app.__main__ import parser
 

@@ -97,6 +97,9 @@ def _few(text=""):
     return _settings(text) + [False]  # few-shot also sends "regenerate the references"
 
 
+NAMING = ["", "ofl"]  # a generation's last inputs: the font name (empty: the default) and the licence switch
+
+
 def _svgs(paths):
     return [handle_file(q) for q in paths]
 
@@ -155,6 +158,15 @@ CASES = [
     ("lambda-nothing", "/interp_preview", lambda p: [A, B, None, ""], ["λ", "give a number"]),
     ("nan-from-the-client", "/random_font", lambda p: [float("nan"), 1.0, False, 2, ""], ["json"]),
     ("inf-from-the-client", "/interp_preview", lambda p: [A, B, float("inf"), ""], ["json"]),
+    # the font's name and the licence switch: the command line's --family check, the switch's two values
+    ("family-not-a-family", "/random_font", lambda p: [1, 1.0, False, 2, "", "My/Font"],
+     ["the font name", "only letters, digits and spaces"]),
+    ("family-too-long", "/random_font", lambda p: [1, 1.0, False, 2, "", "x" * 40], ["the font name", "at most 31"]),
+    ("family-48k", "/interpolate", lambda p: [A, B, 0.5, *_settings(), "x" * 48000], ["font name", "at most 64"]),
+    ("family-not-text", "/reconstruct", lambda p: [A, *_settings(), ["My Sans"]], ["font name"]),
+    ("licences-other", "/random_font", lambda p: [1, 1.0, False, 2, "", "", "gpl"], ["not one of its 2"]),
+    ("licences-path", "/fewshot_example", lambda p: ["Gamaliel", ["A"], *_few(), "", "/etc/passwd"],
+     ["not one of its"]),
     # uploads
     ("font-text-renamed", "/fewshot_font", lambda p: [handle_file(p["text"]), ["A"], *_settings()],
      ["text.ttf", "not a font file"]),
@@ -167,6 +179,15 @@ CASES = [
     ("regenerate-not-a-flag", "/fewshot_font",
      lambda p: [handle_file("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"), ["A"], *_settings(), "yes"],
      ["checkbox"]),
+    # booleans: true or false, nothing else (Python would read "nan", [] or None as one)
+    ("refine-text", "/random_font", lambda p: [1, 1.0, "nan", 2, ""], ["the refine checkbox", "true or false", "nan"]),
+    ("refine-list", "/interpolate", lambda p: [A, B, 0.5, [], 0, 2, ""], ["the refine checkbox", "true or false"]),
+    ("refine-nothing", "/reconstruct", lambda p: [A, None, 0, 2, ""], ["the refine checkbox", "not nothing"]),
+    ("refine-number", "/fewshot_example", lambda p: ["Gamaliel", ["A"], 1, 0, 2, ""], ["the refine checkbox"]),
+    ("regenerate-nothing", "/fewshot_example", lambda p: ["Gamaliel", ["A"], *_settings(), None],
+     ["the regenerate checkbox", "not nothing"]),
+    ("regenerate-list", "/fewshot_svg", lambda p: [_svgs(p["nine"][:2]), "", *_settings(), ["yes"]],
+     ["the regenerate checkbox"]),
     ("font-nothing-ticked", "/fewshot_font", lambda p: [handle_file(p["text"]), None, *_settings()],
      ["tick 1 to 8"]),
     ("svg-billion-laughs", "/fewshot_svg", lambda p: [_svgs([p["laughs"]]), "", *_settings()], ["entit"]),
@@ -254,18 +275,18 @@ def _file(path):
 
 
 RAW = [
-    ("seed-nan", "random_font", '{"data": [NaN, 1.0, false, 2, ""]}', ["seed", "finite"]),
-    ("samples-nan", "random_font", '{"data": [1, 1.0, false, NaN, ""]}', ["candidates", "finite"]),
-    ("temperature-inf", "random_font", '{"data": [1, Infinity, false, 2, ""]}', ["maximum"]),
+    ("seed-nan", "random_font", '{"data": [NaN, 1.0, false, 2, "", "", "ofl"]}', ["seed", "finite"]),
+    ("samples-nan", "random_font", '{"data": [1, 1.0, false, NaN, "", "", "ofl"]}', ["candidates", "finite"]),
+    ("temperature-inf", "random_font", '{"data": [1, Infinity, false, 2, "", "", "ofl"]}', ["maximum"]),
     ("lambda-nan", "interp_preview", f'{{"data": ["{A}", "{B}", NaN, ""]}}', ["λ", "finite"]),
     ("lambda-minus-inf", "interp_preview", f'{{"data": ["{A}", "{B}", -Infinity, ""]}}', ["minimum"]),
-    ("server-path-shadow", "fewshot_font", json.dumps({"data": [_file("/etc/shadow"), ["A"], *_few()]}),
+    ("server-path-shadow", "fewshot_font", json.dumps({"data": [_file("/etc/shadow"), ["A"], *_few(), *NAMING]}),
      ["cannot"]),
     ("server-path-font", "fewshot_font",
-     json.dumps({"data": [_file("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"), ["A"], *_few()]}),
+     json.dumps({"data": [_file("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"), ["A"], *_few(), *NAMING]}),
      ["cannot"]),
-    ("server-path-fifo", "fewshot_font", json.dumps({"data": [_file("FIFO"), ["A"], *_few()]}), ["cannot"]),
-    ("server-path-svg", "fewshot_svg", json.dumps({"data": [[_file("/etc/passwd")], "", *_few(), 1.0, 0.0]}),
+    ("server-path-fifo", "fewshot_font", json.dumps({"data": [_file("FIFO"), ["A"], *_few(), *NAMING]}), ["cannot"]),
+    ("server-path-svg", "fewshot_svg", json.dumps({"data": [[_file("/etc/passwd")], "", *_few(), 1.0, 0.0, *NAMING]}),
      ["cannot"]),
     ("server-path-placement", "svg_placement", json.dumps({"data": [[_file("/etc/passwd")], "", 1.0, 0.0]}),
      ["cannot"]),
