@@ -19,6 +19,7 @@ import gradio as gr
 
 from model.outline.charset import LETTERS
 from model.report import preview as P
+from model.synthesis.settings import DEFAULTS
 from model.synthesis.studio import Design, options
 
 from . import checks, html, session
@@ -249,29 +250,33 @@ class Generate:
 
     # ------------------------------------------------------------------ cheap views
 
-    def interp_preview(self, a, b, t, word, state) -> str:
-        """The λ slider's live view: greedy raw glyphs at λ, no refinement."""
+    def interp_preview(self, a, b, t, word, state, licences=DEFAULTS.licences) -> str:
+        """The λ slider's live view: the glyphs the font will have where the two fonts'
+        outlines blend (``Studio.between``), the decoder's greedy raw ones elsewhere; no refinement."""
         try:
             t, word = checks.mix(t), checks.limited(word, checks.MAX_WORD, "the preview word")
             z = self.studio.interpolation(self.fonts.latent(a, state), self.fonts.latent(b, state), t, a, b).z
             chars = _word_chars(word, self.studio.chars)
             images, outlines = self.studio.preview(z, chars)
+            advances = self.studio.advances(z, outlines, None)
+            P.blended(self.studio.between(a, b, checks.licences(licences)), t, outlines, advances)
             sheet = P.preview_sheet(images, outlines, chars, columns=13 if len(chars) > 13 else len(chars))
             line = None
             if (word or "").strip():
-                line = P.typeset(outlines, self.studio.advances(z, outlines, None), word, em=40, max_width_em=24).svg
+                line = P.typeset(outlines, advances, word, em=40, max_width_em=24).svg
             return html.live_preview(t, sheet, line)
         except Exception as e:  # noqa: BLE001
             return html.problem(checks.message(e))
 
-    def interp_strip(self, a, b, word, state) -> str:
+    def interp_strip(self, a, b, word, state, licences=DEFAULTS.licences) -> str:
         """Seven steps from A to B, a word set in each."""
         try:
             word = checks.limited(word, checks.MAX_WORD, "the preview word")
             za, zb = self.fonts.latent(a, state), self.fonts.latent(b, state)
             drawn = self.studio.chars
             text = "".join(c for c in word if c in drawn or c == " ").strip() or STRIP_TEXT
-            steps = P.interpolation_steps(self.studio, za, zb, STRIP_STEPS, _word_chars(text, drawn))
+            steps = P.interpolation_steps(self.studio, za, zb, STRIP_STEPS, _word_chars(text, drawn),
+                                          self.studio.between(a, b, checks.licences(licences)))
             return html.strip(P.strip_svg(steps, text))
         except Exception as e:  # noqa: BLE001
             return html.problem(checks.message(e))

@@ -12,8 +12,9 @@ Named endpoints (``api_name``), usable from ``gradio_client``:
   reconstruct(font, refine, seed, samples, text, family, licences)   a style-map font from its own code
   interpolate(a, b, t, refine, seed, samples, text, family, licences)  the font at λ
   random_font(seed, temperature, refine, samples, text, family, licences)  a font from the latent prior
-  interp_preview(a, b, t, word)                                the slider's live view (cheap)
-  interp_strip(a, b, word)                                     7 steps from A to B
+  interp_preview(a, b, t, word, licences)                      the slider's live view (cheap): the
+                                                               fonts' outlines blended where they can be
+  interp_strip(a, b, word, licences)                           7 steps from A to B
   typeset(text)                                                the type tester
   candidates(char)                                             one glyph's candidate pool (a list)
   use_candidate(char, index, text)                             switch that glyph; downloads follow
@@ -83,9 +84,9 @@ def build(studio, work_dir: str | None = None, session_ttl: float = DEFAULT_TTL_
         _wire_generation(c, gen)
         _wire_views(c, gen)
         _wire_map(c, StyleMap(fonts), fonts.map is not None)
-        preview_in = [c["a"], c["b"], c["t"], c["word"], c["state"]]
+        preview_in = [c["a"], c["b"], c["t"], c["word"], c["state"], c["licences"]]
         demo.load(gen.interp_preview, preview_in, c["live"], api_name=False)
-        demo.load(gen.interp_strip, [c["a"], c["b"], c["word"], c["state"]], c["strip"], api_name=False)
+        demo.load(gen.interp_strip, [c["a"], c["b"], c["word"], c["state"], c["licences"]], c["strip"], api_name=False)
     demo.queue(default_concurrency_limit=1, max_size=64)
     demo.dvf = {"downloads": downloads, "expiry": expiry}  # for the tests to look into
     return demo, {"css": CSS, "allowed_paths": [stylemap.PLOTLY_JS, downloads.work], "theme": THEME,
@@ -273,10 +274,10 @@ def _wire_generation(c: dict, gen: Generate):
 def _wire_views(c: dict, gen: Generate):
     live = dict(outputs=c["live"], concurrency_id="preview", concurrency_limit=1, show_progress="hidden",
                 trigger_mode="always_last")
-    preview_in = [c["a"], c["b"], c["t"], c["word"], c["state"]]
-    strip_in = [c["a"], c["b"], c["word"], c["state"]]
+    preview_in = [c["a"], c["b"], c["t"], c["word"], c["state"], c["licences"]]
+    strip_in = [c["a"], c["b"], c["word"], c["state"], c["licences"]]
     c["t"].change(gen.interp_preview, preview_in, api_name="interp_preview", **live)
-    for comp in (c["a"], c["b"], c["word"]):
+    for comp in (c["a"], c["b"], c["word"], c["licences"]):
         comp.change(gen.interp_preview, preview_in, api_name=False, **live)
         comp.change(gen.interp_strip, strip_in, c["strip"], api_name="interp_strip" if comp is c["a"] else False,
                     concurrency_id="preview", concurrency_limit=1, trigger_mode="always_last")

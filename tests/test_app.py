@@ -335,6 +335,31 @@ def test_interpolation_ends_are_the_fonts_themselves(app, client):
     assert np.abs(got - own).mean() < 1e-3 and np.abs(got - own).max() < 0.2  # the written coordinates' rounding
 
 
+def test_the_slider_shows_the_outlines_the_font_will_have(app, client):
+    """Where the two fonts may lend (the tiny library's slanted copies are OFL), the live view's
+    vector glyphs are their outlines blended at λ — A's own at 0, B's at 1, neither between —
+    not the decoder's raw guesses; DejaVu (Vera licence) lends only when the switch allows any."""
+    from model.report.preview import command_elements
+
+    url, studio, _ = app
+    names = studio.style_map.names()
+    lending = [n for n in names if n.startswith("Slant")]
+    a, b = lending[0], lending[-1]
+    lib = studio.library
+
+    def own(name, c):
+        return command_elements(lib.glyph(lib.row(studio.style_map.find(name)), c), points=False, scale=1.6)
+
+    at = {t: client.predict(a, b, t, "", api_name="/interp_preview") for t in (0.0, 0.5, 1.0)}
+    for c in "AHag":
+        assert own(a, c) in at[0.0] and own(b, c) in at[1.0], c
+        assert own(a, c) not in at[0.5] and own(b, c) not in at[0.5], c
+    vera = [n for k, n in enumerate(names) if not lib.may_lend(k, "ofl")][:2]
+    ofl = client.predict(vera[0], vera[1], 0.0, "", "ofl", api_name="/interp_preview")
+    anyone = client.predict(vera[0], vera[1], 0.0, "", "any", api_name="/interp_preview")
+    assert own(vera[0], "H") not in ofl and own(vera[0], "H") in anyone
+
+
 def test_a_generated_font_is_an_interpolation_end(app, client):
     url, studio, _ = app
     out = _named(client.predict(21, 0.8, False, 2, "", api_name="/random_font"))

@@ -399,15 +399,34 @@ def typeset(outlines: dict, advances: dict, text: str, em: float = 48.0, max_wid
 # ---------------------------------------------------------------------- interpolation
 
 
-def interpolation_steps(studio, za, zb, steps: int = 7, chars: str = "ABGabg"):
+def interpolation_steps(studio, za, zb, steps: int = 7, chars: str = "ABGabg", ends=None):
     """``steps`` codes evenly from A (λ = 0) to B (λ = 1), each previewed:
-    [(λ, images (n, 64, 64), {char: outline}, advances)]."""
+    [(λ, images (n, 64, 64), {char: outline}, advances)]; with ``ends``
+    (``model.synthesis.ends.Ends``) the glyphs the font will have where the two fonts' outlines
+    blend (``blended``), the decoder's greedy ones elsewhere."""
     out = []
     for t in np.linspace(0.0, 1.0, steps):
         z = interpolate(za, zb, float(t))
         images, outlines = studio.preview(z, chars)
-        out.append((float(t), images, outlines, studio.advances(z, outlines, None)))
+        advances = studio.advances(z, outlines, None)
+        blended(ends, float(t), outlines, advances)
+        out.append((float(t), images, outlines, advances))
     return out
+
+
+def blended(ends, t: float, outlines: dict, advances: dict) -> list:
+    """Where ``ends`` blend a glyph at λ = ``t``, its outline and advance in place of the
+    preview's, in place → the characters replaced."""
+    done = []
+    if ends is None:
+        return done
+    for c in list(outlines):
+        o = ends.blend(c, t)
+        if o:
+            outlines[c] = o
+            advances[c] = ends.advance(c, t) or advances.get(c)
+            done.append(c)
+    return done
 
 
 def strip_svg(steps, text: str, em: float = 34.0, labels: tuple = ("A", "B")) -> str:

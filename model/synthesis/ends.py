@@ -53,21 +53,24 @@ class Ends:
                 if oa and ob else None
         return self._matches[c]
 
-    def blend(self, c: str):
-        """``c`` at λ, or None where the two glyphs are not compatible (or one lacks it)."""
-        if self.t <= 0.0 and self.a.outlines.get(c):
+    def blend(self, c: str, t: float | None = None):
+        """``c`` at λ (``t``, default the ends' own), or None where the two glyphs are not
+        compatible (or one lacks it)."""
+        t = self.t if t is None else t
+        if t <= 0.0 and self.a.outlines.get(c):
             return self.a.outlines[c]
-        if self.t >= 1.0 and self.b.outlines.get(c):
+        if t >= 1.0 and self.b.outlines.get(c):
             return self.b.outlines[c]
         m = self.match(c)
-        return m.at(self.t) if m is not None else None
+        return m.at(t) if m is not None else None
 
-    def advance(self, c: str) -> float | None:
+    def advance(self, c: str, t: float | None = None) -> float | None:
         """The advance at λ where both fonts know theirs."""
+        t = self.t if t is None else t
         xa, xb = self.a.advances.get(c), self.b.advances.get(c)
         if xa is None or xb is None or not (np.isfinite(xa) and np.isfinite(xb)):
             return None
-        return float((1 - self.t) * xa + self.t * xb)
+        return float((1 - t) * xa + t * xb)
 
 
 def from_library(library, name: str, chars: str) -> End:

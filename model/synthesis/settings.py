@@ -146,6 +146,7 @@ class Limits:
     max_name: int = 64  # characters of a family name
     max_text: int = 2000  # characters of text set in a generated font (the type tester)
     max_word: int = 64  # characters of a live-preview word
+    kept_pairs: int = 16  # interpolation pairs whose matched outlines the studio keeps for the live slider
 
 
 LIMITS = Limits()

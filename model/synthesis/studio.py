@@ -111,6 +111,7 @@ class Studio:
         self.sr = mods.get("sr")
         self.library = Library.load(style_map, nearest, letter_turning, letter_bank, self.cfg.latent)
         self.warnings = self.library.warnings
+        self._between = {}  # (a, b, policy) → Ends or None (``between``)
         # without the retrieval-conditioned synthesis net the target is the blend (``model.synthesis.target``)
         self.analogy, self.analogy_problem = load_optional(analogy_net, "synthesis net", lambda p: analogy.load(p)[0])
         if self.analogy is not None and self.analogy.cfg.chars != self.chars:
@@ -318,6 +319,20 @@ class Studio:
         ends = E.Ends(ea, eb, float(t), s) if ea is not None and eb is not None else None
         return Design(interpolate(za, zb, t), None, fontmeta.interpolation_family(a, b, t),
                       {"interpolation": {"a": a, "b": b, "t": t}}, seconds, ends)
+
+    def between(self, a: str, b: str, policy: str = DEFAULTS.licences):
+        """The two fonts of an interpolation as their outlines blend (``model.synthesis.ends``),
+        read once per pair and kept (the live slider asks at every step), or None where they
+        cannot lend their outlines (the licence ``policy``, ``Settings.morph`` off, a font whose
+        outlines the library lacks)."""
+        key = (a, b, policy)
+        if key not in self._between:
+            ea, eb = E.read(self.library, a, self.chars), E.read(self.library, b, self.chars)
+            ends = E.Ends(ea, eb, 0.0) if ea is not None and eb is not None else None
+            if len(self._between) >= LIMITS.kept_pairs:
+                self._between.pop(next(iter(self._between)))
+            self._between[key] = ends if ends is not None and DEFAULTS.morph and ends.lends(policy) else None
+        return self._between[key]
 
     def brief(self, z: np.ndarray, refs: References | None, s: Settings = DEFAULTS, ends=None) -> tuple:
         """The brief of a code (``model.synthesis.brief``) and the model source's samples, from
