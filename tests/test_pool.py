@@ -390,3 +390,32 @@ def test_budgets_of_characters_the_asset_lacks(dejavu_dataset, tmp_path, dejavu_
     mean = np.mean([command_count(o) for o in refs.outlines.values()])
     assert bare["A"] == round(mean) and bare["&"] == round(DEFAULTS.typical_commands["&"] * mean / DEFAULTS.typical_letter)
     assert budgets(Library(), np.zeros(4), None, FULL)["-"] == 7  # 5.8 × 25 / 20.7
+
+
+@pytest.mark.slow
+def test_the_identity_charge_makes_a_borrowed_glyph_earn_its_place(dejavu_serif):
+    """Issue 28, item 3, on the shipped checkpoint and library: with ``identity_weight`` a nearest
+    font's glyph is charged for how much closer it stayed to the glyph it entered as than the
+    image is, so fewer borrowed glyphs win and every one that still does carries its charge; at 0
+    the selection is the one it always was."""
+    from dataclasses import replace
+
+    from model.synthesis.settings import DEFAULTS
+    from model.synthesis.studio import Studio
+
+    studio = Studio()
+    d = studio.design("few-shot", font=dejavu_serif, chars="ABab")
+    s = replace(DEFAULTS, samples=4)
+    wins, charged = {}, 0
+    for w in (0.0, 2.0):
+        res = studio.make_font(d, replace(s, identity_weight=w))
+        chosen = [res.pool[c][res.choice[c]] for c in res.chars if c in res.choice and c not in res.kept]
+        wins[w] = sum(x.source == "nearest" for x in chosen)
+        for x in chosen:
+            if x.source == "nearest" and x.stage == "fine" and w and np.isfinite(x.last.moved):
+                a = x.last  # (a letter-check fall-back, refined no further, has nothing measured)
+                assert a.score >= a.l1 + w * max(0.0, a.raw_l1 - a.moved) - 1e-9
+                charged += 1
+            elif x.source == "nearest" and x.stage == "fine":
+                assert not np.isfinite(x.last.moved)  # off: nothing measured, nothing charged
+    assert wins[2.0] < wins[0.0] and charged, (wins, charged)

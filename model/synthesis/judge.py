@@ -8,11 +8,12 @@
   the compactness penalty and ``Settings.turn_weight`` × its lumpiness: |log| of how much more
   (or less) it turns than the brief expects of that letter (``LetterCheck.lumpiness``; lumpy
   traces turn more, traces that melted serifs less);
-- ``fine_score``: at the fine stage, a borrowed glyph (a nearest font's, refined or as it is)
-  is also charged ``Settings.identity_weight`` × how much closer it stayed to the glyph it
-  entered as than the image is — (L1 of the entered glyph to the image − L1 it moved)⁺, both at
-  256² — so that a font's glyph wins only where it was brought to the design, not where it is
-  still its own font's (issue 28: outputs the visual search recognises as the target);
+- ``identity_charge``: at the 64² and the fine stage, a borrowed glyph (a nearest font's,
+  refined or as it is) is also charged ``Settings.identity_weight`` × how much closer it stayed
+  to the glyph it entered as than the image is — (L1 of the entered glyph to the image − L1 it
+  moved)⁺, both at the stage's size — so that a font's glyph wins only where it was brought to
+  the design, not where it is still its own font's (issue 28: outputs the visual search
+  recognises as the target); ``fine_score`` adds it to the fine stage's score;
 - ``check``: the letter check's word on (char, candidate) pairs at a stage (``LetterCheck.mark``):
   a candidate that fails may win only where every candidate fails.
 """
@@ -47,14 +48,19 @@ def score(brief, c: str, l1: float, outline) -> float:
         s.turn_weight * brief.check.lumpiness(c, outline)
 
 
+def identity_charge(brief, source: str, entered_l1: float, moved: float) -> float:
+    """A borrowed glyph's charge for staying its own font's (the module text); 0 for the others,
+    when it is off and where nothing was measured."""
+    w = brief.settings.identity_weight
+    if not w or source != "nearest" or not (np.isfinite(moved) and np.isfinite(entered_l1)):
+        return 0.0
+    return w * max(0.0, entered_l1 - moved)
+
+
 def fine_score(brief, c: str, x) -> float:
     """A fine candidate's selection score (``score`` of its latest attempt's 256² L1, and a
     borrowed glyph's identity charge: the module text)."""
-    out = score(brief, c, x.l1, x.outline)
-    w = brief.settings.identity_weight
-    if w and x.source == "nearest" and np.isfinite(x.last.moved):
-        out += w * max(0.0, x.raw_l1 - x.last.moved)
-    return out
+    return score(brief, c, x.l1, x.outline) + identity_charge(brief, x.source, x.raw_l1, x.last.moved)
 
 
 def check(brief, items: list, stage: str = "raw") -> None:

@@ -55,8 +55,10 @@ def coarse(brief, items: list) -> None:
         outlines, after64, _ = _refine(brief, [cand.raw for _, cand in free], t64, True)
     outlines, after64 = list(outlines) + [x.raw for _, x in frozen], list(after64) + _frozen_l1(brief, frozen, 64)
     items = free + frozen
-    for (c, cand), o, v in zip(items, outlines, after64):
-        cand.attempt("coarse", o, l1=float(v), score=judge.score(brief, c, float(v), o))
+    moved, entered = _moved(brief, items, outlines, 64), _entered_l1(brief, items, 64)
+    for (c, cand), o, v, m, r in zip(items, outlines, after64, moved, entered):
+        a = cand.attempt("coarse", o, l1=float(v), raw_l1=r, moved=m)
+        a.score = judge.score(brief, c, float(v), o) + judge.identity_charge(brief, cand.source, r, m)
     judge.check(brief, items, "coarse")
 
 
@@ -78,24 +80,41 @@ def fine(brief, items: list) -> None:
     outlines = list(outlines) + [remove_overlaps(x.raw) for _, x in frozen]
     after = list(after) + list(raw_l1[len(free):])
     inks = render_outlines(outlines, 64).sum((1, 2))
-    moved = _moved(brief, items, outlines)
+    moved = _moved(brief, items, outlines, 256)
     for (c, x), o, v, r, k, m in zip(items, outlines, after, raw_l1, inks, moved):
         a = x.attempt("fine", o, l1=float(v), raw_l1=float(r), ink=float(k), moved=m)
         a.score = judge.fine_score(brief, c, x)
     judge.check(brief, items, "fine")
 
 
-def _moved(brief, items: list, outlines: list) -> list:
-    """How far (L1 at 256²) each borrowed glyph moved from the outline it entered with — what
-    the identity charge needs (``judge.fine_score``); NaN for the others and when it is off."""
-    out = [float("nan")] * len(items)
+def _borrowed(brief, items: list) -> list:
+    """The positions of the borrowed glyphs among (char, candidate) pairs where the identity
+    charge is on (``judge.identity_charge``)."""
     if not brief.settings.identity_weight:
-        return out
-    at = [k for k, (_, x) in enumerate(items) if x.source == "nearest"]
+        return []
+    return [k for k, (_, x) in enumerate(items) if x.source == "nearest"]
+
+
+def _moved(brief, items: list, outlines: list, size: int) -> list:
+    """How far (L1 at ``size``²) each borrowed glyph moved from the outline it entered with — what
+    the identity charge needs; NaN for the others and when it is off."""
+    out = [float("nan")] * len(items)
+    at = _borrowed(brief, items)
     if at:
-        now = render_outlines([outlines[k] for k in at], 256)
-        then = render_outlines([items[k][1].raw for k in at], 256)
+        now = render_outlines([outlines[k] for k in at], size)
+        then = render_outlines([items[k][1].raw for k in at], size)
         for k, v in zip(at, np.abs(now - then).mean((1, 2))):
+            out[k] = float(v)
+    return out
+
+
+def _entered_l1(brief, items: list, size: int) -> list:
+    """The L1 at ``size``² of each borrowed glyph as it entered to its image (NaN for the others
+    and when the identity charge is off)."""
+    out = [float("nan")] * len(items)
+    at = _borrowed(brief, items)
+    if at:
+        for k, v in zip(at, _frozen_l1(brief, [items[k] for k in at], size)):
             out[k] = float(v)
     return out
 
