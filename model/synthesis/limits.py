@@ -24,6 +24,7 @@ MAX_SEED = LIMITS.max_seed
 MAX_NAME = LIMITS.max_name
 MAX_TEXT = LIMITS.max_text
 MAX_WORD = LIMITS.max_word
+ADAPT_PARTS = ("norm", "net", "all")  # what test-time adaptation may move (``fitting.adapted_decoder``)
 LICENCE_POLICIES = POLICIES  # whose glyphs a font may borrow (``Settings.licences``, ``--licences``)
 
 
@@ -79,5 +80,8 @@ def check_settings(s):
     """A whole ``Settings`` (the ranges a person may ask for) → ``s``."""
     check_generation(s.samples, s.seq_temperature, s.k_nearest, s.compactness, s.seed)
     check_int(s.fit_steps, "--fit-steps", 0, LIMITS.max_fit_steps)
+    check_int(s.adapt_steps, "adapt_steps", 0, LIMITS.max_fit_steps)
+    if s.adapt_part not in ADAPT_PARTS:
+        raise GlyphError("options", f"adapt_part is one of {', '.join(ADAPT_PARTS)}, not {s.adapt_part!r}")
     check_temperature(s.random_temperature)
     return s

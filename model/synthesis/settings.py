@@ -100,10 +100,10 @@ class Settings:
     fit_steps: int = 60  # Adam steps fitting z to the references [Retrieval by the references]
     fit_lr: float = 0.03  # Adam's step size on z
     fit_reg: float = 1e-3  # pull of z towards μ
-    adapt_steps: int = 0  # Adam steps adapting the image decoder to the references (0: off) [Test-time adaptation]
-    adapt_lr: float = 1e-3  # its step size
+    adapt_steps: int = 30  # Adam steps adapting the image decoder to the references (0: off) [Test-time adaptation]
+    adapt_lr: float = 3e-4  # its step size (1e-3 over-fits: the letters not given get worse)
     adapt_reg: float = 1.0  # pull of the adapted weights back to the trained ones (× mean squared change)
-    adapt_part: str = "norm"  # what adapts: "norm" (GroupNorm scales and shifts), "net" (the shared layers), "all"
+    adapt_part: str = "net"  # what adapts: "norm" (GroupNorm scales and shifts), "net" (the shared layers), "all"
     random_temperature: float = 0.8  # z ~ N(0, T² I) [Random fonts]
     max_draws: int = 8  # draws of a random seed before the best is taken
     min_letters: float = 0.8  # share of synthesized letters the letter bank must read
