@@ -12,6 +12,7 @@ import os
 import numpy as np
 
 from model import EXAMPLES_DIR, ROOT
+from model.synthesis.settings import DEFAULTS
 
 from . import session
 from .checks import MAX_NAME, Refused, limited, quoted
@@ -116,9 +117,15 @@ class Fonts:
         return hits, exact[0] if exact else min(hits, key=lambda i: len(self.names[i]))
 
     def ends(self) -> tuple[str | None, str | None]:
-        """The interpolation's first A and B: the map's first font and the one farthest from it."""
+        """The interpolation's first A and B: two readable text faces far apart on the map that
+        may lend under the default licence policy (``Library.text_pair``: their interpolation is
+        their outlines blended); where the map has no two such fonts, its first font and the one
+        farthest from it."""
         a = self.names[0] if self.names else None
         if self.map is None or len(self.map) <= 1:
             return a, None
+        pair = self.studio.library.text_pair(DEFAULTS.licences)
+        if None not in pair:
+            return self.names[pair[0]], self.names[pair[1]]
         lat = self.map.latents
         return a, self.names[int(np.argmax(np.linalg.norm(lat - lat[0], axis=1)))]

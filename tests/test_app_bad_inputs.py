@@ -278,8 +278,8 @@ RAW = [
     ("seed-nan", "random_font", '{"data": [NaN, 1.0, false, 2, "", "", "ofl"]}', ["seed", "finite"]),
     ("samples-nan", "random_font", '{"data": [1, 1.0, false, NaN, "", "", "ofl"]}', ["candidates", "finite"]),
     ("temperature-inf", "random_font", '{"data": [1, Infinity, false, 2, "", "", "ofl"]}', ["maximum"]),
-    ("lambda-nan", "interp_preview", f'{{"data": ["{A}", "{B}", NaN, ""]}}', ["λ", "finite"]),
-    ("lambda-minus-inf", "interp_preview", f'{{"data": ["{A}", "{B}", -Infinity, ""]}}', ["minimum"]),
+    ("lambda-nan", "interp_preview", f'{{"data": ["{A}", "{B}", NaN, "", null, "ofl"]}}', ["λ", "finite"]),
+    ("lambda-minus-inf", "interp_preview", f'{{"data": ["{A}", "{B}", -Infinity, "", null, "ofl"]}}', ["minimum"]),
     ("server-path-shadow", "fewshot_font", json.dumps({"data": [_file("/etc/shadow"), ["A"], *_few(), *NAMING]}),
      ["cannot"]),
     ("server-path-font", "fewshot_font",
@@ -337,5 +337,5 @@ def test_still_serving_after_the_corpus(studio, client):
     preview = client.submit(A, B, 0.25, "Ab", api_name="/interp_preview").result(timeout=TIMEOUT_S)
     assert 'data-t="0.250"' in preview
     name = "★ " + json.loads(out[5])["generated"][-1]["name"]
-    own = client.submit(name, B, 0.0, "", api_name="/interp_strip").result(timeout=TIMEOUT_S)
+    own = client.submit(name, B, "", api_name="/interp_strip").result(timeout=TIMEOUT_S)
     assert own.count("λ=") == 7

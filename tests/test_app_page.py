@@ -74,3 +74,34 @@ def test_no_font_list_carries_the_map(shipped):
                                        "data": None}))
     assert r.status_code == 200 and r.headers.get("content-encoding") == "gzip"
     assert r.json()["names"] == names and len(r.json()["x"]) == len(names)
+
+
+def test_the_first_pair_is_two_readable_text_faces_far_apart(shipped):
+    """Issue 31, item 3: the Interpolation tab opens on two upright regular text faces that may
+    lend under the default policy (so the slider blends their outlines) and that differ in
+    design — measured from their own outlines: one a sans, the other a serif of higher contrast,
+    and farther apart in code than half the text faces are from the first."""
+    import numpy as np
+
+    from model.data.library import Library
+    from model.outline import traits
+
+    url, names, client = shipped
+    values = {c["props"]["elem_id"]: c["props"].get("value") for c in client.config["components"]
+              if c.get("props", {}).get("elem_id") in PICKERS}
+    lib = Library.load(DEFAULT_STYLE_MAP, DEFAULT_NEAREST)
+    a, b = lib.text_pair("ofl")
+    assert (values["font-a"], values["font-b"]) == (names[a], names[b])
+    chars = "IlixzvwuyHEFTabcdeghknopq"
+    seen = {}
+    for i in (a, b):
+        m = lib.style_map.meta[i]
+        assert lib.may_lend(i, "ofl") and m["weight_class"] == 400 and not m["italic_angle"], m
+        seen[i] = traits.measure(dict(zip(chars, lib.glyphs(i, chars))))
+        assert abs(seen[i]["slant"]) < 1 and 0.4 < seen[i]["x_height"] < 0.6, (names[i], seen[i])
+    serifs = sorted([(seen[a]["serif"], seen[a]["contrast"]), (seen[b]["serif"], seen[b]["contrast"])])
+    assert serifs[0][0] < 0.3 and serifs[1][0] > 0.8 and serifs[1][1] > serifs[0][1] + 0.5, serifs
+    z, meta, mono = lib.style_map.latents, lib.style_map.meta, lib.monospaced()
+    text = [i for i, m in enumerate(meta) if m["weight_class"] == 400 and m["width_class"] == 5
+            and not m["italic_angle"] and not mono[i] and lib.may_lend(i, "ofl")]
+    assert np.linalg.norm(z[b] - z[a]) > np.median(np.linalg.norm(z[text] - z[a], axis=1))

@@ -275,6 +275,32 @@ def test_metrics_underline_strikeout_and_stat_come_from_the_reference_in_every_f
     assert results["name/family_and_style_max_length"] == "PASS" and results["name/char_restrictions"] == "PASS"
 
 
+def test_the_clipping_box_never_shrinks_below_the_references(tmp_path, dejavu_sans):
+    """usWinAscent/Descent at 1,000 units per em are the reference's rounded up, never down: the
+    Regular and the Italic of a family whose members share a clipping box of 443/2048 em below
+    the baseline (216.3 units) each say 217, as the Regular's own glyph reaching 217 needs — a
+    font made from each member agrees with its siblings (fontbakery's family check of win
+    values), and no glyph inside the reference's box is clipped."""
+    src = _font(tmp_path, dejavu_sans, "w", "Win Test")
+    face = open_font(src)[0]
+    chars = "Hhpgyq"
+    outlines, advances = {c: face.outline(c) for c in chars}, {c: face.advance(c) for c in chars}
+    got = {}
+    for asc, desc in ((1825, 443), (1824, 442)):
+        info = replace(face.info(), win_ascent=asc / 2048, win_descent=desc / 2048)
+        out = tmp_path / f"out{desc}"
+        out.mkdir()
+        write_fonts(str(out), outlines, advances, "Win DVF", info)
+        for fmt in ("otf", "ttf"):
+            os2 = TTFont(str(out / FILES[fmt]))["OS/2"]
+            got[desc, fmt] = (os2.usWinAscent, os2.usWinDescent)
+        ufo = ufoLib2.Font.open(str(out / FILES["ufo"])).info
+        got[desc, "ufo"] = (ufo.openTypeOS2WinAscent, ufo.openTypeOS2WinDescent)
+    for fmt in ("otf", "ttf", "ufo"):
+        assert got[443, fmt] == (892, 217), got  # 891.1 and 216.3 units, rounded up
+        assert got[442, fmt] == (891, 216), got  # 890.6 and 215.8
+
+
 def test_a_monospace_ufo_is_monospace_to_its_notdef(tmp_path):
     info = _info(find_mono())
     face = open_font(find_mono())[0]

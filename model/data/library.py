@@ -160,3 +160,24 @@ class Library:
     def monospaced(self) -> np.ndarray:
         """Which style-map fonts are monospace (by their letters' advances)."""
         return self.style_map.monospaced()
+
+    def text_pair(self, policy: str) -> tuple:
+        """Two readable text faces far apart in code, as style-map indices (None, None where the
+        map has none): among the upright, regular-weight, normal-width, proportional fonts whose
+        style says Regular and that may lend under ``policy`` (so that their interpolation is
+        their outlines blended), the most typical one — nearest the group's mean code — and,
+        among the more typical half of the group, the one farthest from it."""
+        if self.style_map is None:
+            return None, None
+        mono = self.monospaced()
+        text = [i for i, m in enumerate(self.style_map.meta)
+                if m.get("weight_class") == 400 and m.get("width_class") == 5 and not m.get("italic_angle")
+                and m.get("style") in ("Regular", "Book", "Roman") and not mono[i] and self.may_lend(i, policy)]
+        if len(text) < 2:
+            return None, None
+        z = self.style_map.latents[text]
+        typical = np.linalg.norm(z - z.mean(0), axis=1)
+        a = int(np.argmin(typical))
+        half = np.flatnonzero(typical <= np.median(typical))
+        b = int(half[np.argmax(np.linalg.norm(z[half] - z[a], axis=1))])
+        return text[a], text[b]

@@ -76,6 +76,11 @@ def canvas_to_font(advance_em: float):
     return (s, 0.0, 0.0, -s, (advance_em / 2 - CANVAS_EM / 2) * UPM, TOP_EM * UPM)
 
 
+def _up(units: float) -> int:
+    """Font units rounded up (a float's last bits aside)."""
+    return math.ceil(units - 1e-6)
+
+
 def _ps_part(text: str) -> str:
     """One half of a PostScript name: printable ASCII letters and digits only (accents folded)."""
     return re.sub(r"[^A-Za-z0-9]", "", _latin(text))
@@ -232,10 +237,11 @@ def font_data(outlines: dict, advances: dict, family: str = "DeepVecFont Generat
     # the source's line gap goes half above and half below (where CSS puts it anyway): the distance
     # between baselines stays the source's, hhea's and typo's gap 0 (fontbakery, Google Fonts)
     line = (otRound((asc + gap / 2) * UPM), otRound((desc - gap / 2) * UPM), 0)
-    # win: the source's clipping box, but covering every glyph's ink and at most twice it
-    # (fontbakery's bound); USE_TYPO_METRICS leaves the line height to the typo values
-    win = (max(ymax, min(otRound(info.win_ascent * UPM), 2 * ymax)),
-           max(-ymin, min(otRound(info.win_descent * UPM), -2 * ymin)))
+    # win: the source's clipping box, never less (rounded up: fonts of one family made from its
+    # members agree where their own glyphs stay inside it), but covering every glyph's ink and at
+    # most twice it (fontbakery's bound); USE_TYPO_METRICS leaves the line height to the typo values
+    win = (max(ymax, min(_up(info.win_ascent * UPM), 2 * ymax)),
+           max(-ymin, min(_up(info.win_descent * UPM), -2 * ymin)))
     unique = _unique(family, order, glyphs, adv)
     prov = provenance or {}
     names = _name_records(family, info, version, unique, prov)
