@@ -55,7 +55,7 @@ class Settings:
     turn_weight: float = 0.2  # score per unit of |log| turning off the expected [Outlines that turn like the design]
     weight_transfer: bool = False  # with references, each nearest font also lends its glyphs offset to the references' weight [Trait transfer]
     min_weight_offset: float = 0.002  # canvas units: a smaller offset is no change of weight
-    identity_weight: float = 0.0  # score per unit of a borrowed glyph's closeness to its own font beyond the image's [A selection that prefers identity]
+    identity_weight: float = 1.0  # score per unit of a borrowed glyph's closeness to its own font beyond the image's [A selection that prefers identity]
     # --- refinement --------------------------------------------------------------------
     refined_samples: int = 1  # model samples per glyph that refinement takes [A font in 15 s]
     coarse_steps: tuple = (12,)  # steps of the 64² stage [A font in 15 s]
