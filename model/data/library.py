@@ -8,7 +8,8 @@ letters (``model.data.letter_bank``). Everything below the studio asks it, not t
 outline, ``row``/``name``/``licence`` for a style-map index, ``entry(i)`` for its licence entry
 (``model.data.licences``: the shipped licence asset's where it knows the font, else classified
 from the style map's own licence text) and ``may_lend(i, policy)`` for whether the licence
-policy lets that font's glyphs into a generated font.
+policy lets that font's glyphs into a generated font; ``text_pair(policy)`` names two readable
+text faces far apart (the app's first interpolation).
 
 ``Library.load`` never fails on an optional asset: one that is missing, not a regular file,
 damaged or made for other fonts is left out and ``problems`` says why (the pipeline turns
