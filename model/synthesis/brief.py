@@ -9,7 +9,8 @@ references' code μ and how well the decoder redraws them) and the library into 
   references where there are any, else by code), asked by every "nearest fonts" question;
   ``lenders``: those of them whose licence lets them lend glyphs under ``Settings.licences``
   (``retrieval.lenders``), the only fonts whose glyphs enter the target, the pool or the
-  letter check's fall-back;
+  letter check's fall-back; ``twins``: the lenders whose own letters draw the references (within
+  ``Settings.twin``): their glyphs are the design, and the identity charge spares them;
 - ``target``: the images candidates are judged against (``model.synthesis.target``): with
   references the retrieval-conditioned synthesis net's where the studio has one, else the
   blend of the synthesized images with the retrieved fonts' glyphs; without, the synthesized
@@ -47,6 +48,7 @@ class Brief:
     check: LetterCheck
     settings: Settings = DEFAULTS
     lending: frozenset = frozenset()  # the names of the lenders' fonts
+    twins: frozenset = frozenset()  # the lenders whose own letters draw the references (``Settings.twin``)
     notes: list = field(default_factory=list)
     ends: object = None  # an interpolation's two fonts (``model.synthesis.ends.Ends``), or None
 
@@ -95,4 +97,7 @@ def prepare(library, z: np.ndarray, refs, chars: str, synthesized: tuple, mu=Non
     check = LetterCheck.build(library, z, chars, tgt.images256, ranking, refs, s) if s.check_letters \
         else LetterCheck(settings=s)
     lending = frozenset(library.name(i) for i in lenders.order) if lenders is not None else frozenset()
-    return Brief(np.asarray(z), refs, chars, synthesized, tgt, ranking, lenders, plan, check, s, lending, ends=ends)
+    twins = frozenset(library.name(i) for i, d in zip(lenders.order, lenders.distance) if d < s.twin) \
+        if lenders is not None and lenders.by == "references" else frozenset()
+    return Brief(np.asarray(z), refs, chars, synthesized, tgt, ranking, lenders, plan, check, s, lending, twins,
+                 ends=ends)

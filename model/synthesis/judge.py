@@ -13,7 +13,9 @@
   to the glyph it entered as than the image is — (L1 of the entered glyph to the image − L1 it
   moved)⁺, both at the stage's size — so that a font's glyph wins only where it was brought to
   the design, not where it is still its own font's (issue 28: outputs the visual search
-  recognises as the target); ``fine_score`` adds it to the fine stage's score;
+  recognises as the target) — but not a twin's glyph (a font whose own letters draw the
+  references: ``brief.twins``), which is the design itself; ``fine_score`` adds it to the fine
+  stage's score;
 - ``check``: the letter check's word on (char, candidate) pairs at a stage (``LetterCheck.mark``):
   a candidate that fails may win only where every candidate fails.
 """
@@ -48,11 +50,12 @@ def score(brief, c: str, l1: float, outline) -> float:
         s.turn_weight * brief.check.lumpiness(c, outline)
 
 
-def identity_charge(brief, source: str, entered_l1: float, moved: float) -> float:
+def identity_charge(brief, source: str, entered_l1: float, moved: float, font: str = "") -> float:
     """A borrowed glyph's charge for staying its own font's (the module text); 0 for the others,
-    when it is off and where nothing was measured."""
+    for a twin's (``brief.twins``: its font is the design), when it is off and where nothing was
+    measured."""
     w = brief.settings.identity_weight
-    if not w or source != "nearest" or not (np.isfinite(moved) and np.isfinite(entered_l1)):
+    if not w or source != "nearest" or font in brief.twins or not (np.isfinite(moved) and np.isfinite(entered_l1)):
         return 0.0
     return w * max(0.0, entered_l1 - moved)
 
@@ -60,7 +63,7 @@ def identity_charge(brief, source: str, entered_l1: float, moved: float) -> floa
 def fine_score(brief, c: str, x) -> float:
     """A fine candidate's selection score (``score`` of its latest attempt's 256² L1, and a
     borrowed glyph's identity charge: the module text)."""
-    return score(brief, c, x.l1, x.outline) + identity_charge(brief, x.source, x.raw_l1, x.last.moved)
+    return score(brief, c, x.l1, x.outline) + identity_charge(brief, x.source, x.raw_l1, x.last.moved, x.detail)
 
 
 def check(brief, items: list, stage: str = "raw") -> None:

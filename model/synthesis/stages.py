@@ -58,7 +58,7 @@ def coarse(brief, items: list) -> None:
     moved, entered = _moved(brief, items, outlines, 64), _entered_l1(brief, items, 64)
     for (c, cand), o, v, m, r in zip(items, outlines, after64, moved, entered):
         a = cand.attempt("coarse", o, l1=float(v), raw_l1=r, moved=m)
-        a.score = judge.score(brief, c, float(v), o) + judge.identity_charge(brief, cand.source, r, m)
+        a.score = judge.score(brief, c, float(v), o) + judge.identity_charge(brief, cand.source, r, m, cand.detail)
     judge.check(brief, items, "coarse")
 
 
