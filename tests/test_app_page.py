@@ -101,7 +101,5 @@ def test_the_first_pair_is_two_readable_text_faces_far_apart(shipped):
         assert abs(seen[i]["slant"]) < 1 and 0.4 < seen[i]["x_height"] < 0.6, (names[i], seen[i])
     serifs = sorted([(seen[a]["serif"], seen[a]["contrast"]), (seen[b]["serif"], seen[b]["contrast"])])
     assert serifs[0][0] < 0.3 and serifs[1][0] > 0.8 and serifs[1][1] > serifs[0][1] + 0.5, serifs
-    z, meta, mono = lib.style_map.latents, lib.style_map.meta, lib.monospaced()
-    text = [i for i, m in enumerate(meta) if m["weight_class"] == 400 and m["width_class"] == 5
-            and not m["italic_angle"] and not mono[i] and lib.may_lend(i, "ofl")]
+    z, text = lib.style_map.latents, lib.text_faces("ofl")
     assert np.linalg.norm(z[b] - z[a]) > np.median(np.linalg.norm(z[text] - z[a], axis=1))

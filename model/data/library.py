@@ -162,18 +162,22 @@ class Library:
         """Which style-map fonts are monospace (by their letters' advances)."""
         return self.style_map.monospaced()
 
-    def text_pair(self, policy: str) -> tuple:
-        """Two readable text faces far apart in code, as style-map indices (None, None where the
-        map has none): among the upright, regular-weight, normal-width, proportional fonts whose
-        style says Regular and that may lend under ``policy`` (so that their interpolation is
-        their outlines blended), the most typical one — nearest the group's mean code — and,
-        among the more typical half of the group, the one farthest from it."""
+    def text_faces(self, policy: str) -> list:
+        """The style-map indices of the upright, regular-weight, normal-width, proportional fonts
+        whose style says Regular and that may lend under ``policy``."""
         if self.style_map is None:
-            return None, None
+            return []
         mono = self.monospaced()
-        text = [i for i, m in enumerate(self.style_map.meta)
+        return [i for i, m in enumerate(self.style_map.meta)
                 if m.get("weight_class") == 400 and m.get("width_class") == 5 and not m.get("italic_angle")
                 and m.get("style") in ("Regular", "Book", "Roman") and not mono[i] and self.may_lend(i, policy)]
+
+    def text_pair(self, policy: str) -> tuple:
+        """Two readable text faces far apart in code, as style-map indices (None, None where the
+        map has none): among ``text_faces(policy)`` (lenders, so that their interpolation is their
+        outlines blended), the most typical one — nearest the group's mean code — and, among the
+        more typical half of the group, the one farthest from it."""
+        text = self.text_faces(policy)
         if len(text) < 2:
             return None, None
         z = self.style_map.latents[text]

@@ -50,7 +50,7 @@ def score(brief, c: str, l1: float, outline) -> float:
         s.turn_weight * brief.check.lumpiness(c, outline)
 
 
-def identity_charge(brief, source: str, entered_l1: float, moved: float, font: str = "") -> float:
+def identity_charge(brief, source: str, entered_l1: float, moved: float, font: str) -> float:
     """A borrowed glyph's charge for staying its own font's (the module text); 0 for the others,
     for a twin's (``brief.twins``: its font is the design), when it is off and where nothing was
     measured."""
