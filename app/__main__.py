@@ -5,9 +5,12 @@ Starts the studio on the shipped checkpoint, bound to this machine only unless -
 says otherwise; a public Gradio share link only with --share. A visitor's session (its
 fonts, its downloads) ends after --session-ttl seconds without a request."""
 import argparse
+import inspect
 import os
 import sys
+import time
 
+import httpx
 import torch
 
 from model import DEFAULT_CHECKPOINT, DEFAULT_NEAREST, DEFAULT_STYLE_MAP
@@ -16,6 +19,8 @@ from model.synthesis.studio import Studio
 from .checks import MAX_UPLOAD_BYTES
 from .expiry import DEFAULT_TTL_S, MIN_TTL_S
 from .layout import build
+
+PROBE_S = 120.0  # how long a start waits for its own page to answer
 
 
 def launch(checkpoint: str, style_map: str | None, host: str = "127.0.0.1", port: int | None = 7860,
@@ -28,9 +33,31 @@ def launch(checkpoint: str, style_map: str | None, host: str = "127.0.0.1", port
     torch.set_num_threads(max(1, (os.cpu_count() or 2) // 2))
     studio = Studio(checkpoint, style_map, nearest=nearest or DEFAULT_NEAREST)
     demo, kw = build(studio, work_dir, session_ttl)
-    _, url, _ = demo.launch(server_name=host, server_port=port, share=share, prevent_thread_lock=not block,
+    # Gradio's own check that the page is reachable gives up at one 3 s timeout (a busy machine
+    # failed the start with "When localhost is not accessible…"): skipped, and ours waits longer
+    if "_frontend" in inspect.signature(demo.launch).parameters:
+        kw["_frontend"] = False
+    _, url, _ = demo.launch(server_name=host, server_port=port, share=share, prevent_thread_lock=True,
                             max_file_size=MAX_UPLOAD_BYTES, show_error=True, **kw)
+    if not serving(url):
+        print(f"warning: {url} did not answer within {PROBE_S:g} s; the studio goes on starting", file=sys.stderr)
+    if block:
+        demo.block_thread()
     return demo, url
+
+
+def serving(url: str, within_s: float = PROBE_S, timeout_s: float = 10.0) -> bool:
+    """Whether the server at ``url`` answers (any HTTP status) within ``within_s``, each try
+    given ``timeout_s`` (a busy machine answers late, not never)."""
+    end = time.monotonic() + within_s
+    while True:
+        try:
+            httpx.head(url, timeout=timeout_s)
+            return True
+        except httpx.HTTPError:
+            if time.monotonic() >= end:
+                return False
+            time.sleep(0.5)
 
 
 def parser() -> argparse.ArgumentParser:

@@ -183,6 +183,19 @@ def mix(t) -> float:
     return t
 
 
+def style_amounts(names, values, reach: float) -> dict:
+    """The named style sliders' values, each a number within ±``reach`` → {name: amount}
+    (the sliders at 0 left out)."""
+    out = {}
+    for name, v in zip(names, values):
+        v = _number(v, f"the {name} slider")
+        if not -reach <= v <= reach:
+            raise Refused(f"the {name} slider goes from {-reach:g} to {reach:g}, not {v:g}")
+        if v:
+            out[name] = v
+    return out
+
+
 def temperature(t) -> float:
     t = _number(t, "the temperature")
     if not 0.0 < t <= MAX_TEMPERATURE:

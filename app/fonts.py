@@ -5,13 +5,16 @@ generation. Nothing else: a name is looked up in these lists and never opened as
 (``Studio.latent_of`` would open any file a client names)."""
 from __future__ import annotations
 
+import base64
 import glob
 import json
+import math
 import os
 
 import numpy as np
 
 from model import EXAMPLES_DIR, ROOT
+from model.report import preview as P
 from model.synthesis.settings import DEFAULTS
 
 from . import session
@@ -20,6 +23,7 @@ from .checks import MAX_NAME, Refused, limited, quoted
 FONT_TYPES = [".ttf", ".otf", ".ttc", ".otc", ".pfb", ".pfa", ".t1"]  # what the font upload takes
 GENERATED = "★ "  # prefix that tells a session's generated fonts from the map's in the A/B lists
 OFFERED = 50  # the most of the map's names a font list holds at once; typing asks the server for others
+HOVER_WORD = "Hamburg"  # set in a training font's own outlines on the map's hover card
 
 
 def example_fonts() -> dict:
@@ -50,12 +54,29 @@ class Fonts:
         self.studio = studio
         self.map = studio.style_map
         self.examples = example_fonts()
+        self.categories = studio.library.categories
         # the map's names, made unique (a family may ship the same full name twice)
         self.names, self.index = [], {}
         for i, n in enumerate(self.map.names() if self.map is not None else []):
             shown = n if n not in self.index else f"{n} ({i})"
             self.names.append(shown)
             self.index[shown] = i
+
+    def word(self, i: int) -> str:
+        """``HOVER_WORD`` set in training font ``i``'s own outlines, at their own advances, as an
+        SVG data URI ("" where the outline asset is missing or lacks its letters)."""
+        lib, chars = self.studio.library, self.studio.chars
+        letters = "".join(dict.fromkeys(HOVER_WORD))
+        if lib.outlines is None or not 0 <= i < len(self.map) or any(c not in chars for c in letters):
+            return ""
+        outlines = dict(zip(letters, lib.glyphs(i, letters)))
+        if not all(outlines.values()):
+            return ""
+        row = self.map.advance[i]
+        advances = {c: float(row[chars.index(c)]) if math.isfinite(float(row[chars.index(c)])) else 0.6
+                    for c in letters}
+        svg = P.typeset(outlines, advances, HOVER_WORD, em=44).svg
+        return "data:image/svg+xml;base64," + base64.b64encode(svg.encode()).decode()
 
     def choices(self, state, query: str = "") -> list:
         """What a font list (A, B, the selected font) offers for the text typed into it: the

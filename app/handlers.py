@@ -19,16 +19,18 @@ import gradio as gr
 
 from model.outline.charset import LETTERS
 from model.report import preview as P
-from model.synthesis.settings import DEFAULTS
+from model.synthesis.settings import DEFAULTS, LIMITS
 from model.synthesis.studio import Design, options
 
-from . import checks, html, session
+from . import checks, html, private, session
 from .downloads import Downloads
 from .fonts import GENERATED, Fonts
 
 TARGETS = ["selection only", "interpolation A", "interpolation B"]  # what a click on the map sets
 STRIP_STEPS = 7
 STRIP_TEXT = "Hamburg"
+STYLE_TEXT = "Hamburgefonstiv"  # the style preview's word when none is typed
+STYLE_REACH = LIMITS.style_reach
 REGENERATE = "the regenerate checkbox"  # few-shot's "regenerate my reference glyphs too", as a refusal names it
 NAVIGATION_KEYS = {"ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight", "Enter", "Escape", "Tab", "Home", "End",
                    "PageUp", "PageDown", "Shift", "Control", "Alt", "Meta"}
@@ -62,37 +64,48 @@ def _word_chars(word: str, chars: str) -> str:
 class Generate:
     """The callbacks that make fonts, switch their glyphs and preview interpolations."""
 
-    def __init__(self, studio, fonts: Fonts, downloads: Downloads):
+    def __init__(self, studio, fonts: Fonts, downloads: Downloads, ledger: private.Ledger | None = None):
         self.studio, self.fonts, self.downloads = studio, fonts, downloads
+        self.ledger = ledger or private.Ledger(downloads.work, downloads.max_age_s)
+
+    def _own_inputs(self, paths, who):
+        """Refuse an input file this client did not upload itself (``app.private``)."""
+        for p in paths:
+            if p and not self.ledger.may_use(p, who):
+                raise checks.Refused(f"{os.path.basename(str(p))} was not uploaded in this session: upload the "
+                                     "file again")
 
     # ------------------------------------------------------------------ endpoints that make a font
     # settings = (refine, seed, samples, text), the last the type tester's
 
     def fewshot_svg(self, files, chars, refine, seed, samples, text, regenerate=False, scale=1.0, shift=0.0,
-                    family=None, licences=None, state=None, progress=gr.Progress()):
+                    family=None, licences=None, state=None, request: gr.Request = None, progress=gr.Progress()):
         """``scale``, ``shift``: the placement the person confirmed in the preview
         (``svg_placement``)."""
         paths = [checks.upload_path(f, str(f)) for f in (files or [])]
+        who = private.owner(request)
 
         def run():
             settings, naming = checks.settings(refine, seed, samples, text), _naming(family, licences)
             keep = not checks.flag(regenerate, REGENERATE)
+            self._own_inputs(paths, who)
             checks.svg_files(paths)
             d = self.studio.design("few-shot", svg=paths, chars=checks.letters_per_file(chars, len(paths)),
                                    svg_scale=scale, svg_shift=shift)
             d.extra["references_from"] = "svg"
             yield from self._generate(state, d, "Few-shot (SVG)", f"{len(paths)} SVG file(s)", settings, progress,
-                                      keep_references=keep, naming=naming)
+                                      keep_references=keep, naming=naming, who=who)
 
         yield from _guarded(run(), paths)
 
-    def svg_placement(self, files, chars, scale=1.0, shift=0.0):
+    def svg_placement(self, files, chars, scale=1.0, shift=0.0, request: gr.Request = None):
         """The SVG files as the model will read them, on the canvas with the guides, and the
         notes on how each was placed; nothing uploaded: the hint; a bad file: why."""
         paths = [checks.upload_path(f, str(f)) for f in (files or [])]
         if not paths:
             return html.NO_PLACEMENT
         try:
+            self._own_inputs(paths, private.owner(request))
             checks.svg_files(paths)
             refs = self.studio.references_from_svg(paths, checks.letters_per_file(chars, len(paths)), scale, shift)
         except Exception as e:  # noqa: BLE001 — a file that cannot be read is said, not raised
@@ -100,60 +113,64 @@ class Generate:
         return html.placement(P.placement_svg(refs.outlines, refs.advances, refs.chars), refs.notes)
 
     def fewshot_font(self, file, chars, refine, seed, samples, text, regenerate=False, family=None, licences=None,
-                     state=None, progress=gr.Progress()):
+                     state=None, request: gr.Request = None, progress=gr.Progress()):
         path = checks.upload_path(file)
+        who = private.owner(request)
 
         def run():
             settings, naming = checks.settings(refine, seed, samples, text), _naming(family, licences)
             keep = not checks.flag(regenerate, REGENERATE)
             checks.font_file(path)
-            yield from self._from_font(path, os.path.basename(path), chars, settings, state, progress, keep, naming)
+            self._own_inputs([path], who)
+            yield from self._from_font(path, os.path.basename(path), chars, settings, state, progress, keep, naming,
+                                       who)
 
         yield from _guarded(run(), [path])
 
     def fewshot_example(self, example, chars, refine, seed, samples, text, regenerate=False, family=None,
-                        licences=None, state=None, progress=gr.Progress()):
+                        licences=None, state=None, request: gr.Request = None, progress=gr.Progress()):
         def run():
             settings, naming = checks.settings(refine, seed, samples, text), _naming(family, licences)
             keep = not checks.flag(regenerate, REGENERATE)
             if not isinstance(example, str) or example not in self.fonts.examples:
                 raise checks.Refused(f"no example font named {checks.quoted(example)}")
             yield from self._from_font(self.fonts.examples[example], example, chars, settings, state, progress,
-                                       keep, naming)
+                                       keep, naming, private.owner(request))
 
         yield from _guarded(run())
 
-    def _from_font(self, path, label, ticked, settings, state, progress, keep_references=True, naming=(None, None)):
+    def _from_font(self, path, label, ticked, settings, state, progress, keep_references=True, naming=(None, None),
+                   who=None):
         d = self.studio.design("few-shot", font=path, chars=checks.ticked_letters(ticked, self.studio.chars))
         d.extra["references_from"] = label
         yield from self._generate(state, d, f"Few-shot ({d.refs.source})", label, settings, progress,
-                                  keep_references=keep_references, naming=naming)
+                                  keep_references=keep_references, naming=naming, who=who)
 
     def reconstruct(self, font, refine, seed, samples, text, family=None, licences=None, state=None,
-                    progress=gr.Progress()):
+                    request: gr.Request = None, progress=gr.Progress()):
         def run():
             settings, naming = checks.settings(refine, seed, samples, text), _naming(family, licences)
             z = self.fonts.latent(font, state)
             short = font[len(GENERATED):] if font.startswith(GENERATED) else font
             d = Design(z, None, f"{short} DVF", {"reconstruct": short})
             yield from self._generate(state, d, f"{short} (re-drawn)", "its code on the style map", settings,
-                                      progress, naming=naming)
+                                      progress, naming=naming, who=private.owner(request))
 
         yield from _guarded(run())
 
     def interpolate(self, a, b, t, refine, seed, samples, text, family=None, licences=None, state=None,
-                    progress=gr.Progress()):
+                    request: gr.Request = None, progress=gr.Progress()):
         def run():
             settings, t_ = checks.settings(refine, seed, samples, text), checks.mix(t)
             naming = _naming(family, licences)
             d = self.studio.interpolation(self.fonts.latent(a, state), self.fonts.latent(b, state), t_, a, b)
             yield from self._generate(state, d, f"Interpolation λ={t_:.2f}", f"{a} → {b}", settings, progress,
-                                      naming=naming)
+                                      naming=naming, who=private.owner(request))
 
         yield from _guarded(run())
 
     def random_font(self, seed, temperature, refine, samples, text, family=None, licences=None, state=None,
-                    progress=gr.Progress()):
+                    request: gr.Request = None, progress=gr.Progress()):
         """The seed draws both the code and the glyph samples, as the CLI's --seed."""
         def run():
             settings, temp = checks.settings(refine, seed, samples, text), checks.temperature(temperature)
@@ -161,9 +178,33 @@ class Generate:
             s = settings[1]
             d = self.studio.design("random", seed=s, temperature=temp)
             yield from self._generate(state, d, f"Random seed {s} T={temp:g}", "the latent prior", settings,
-                                      progress, naming=naming)
+                                      progress, naming=naming, who=private.owner(request))
 
         yield from _guarded(run())
+
+    def styled(self, base, weight, width, slant, contrast, x_height, serif, refine, seed, samples, text,
+               family=None, licences=None, state=None, request: gr.Request = None, progress=gr.Progress()):
+        """A font with the named style sliders moved from ``base`` (a map font or one of the
+        session's)."""
+        def run():
+            settings, naming = checks.settings(refine, seed, samples, text), _naming(family, licences)
+            z, amounts, short = self._styled_code(base, (weight, width, slant, contrast, x_height, serif), state)
+            said = ", ".join(f"{k} {v:+.1f}" for k, v in amounts.items()) or "as it is"
+            d = Design(z, None, f"{short} Styled DVF", {"styled": short, "sliders": amounts})
+            yield from self._generate(state, d, f"{short} ({said})", f"{short}, style sliders", settings, progress,
+                                      naming=naming, who=private.owner(request))
+
+        yield from _guarded(run())
+
+    def _styled_code(self, base, values, state) -> tuple:
+        """(the moved code, {slider: amount asked}, the base's short name)."""
+        sd = self.studio.styles
+        if sd is None:
+            raise checks.Refused(f"the style sliders are unavailable: {self.studio.styles_problem}")
+        amounts = checks.style_amounts(sd.names, values, STYLE_REACH)
+        z0 = self.fonts.latent(base, state)
+        short = base[len(GENERATED):] if base.startswith(GENERATED) else base
+        return sd.move(z0, amounts), amounts, short
 
     @staticmethod
     def next_seed(seed) -> int:
@@ -173,12 +214,13 @@ class Generate:
             return 0
 
     def _generate(self, state, d: Design, name, source, settings, progress, keep_references=True,
-                  naming=(None, None)):
+                  naming=(None, None), who=None):
         """Raw glyphs first (shown at once), then refinement with progress, then the downloads.
         ``settings``: as ``checks.settings`` returns them; ``keep_references``: the user's
         reference glyphs come back as given (False: drawn anew, the app's checkbox);
         ``naming``: (family, licence policy) as ``_naming`` returns them — no family: the
-        design's own name, the command line's default."""
+        design's own name, the command line's default; ``who``: the owner the files are for
+        (``app.private``; None: a direct call)."""
         refine, seed, samples, text = settings
         family, policy = naming
         extra = d.extra
@@ -198,6 +240,7 @@ class Generate:
             res = next(stages)  # the same result, refined in place
         progress(0.98, desc="writing the font and the zip")
         files = self.downloads.write(self.studio, res, name, extra, state["id"], session.current(state)["family"])
+        self.ledger.made(files, who)
         done = "refined" if refine else "raw, unrefined"
         yield self._shown(state, text, files=files,
                           status=f"Generated **{name}** ({done}) in {time.perf_counter() - t0:.1f} s. "
@@ -227,21 +270,23 @@ class Generate:
         choices = [(html.candidate_label(i, x, i == chosen), i) for i, x in enumerate(res.pool[char])]
         return gr.update(choices=choices, value=chosen)
 
-    def use_candidate(self, char, index, text, state):
+    def use_candidate(self, char, index, text, state, request: gr.Request = None):
         """Switch one glyph of the current font to another candidate; the downloads follow."""
         try:
-            return self._switch(char, index, checks.limited(text, checks.MAX_TEXT, "the type tester text"), state)
+            return self._switch(char, index, checks.limited(text, checks.MAX_TEXT, "the type tester text"), state,
+                                private.owner(request))
         except Exception as e:  # noqa: BLE001
             msg = checks.message(e)
             gr.Warning(msg)
             return {"status": html.not_done(msg)}
 
-    def _switch(self, char, index, text, state) -> dict:
+    def _switch(self, char, index, text, state, who=None) -> dict:
         cur = session.current(state)
         i = checks.switchable(cur, char, index)
         res = cur["result"]
         self.studio.choose(res, char, i)
         files = self.downloads.write(self.studio, res, cur["name"], cur["extra"], state["id"], cur["family"])
+        self.ledger.made(files, who)
         x = res.pool[char][i]
         out = self._shown(state, text, files=files, status=f"**{char}** now uses candidate {i + 1}: {x.label()} "
                                                              f"(L1 {x.l1:.4f}, {x.commands} commands).")
@@ -265,6 +310,23 @@ class Generate:
             if (word or "").strip():
                 line = P.typeset(outlines, advances, word, em=40, max_width_em=24).svg
             return html.live_preview(t, sheet, line)
+        except Exception as e:  # noqa: BLE001
+            return html.problem(checks.message(e))
+
+    def style_preview(self, base, word, weight, width, slant, contrast, x_height, serif, state) -> str:
+        """The style sliders' live view: the moved code's synthesized images and their quick
+        traces, the word set in them (empty: ``STYLE_TEXT``); no refinement."""
+        try:
+            word = checks.limited(word, checks.MAX_WORD, "the preview word")
+            z, amounts, short = self._styled_code(base, (weight, width, slant, contrast, x_height, serif), state)
+            moved = self.studio.styles.moved(self.fonts.latent(base, state), amounts)
+            text = "".join(c for c in word if c in self.studio.chars or c == " ").strip() or STYLE_TEXT
+            chars = _word_chars(text, self.studio.chars)
+            images, outlines = P.quick_glyphs(self.studio, z, chars)
+            advances = self.studio.advances(z, outlines, None)
+            sheet = P.preview_sheet(images, outlines, chars, columns=min(13, len(chars)))
+            line = P.typeset(outlines, advances, text, em=56, max_width_em=20).svg
+            return html.style_preview(short, amounts, moved, sheet, line)
         except Exception as e:  # noqa: BLE001
             return html.problem(checks.message(e))
 

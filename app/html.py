@@ -4,6 +4,7 @@ no Gradio. Class names are styled by ``app.css``."""
 from __future__ import annotations
 
 import html
+import json
 
 from model.outline.charset import GROUPS, LETTERS
 from model.report import preview as P
@@ -16,6 +17,7 @@ NO_MAP = "<p>No style map: run <code>python -m model.data.style_map</code>.</p>"
 SECTION_CURRENT = '<div class="dvf-section">The current font</div>'
 NO_FONT = '<div class="dvf-empty">No font yet.</div>'
 NO_INTERPOLATION = '<div class="dvf-empty">Choose A and B, then drag λ.</div>'
+NO_STYLE = '<div class="dvf-empty">Choose a font, then move a slider: weight, width, slant, contrast, x-height, serif.</div>'
 NO_PLACEMENT = ('<div class="dvf-empty">Upload SVG glyphs to see them as the model will read them, on the '
                 'baseline with the x-height and cap-height guides.</div>')
 NO_TESTER = '<div class="dvf-empty">Generate a font to see your text set in it.</div>'
@@ -144,6 +146,17 @@ def live_preview(t: float, sheet: str, line_svg: str | None = None) -> str:
     line = f'<div class="dvf-tester">{line_svg}</div>' if line_svg is not None else ""
     return (f'<div class="dvf-live" data-t="{t:.3f}"><div class="dvf-live-head">λ = {t:.2f} · '
             f'synthesized image | raw vector glyph (greedy, unrefined)</div>{line}{sheet}</div>')
+
+
+def style_preview(base: str, amounts: dict, moved: dict, sheet: str, line_svg: str | None = None) -> str:
+    """The style sliders' view: what the sliders ask and how far each went (a slider stops at
+    the edge of the library's range), the word set in the traced glyphs, the sheet."""
+    asked = ", ".join(f"{k} {v:+.1f}" + (f" (stopped at {moved[k]:+.1f}: the library's edge)"
+                                       if abs(moved.get(k, 0.0) - v) > 0.05 else "") for k, v in amounts.items())
+    line = f'<div class="dvf-tester">{line_svg}</div>' if line_svg is not None else ""
+    return (f'<div class="dvf-live dvf-style" data-moved="{html.escape(json.dumps(moved), quote=True)}">'
+            f'<div class="dvf-live-head">{html.escape(base)} · {html.escape(asked) if asked else "as it is"} · '
+            f'synthesized image | its quick trace (unrefined)</div>{line}{sheet}</div>')
 
 
 def strip(svg: str) -> str:

@@ -15,6 +15,9 @@ Named endpoints (``api_name``), usable from ``gradio_client``:
   interp_preview(a, b, t, word, licences)                      the slider's live view (cheap): the
                                                                fonts' outlines blended where they can be
   interp_strip(a, b, word, licences)                           7 steps from A to B
+  styled(base, weight, width, slant, contrast, x_height, serif, refine, seed, samples, text, family, licences)
+                                                               a font with the named style sliders moved
+  style_preview(base, word, weight, width, slant, contrast, x_height, serif)   their live view (cheap)
   typeset(text)                                                the type tester
   candidates(char)                                             one glyph's candidate pool (a list)
   use_candidate(char, index, text)                             switch that glyph; downloads follow
@@ -41,14 +44,14 @@ from model.outline.charset import LETTERS
 from model.outline.svg.placement import SCALE_RANGE, SHIFT_RANGE_EM
 from model.synthesis.settings import DEFAULTS, LIMITS
 
-from . import compress, html, inputs, session
+from . import compress, html, inputs, private, session
 from . import map as stylemap
 from .checks import MAX_FAMILY_TEXT, MAX_LETTERS, MAX_QUERY, MAX_SAMPLES, MAX_SEED, MAX_TEXT, MAX_WORD
 from .css import CSS, THEME
 from .downloads import Downloads
 from .expiry import DEFAULT_TTL_S, Expiry
 from .fonts import FONT_TYPES, Fonts
-from .handlers import TARGETS, Generate, StyleMap
+from .handlers import STYLE_REACH, STYLE_TEXT, TARGETS, Generate, StyleMap
 
 MAX_REFERENCES, RANDOM_TEMPERATURE = LIMITS.max_references, DEFAULTS.random_temperature
 
@@ -57,6 +60,9 @@ DEFAULT_REFERENCES = list("ABab")
 SEARCH_HINT = "type a part of its name to search the map and your fonts"
 # the licence switch: what it says → Settings.licences (docs/licences.md)
 LICENCE_CHOICES = [("only from fonts I may ship under the OFL (default)", "ofl"), ("from fonts of any licence", "any")]
+# the style sliders, in model.data.style_directions.SLIDERS' order, and what their ends do
+STYLE_SLIDERS = {"weight": "− lighter, + bolder", "width": "− narrower, + wider", "slant": "+ leans right",
+                 "contrast": "+ thinner hairlines", "x-height": "+ taller lowercase", "serif": "+ serifs"}
 # what a generating endpoint returns, in order
 OUTPUTS = ("state", "grid", "info", "status", "download", "files", "map", "tester", "a", "b")
 
@@ -66,7 +72,7 @@ def build(studio, work_dir: str | None = None, session_ttl: float = DEFAULT_TTL_
     gzip for the page and its JSON; head-free: scripts ride on the map). Gradio's copies of
     the files go after a TTL too."""
     fonts, downloads = Fonts(studio), Downloads(work_dir, session_ttl)
-    expiry = Expiry(session_ttl, downloads)
+    expiry, ledger = Expiry(session_ttl, downloads), private.Ledger(downloads.work, session_ttl)
     c = {}
     ttl = max(1, int(session_ttl))
     with gr.Blocks(title="DeepVecFont studio", delete_cache=(max(1, min(1800, ttl // 2)), ttl)) as demo:
@@ -78,9 +84,10 @@ def build(studio, work_dir: str | None = None, session_ttl: float = DEFAULT_TTL_
         with gr.Tabs():
             _fewshot_tab(c, fonts, studio.chars)
             _interpolation_tab(c, fonts)
+            _style_tab(c, fonts)
             _random_tab(c)
         _current_font(c, studio.chars)
-        gen = Generate(studio, fonts, downloads)
+        gen = Generate(studio, fonts, downloads, ledger)
         _wire_generation(c, gen)
         _wire_views(c, gen)
         _wire_map(c, StyleMap(fonts), fonts.map is not None)
@@ -88,9 +95,11 @@ def build(studio, work_dir: str | None = None, session_ttl: float = DEFAULT_TTL_
         demo.load(gen.interp_preview, preview_in, c["live"], api_name=False)
         demo.load(gen.interp_strip, [c["a"], c["b"], c["word"], c["state"], c["licences"]], c["strip"], api_name=False)
     demo.queue(default_concurrency_limit=1, max_size=64)
-    demo.dvf = {"downloads": downloads, "expiry": expiry}  # for the tests to look into
+    demo.dvf = {"downloads": downloads, "expiry": expiry, "ledger": ledger}  # for the tests to look into
     return demo, {"css": CSS, "allowed_paths": [stylemap.PLOTLY_JS, downloads.work], "theme": THEME,
-                  "app_kwargs": {"lifespan": expiry.lifespan, "middleware": compress.middleware()}}
+                  # gzip outermost: the owner checks read the replies uncompressed
+                  "app_kwargs": {"lifespan": expiry.lifespan,
+                                 "middleware": compress.middleware() + [private.middleware(ledger)]}}
 
 
 # ---------------------------------------------------------------------------- the tree
@@ -99,7 +108,8 @@ def build(studio, work_dir: str | None = None, session_ttl: float = DEFAULT_TTL_
 def _map_panel(c: dict, fonts: Fonts, warnings: list):
     with gr.Row(equal_height=False):
         with gr.Column(scale=3, min_width=480):
-            c["map"] = stylemap.style_map_component(fonts.map) if fonts.map is not None else gr.HTML(html.NO_MAP)
+            c["map"] = stylemap.style_map_component(fonts.map, fonts.word, fonts.categories) \
+                if fonts.map is not None else gr.HTML(html.NO_MAP)
         with gr.Column(scale=2, min_width=340):
             c["search"] = gr.Textbox(label="Find a font on the map (Enter)", placeholder="e.g. Serif Bold",
                                      elem_id="search", max_length=MAX_QUERY)
@@ -194,6 +204,27 @@ def _interpolation_tab(c: dict, fonts: Fonts):
         c["strip"] = gr.HTML("", elem_id="strip")
 
 
+def _style_tab(c: dict, fonts: Fonts):
+    """The named style sliders (``model.data.style_directions``) on any font: a map font, one of the
+    session's (an interpolation, a random draw, a few-shot result)."""
+    a0, _ = fonts.ends()
+    with gr.Tab("Style sliders", id="style"):
+        with gr.Row():
+            c["style_base"] = inputs.Dropdown([a0] if a0 else [], value=a0, label="Font to restyle", info=SEARCH_HINT,
+                                              allow_custom_value=True, elem_id="style-base")
+            c["style_word"] = gr.Textbox("", label=f"Preview a word (empty: {STYLE_TEXT})", elem_id="style-word",
+                                         max_length=MAX_WORD)
+        with gr.Row():
+            for name, hint in STYLE_SLIDERS.items():
+                c[f"style_{name}"] = inputs.Slider(-STYLE_REACH, STYLE_REACH, value=0.0, step=0.1,
+                                                   label=f"{name.capitalize()} ({hint})",
+                                                   elem_id=f"style-{name}", min_width=150)
+        with gr.Row():
+            c["style_reset"] = gr.Button("Reset the sliders", scale=1, elem_id="style-reset")
+            c["style_go"] = gr.Button("Generate this style", variant="primary", scale=2, elem_id="style-go")
+        c["style_live"] = gr.HTML(html.NO_STYLE, elem_id="style-preview")
+
+
 def _random_tab(c: dict):
     with gr.Tab("Random", id="random"), gr.Row():
         c["r_seed"] = inputs.Number(1, minimum=0, maximum=MAX_SEED, step=1, label="Seed", elem_id="random-seed")
@@ -265,10 +296,16 @@ def _wire_generation(c: dict, gen: Generate):
     interp_in = [c["a"], c["b"], c["t"]] + settings
     c["interp_go"].click(_named(gen.interpolate, c), interp_in, api_name="interpolate", **heavy)
     c["t"].release(_named(gen.interpolate, c), interp_in, api_name=False, trigger_mode="always_last", **heavy)
+    style_in = [c["style_base"]] + _style_values(c) + settings
+    c["style_go"].click(_named(gen.styled, c), style_in, api_name="styled", **heavy)
     random_in = [c["r_seed"], c["r_temp"], c["refine"], c["samples"], c["text"]] + naming
     c["r_go"].click(_named(gen.random_font, c), random_in, api_name="random_font", **heavy)
     c["r_next"].click(gen.next_seed, c["r_seed"], c["r_seed"], api_name=False, queue=False).then(
         _named(gen.random_font, c), random_in, api_name=False, **heavy)
+
+
+def _style_values(c: dict) -> list:
+    return [c[f"style_{name}"] for name in STYLE_SLIDERS]
 
 
 def _wire_views(c: dict, gen: Generate):
@@ -281,6 +318,12 @@ def _wire_views(c: dict, gen: Generate):
         comp.change(gen.interp_preview, preview_in, api_name=False, **live)
         comp.change(gen.interp_strip, strip_in, c["strip"], api_name="interp_strip" if comp is c["a"] else False,
                     concurrency_id="preview", concurrency_limit=1, trigger_mode="always_last")
+    style_in = [c["style_base"], c["style_word"]] + _style_values(c) + [c["state"]]
+    for comp in [c["style_base"], c["style_word"]] + _style_values(c):
+        comp.change(gen.style_preview, style_in, c["style_live"], api_name="style_preview" if comp is c["style_base"]
+                    else False, concurrency_id="preview", concurrency_limit=1, trigger_mode="always_last",
+                    show_progress="hidden")
+    c["style_reset"].click(lambda: [0.0] * len(STYLE_SLIDERS), None, _style_values(c), api_name=False, queue=False)
     placement_in = [c["svg_files"], c["svg_chars"], c["svg_scale"], c["svg_shift"]]
     for comp in (c["svg_files"], c["svg_chars"], c["svg_scale"], c["svg_shift"]):
         comp.change(gen.svg_placement, placement_in, c["svg_preview"], concurrency_id="preview", concurrency_limit=1,
@@ -313,7 +356,7 @@ def _wire_map(c: dict, smap: StyleMap, clickable: bool):
 def _wire_font_lists(c: dict, smap: StyleMap):
     """The font lists (selected, A, B) fill as the person types: each key asks the server
     for the names that hold the text. ``find_fonts`` is the same search for API clients."""
-    for key in ("selected", "a", "b"):
+    for key in ("selected", "a", "b", "style_base"):
         c[key].key_up(smap.font_list, [c[key], c["state"]], c[key], api_name=False, queue=False,
                       show_progress="hidden")
     gr.api(smap.find_fonts, api_name="find_fonts", queue=False)

@@ -21,7 +21,7 @@ from model.report.preview import data_uri, thumb_png
 PLOTLY_JS = os.path.join(os.path.dirname(plotly.__file__), "package_data", "plotly.min.js")
 
 COLOUR_FIELDS = {
-    "serif / sans / script": "serif",
+    "category": "serif",
     "weight": "weight",
     "italic": "italic",
     "width": "width",
@@ -60,14 +60,19 @@ def _serif(h) -> str:
     return {"serif": "serif", "sans": "sans", "script": "script", "mono": "monospace"}.get(h or "", "unknown")
 
 
-def points(style_map) -> dict:
-    """What the browser needs of every training font, categories as small integer codes."""
-    fields = {"serif": [_serif(m.get("serif_hint")) for m in style_map.meta],
+def points(style_map, categories=None) -> dict:
+    """What the browser needs of every training font, categories as small integer codes.
+    ``categories``: each font's Google Fonts category (``Library.categories``: the corpus'
+    metadata, else measured); without it, the fonts' own PANOSE/name hints."""
+    kinds = [categories.label(i) for i in range(len(style_map))] if categories is not None else \
+        [_serif(m.get("serif_hint")) for m in style_map.meta]
+    fields = {"serif": kinds,
               "weight": [_weight(m.get("weight_class")) for m in style_map.meta],
               "italic": [_italic(m.get("italic_angle")) for m in style_map.meta],
               "width": [_width(m.get("width_class")) for m in style_map.meta]}
     order = {"weight": ["thin / extra light", "light", "regular", "medium", "semibold", "bold", "heavy / black"],
-             "serif": ["serif", "sans", "monospace", "script"], "width": ["condensed", "normal", "expanded"],
+             "serif": ["serif", "sans-serif", "sans", "display", "handwriting", "monospace", "script"],
+             "width": ["condensed", "normal", "expanded"],
              "italic": ["upright", "italic / oblique"]}
     cats, codes = {}, {}
     for f, vals in fields.items():
@@ -79,7 +84,7 @@ def points(style_map) -> dict:
         codes[f] = [names.index(v) for v in vals]
     return {"x": [round(float(v), 3) for v in style_map.xy[:, 0]],
             "y": [round(float(v), 3) for v in style_map.xy[:, 1]],
-            "names": style_map.names(), "categories": cats, "codes": codes}
+            "names": style_map.names(), "categories": cats, "codes": codes, "ordinal": ["weight"]}
 
 
 def value(colour: str = "serif", selected: int | None = None, highlight=(), generated=(), focus=None) -> str:
@@ -92,6 +97,16 @@ def value(colour: str = "serif", selected: int | None = None, highlight=(), gene
 # get one trace each so that Plotly's legend names them; the legend's clicks hide groups.
 _JS = r"""
 const COLOURS = ['#4363d8', '#e6194b', '#3cb44b', '#f58231', '#911eb4', '#0fa3b1', '#d6338a', '#9a6324'];
+// an ordered field (weight: thin → black) takes a light-to-dark scale, so its order shows
+const ORDINAL = ['#bcd3ee', '#8fb5e0', '#5f93cf', '#3b74bb', '#2357a0', '#133d80', '#0a2456'];
+function hue(field, cat, c, n) {
+  if (cat === 'unknown') return '#b8bfcc';
+  if ((P.ordinal || []).includes(field)) {
+    const known = P.categories[field].filter(x => x !== 'unknown').length;
+    return ORDINAL[Math.round(c * (ORDINAL.length - 1) / Math.max(1, known - 1))];
+  }
+  return COLOURS[c % COLOURS.length];
+}
 const thumbCache = {};
 let P = null, asked = false;  // the points, fetched once from the server
 function card(i, name, extra) {
@@ -128,7 +143,7 @@ function draw() {
       traces.push({x: idx.map(i => P.x[i]), y: idx.map(i => P.y[i]), text: idx.map(i => P.names[i]),
                    customdata: idx, name: cat, type: 'scatter', mode: 'markers',
                    hovertemplate: '%{text}<br><i>' + cat + '</i><extra></extra>',
-                   marker: {size: 7, opacity: 0.78, color: cat === 'unknown' ? '#b8bfcc' : COLOURS[c % COLOURS.length]}});
+                   marker: {size: 7, opacity: 0.78, color: hue(field, cat, c, cats.length)}});
     });
   }
   const hl = v.highlight || [];
@@ -191,7 +206,7 @@ _CSS = """
 .dvf-map-card { position: absolute; top: 8px; left: 8px; display: none; gap: 8px; align-items: center;
   background: white; border: 1px solid #d5d9e0; border-radius: 8px; padding: 6px 10px;
   box-shadow: 0 2px 8px rgba(0,0,0,.08); pointer-events: none; z-index: 5; max-width: 60%; }
-.dvf-map-card img { height: 40px; image-rendering: auto; }
+.dvf-map-card img { height: 44px; max-width: 260px; image-rendering: auto; }
 .dvf-card-name { font-weight: 600; font-size: 13px; color: #16181d; }
 .dvf-card-meta { font-size: 11px; color: #5c6370; }
 """
@@ -201,19 +216,24 @@ _TEMPLATE = ('<div class="dvf-map-wrap"><div class="dvf-map-plot" style="height:
              '<div class="dvf-card-meta"></div></div></div></div>')
 
 
-def style_map_component(style_map, elem_id: str = "style-map") -> gr.HTML:
+def style_map_component(style_map, word=None, categories=None, elem_id: str = "style-map") -> gr.HTML:
     """The clickable map: ``.click`` carries ``{index, name}`` in ``gr.EventData`` (a negative
-    index is the session's generated font ``-1 - index``)."""
+    index is the session's generated font ``-1 - index``). ``word(i)``: the hover card's
+    picture of font i (a word set in it, a data URI; "" where it cannot), else its A a g
+    thumbnail; ``categories``: as ``points`` takes them."""
 
-    every = points(style_map)  # the same for every page: made once
+    every = points(style_map, categories)  # the same for every page: made once
 
     def all_points(_=None):  # a server function always gets the call's one argument
         return every
 
     def thumb(i):
         i = int(i)
-        if style_map.thumbs is None or not 0 <= i < len(style_map):
+        if not 0 <= i < len(style_map):
             return ""
+        shown = word(i) if word is not None else ""
+        if shown or style_map.thumbs is None:
+            return shown
         return data_uri(thumb_png(style_map.thumbs[i]))
 
     return gr.HTML(value(), html_template=_TEMPLATE, css_template=_CSS, js_on_load=_JS,

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import map as stylemap
 
-DEFAULT_COLOUR = "serif / sans / script"
+DEFAULT_COLOUR = "category"
 MAX_GENERATED = 50
 
 

@@ -16,6 +16,8 @@ DEFAULT_LETTER_BANK = os.path.join(ASSETS, "letter_bank.npz")
 DEFAULT_ANALOGY = os.path.join(ASSETS, "analogy.pt")
 DEFAULT_LETTER_TURNING = os.path.join(ASSETS, "letter_turning.npz")
 DEFAULT_LICENCES = os.path.join(ASSETS, "font_licences.json")
+DEFAULT_STYLE_DIRECTIONS = os.path.join(ASSETS, "style_directions.npz")
+DEFAULT_CATEGORIES = os.path.join(ASSETS, "font_categories.npz")
 EXAMPLES_DIR = os.path.join(ASSETS, "examples")
 
 

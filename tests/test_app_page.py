@@ -20,7 +20,7 @@ gradio_client = pytest.importorskip("gradio_client")
 pytestmark = pytest.mark.slow  # loads the shipped model and serves its whole map
 
 MAX_PAGE, MAX_CONFIG = 1_000_000, 300_000
-PICKERS = ("font-a", "font-b", "selected-font")
+PICKERS = ("font-a", "font-b", "selected-font", "style-base")
 
 
 @pytest.fixture(scope="module")

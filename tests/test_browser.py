@@ -96,10 +96,10 @@ def test_clicking_a_point_selects_its_font(page):
     name, index = p["name"], p["index"]
     box = {"x": p["x"] - 1, "y": p["y"] - 1, "width": 2, "height": 2}
     page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
-    # the hover card shows the font's name and its thumbnail from the server
+    # the hover card shows the font's name and a word set in it, from the server
     card = page.locator("#style-map .dvf-map-card")
     _wait(lambda: card.is_visible() and card.locator(".dvf-card-name").inner_text() == name, what="hover card")
-    _wait(lambda: (card.locator("img").get_attribute("src") or "").startswith("data:image/png"), what="thumbnail")
+    _wait(lambda: (card.locator("img").get_attribute("src") or "").startswith("data:image/"), what="the hover word")
     page.mouse.click(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
     _wait(lambda: page.input_value("#selected-font input") == name, what="the dropdown to show the click")
     _wait(lambda: plot.get_attribute("data-selected") == str(index), what="the map to mark the selection")

@@ -23,7 +23,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from model import DEFAULT_CATEGORIES
 from model.data import licences as L
+from model.data.categories import FontCategories
 from model.data.letter_bank import LetterBank
 from model.data.licence_asset import for_style_map
 from model.data.letter_turning import LetterTurning
@@ -62,6 +64,7 @@ class Library:
     outlines: NearestOutlines | None = None
     turning: LetterTurning | None = None
     bank: LetterBank | None = None
+    categories: FontCategories | None = None  # each font's Google Fonts category (the map's colours)
     problems: dict = field(default_factory=dict)  # asset → why it was left out
     named: set = field(default_factory=set)  # the assets a path was given for
     warnings: list = field(default_factory=list)
@@ -69,7 +72,8 @@ class Library:
 
     @classmethod
     def load(cls, style_map: str | None, nearest: str | None, letter_turning: str | None = None,
-             letter_bank: str | None = None, latent: int | None = None) -> "Library":
+             letter_bank: str | None = None, latent: int | None = None,
+             categories: str | None = DEFAULT_CATEGORIES) -> "Library":
         lib = cls()
         lib.named = {what for what, path in (("nearest", nearest), ("letter turning", letter_turning),
                                              ("letter bank", letter_bank)) if path}
@@ -84,6 +88,11 @@ class Library:
         lib.bank, why = load_optional(letter_bank, "letter bank", LetterBank.load)
         if why:
             lib.problems["letter bank"] = why
+        lib.categories, why = load_optional(categories, "font categories", FontCategories.load)
+        if lib.categories is not None and (lib.style_map is None or not lib.categories.matches(lib.style_map.names())):
+            lib.categories, why = None, f"{categories} holds other fonts than the style map"
+        if why:
+            lib.problems["categories"] = why
         return lib
 
     def _matching(self, path, what: str, load, key: str):

@@ -65,6 +65,19 @@ class Letters:
         self.images = {c: im for c, im in zip(chars, images) if im.max() > INK}
         self._xh = None
 
+    @classmethod
+    def from_images(cls, images: dict) -> "Letters":
+        """Letters already rendered: {char: coverage image (size, size), ink = 1} on the canvas,
+        such as the model's synthesized images (all of one size)."""
+        L = cls({})
+        kept = {c: np.asarray(im, np.float64) for c, im in images.items() if c.isalpha() and np.max(im) > INK}
+        if kept:
+            L.size = next(iter(kept.values())).shape[-1]
+            L.em = CANVAS_EM / L.size
+            L.base = TOP_EM / CANVAS_EM * L.size
+        L.images = kept
+        return L
+
     def __contains__(self, c: str) -> bool:
         return c in self.images
 

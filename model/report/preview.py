@@ -43,6 +43,7 @@ from PIL import Image
 from model.outline.charset import svg_filename
 from model.outline.glyph import CANVAS_EM, CURVE, TOP_EM, path_data
 from model.outline.svg.extents import CAP_EM, DESCENDER_EM, XHEIGHT_EM
+from model.synthesis import trace as TR
 from model.synthesis.latent import interpolate
 
 # A periodic palette of ten colours that stay apart from each other on white and from the
@@ -242,6 +243,14 @@ def svg_png(svg: str, scale: float = 1.0) -> bytes:
 
 
 # ------------------------------------------------------------------------ live preview
+
+
+def quick_glyphs(studio, z, chars: str) -> tuple:
+    """The cheap view of a code that shows what a font made from it looks like: its 256²
+    synthesized images and their traces (simplified to the model's command budget; not
+    refined) → (images (n, 256, 256), {char: outline}); ~0.05 s a glyph."""
+    _, img = studio.images(z, chars=chars)
+    return img, {c: TR.simplify(TR.trace(im), studio.cfg.max_commands) for c, im in zip(chars, img)}
 
 
 def preview_sheet(images: np.ndarray, outlines: dict, chars: str | None = None, columns: int = 13,

@@ -147,6 +147,7 @@ class Limits:
     max_text: int = 2000  # characters of text set in a generated font (the type tester)
     max_word: int = 64  # characters of a live-preview word
     kept_pairs: int = 16  # interpolation pairs whose matched outlines the studio keeps for the live slider
+    style_reach: float = 2.5  # a named style slider's reach either way, in spreads of the library's trait
 
 
 LIMITS = Limits()

@@ -31,8 +31,9 @@ import numpy as np
 import torch
 
 from model import (DEFAULT_ANALOGY, DEFAULT_CHECKPOINT, DEFAULT_LETTER_BANK, DEFAULT_LETTER_TURNING, DEFAULT_NEAREST,
-                   DEFAULT_STYLE_MAP)
+                   DEFAULT_STYLE_DIRECTIONS, DEFAULT_STYLE_MAP)
 from model.data.library import Library, load_optional
+from model.data.style_directions import StyleDirections
 from model.nets import analogy
 from model.nets.deepvecfont import load_checkpoint
 from model.outline import fontinfo
@@ -102,7 +103,8 @@ class Studio:
     def __init__(self, checkpoint: str = DEFAULT_CHECKPOINT, style_map: str | None = DEFAULT_STYLE_MAP,
                  device: str = "cpu", nearest: str | None = DEFAULT_NEAREST,
                  letter_bank: str | None = DEFAULT_LETTER_BANK, analogy_net: str | None = DEFAULT_ANALOGY,
-                 letter_turning: str | None = DEFAULT_LETTER_TURNING):
+                 letter_turning: str | None = DEFAULT_LETTER_TURNING,
+                 style_directions: str | None = DEFAULT_STYLE_DIRECTIONS):
         if not os.path.exists(checkpoint):
             raise FileNotFoundError(f"no checkpoint at {checkpoint}")
         self.checkpoint = checkpoint
@@ -120,6 +122,8 @@ class Studio:
         if analogy_net and self.analogy_problem and "is missing" not in self.analogy_problem:
             self.library.problems["synthesis net"] = self.analogy_problem
             self.library.named.add("synthesis net")
+        self.styles, self.styles_problem = load_optional(style_directions, "style directions",
+                                                         lambda p: StyleDirections.load(p, self.cfg.latent))
 
     @property
     def chars(self) -> str:
@@ -230,11 +234,13 @@ class Studio:
                                        s.adapt_steps, s.adapt_lr, s.adapt_reg, s.adapt_part)[0]
 
     @torch.no_grad()
-    def images(self, z: np.ndarray, decoder=None):
-        """The synthesized images of a code, one per character of ``chars``:
-        (64² (n, 64, 64), 256² (n, 256, 256)); ``decoder``: an adapted image decoder (``adapted``)."""
-        n = len(self.chars)
-        codes, slots = _codes(z, n), torch.arange(n)
+    def images(self, z: np.ndarray, decoder=None, chars: str | None = None):
+        """The synthesized images of a code, one per character of ``chars`` (default: all the
+        checkpoint draws): (64² (n, 64, 64), 256² (n, 256, 256)); ``decoder``: an adapted image
+        decoder (``adapted``)."""
+        chars = self.chars if chars is None else chars
+        n = len(chars)
+        codes, slots = _codes(z, n), torch.tensor([self.chars.index(c) for c in chars], dtype=torch.long)
         img64 = decoder(self.model.condition(codes, slots)) if decoder is not None else \
             self.model.decode_image(codes, slots)
         img256 = self.sr(img64) if self.sr is not None else torch.nn.functional.interpolate(

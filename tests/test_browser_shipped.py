@@ -1,0 +1,135 @@
+"""The shipped studio (checkpoint, style map of the 4,403 training fonts, style directions) in
+Debian's Chromium, headless, through Playwright: the named style sliders drag and type into a
+live preview that changes the way they say, and a λ typed into the number box is the λ the
+preview and the refined font use."""
+from __future__ import annotations
+
+import base64
+import io
+import json
+import os
+import re
+import shutil
+import tempfile
+import time
+
+import numpy as np
+import pytest
+
+from app.chromium import FLAGS, free_port
+from model import DEFAULT_CHECKPOINT, DEFAULT_NEAREST, DEFAULT_STYLE_MAP
+
+CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
+SLIDERS = ("weight", "width", "slant", "contrast", "x-height", "serif")
+
+pytestmark = pytest.mark.slow  # the shipped model and map, and a browser
+
+
+@pytest.fixture(scope="module")
+def page():
+    if not os.path.exists(CHROMIUM):
+        pytest.fail(f"no Chromium at {CHROMIUM}: run scripts/install-system.sh (installs Debian's chromium)")
+    sync_api = pytest.importorskip("playwright.sync_api")
+    import torch
+
+    from app.__main__ import launch
+
+    threads = torch.get_num_threads()
+    demo, url = launch(DEFAULT_CHECKPOINT, DEFAULT_STYLE_MAP, port=free_port(), block=False, nearest=DEFAULT_NEAREST)
+    profile = tempfile.mkdtemp(prefix="dvf-chromium-")
+    pw = sync_api.sync_playwright().start()
+    try:
+        ctx = pw.chromium.launch_persistent_context(profile, executable_path=CHROMIUM, args=FLAGS, headless=True,
+                                                    viewport={"width": 1400, "height": 1000})
+        pg = ctx.new_page()
+        pg.set_default_timeout(90_000)
+        pg.goto(url)
+        pg.wait_for_selector("#style-map .scatterlayer .point")
+        yield pg
+        ctx.close()
+    finally:
+        pw.stop()
+        demo.close()
+        shutil.rmtree(profile, ignore_errors=True)
+        torch.set_num_threads(threads)
+
+
+def _wait(predicate, timeout=90.0, what="condition"):
+    end = time.time() + timeout
+    while time.time() < end:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.2)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def _moved(page) -> dict | None:
+    el = page.locator("#style-preview .dvf-style")
+    return json.loads(el.get_attribute("data-moved")) if el.count() else None
+
+
+def _ink(page) -> float:
+    """The mean ink of the preview's synthesized images (coverage, ink = 1)."""
+    from PIL import Image
+
+    uris = re.findall(r'href="data:image/png;base64,([^"]+)"', page.inner_html("#style-preview"))
+    assert uris
+    return float(np.mean([1 - np.asarray(Image.open(io.BytesIO(base64.b64decode(u))).convert("L"), np.float32) / 255
+                          for u in uris]))
+
+
+def _type(page, elem: str, value: float):
+    box = page.locator(f"#{elem} input[type=number]")
+    box.scroll_into_view_if_needed()
+    box.fill(str(value))
+    box.press("Enter")
+
+
+def test_dragging_the_weight_slider_makes_the_preview_bolder(page):
+    page.get_by_role("tab", name="Style sliders").click()
+    slider = page.locator("#style-weight input[type=range]")
+    slider.scroll_into_view_if_needed()
+    box = slider.bounding_box()
+    y = box["y"] + box["height"] / 2
+    page.mouse.move(box["x"] + box["width"] * 0.5, y)
+    page.mouse.down()
+    for f in (0.6, 0.7, 0.8, 0.9):
+        page.mouse.move(box["x"] + box["width"] * f, y, steps=3)
+    page.mouse.up()
+    asked = float(page.input_value("#style-weight input[type=number]"))
+    assert asked > 1.0  # the slider followed the mouse
+    _wait(lambda: (_moved(page) or {}).get("weight", 0) > 0.5, what="the preview of the bolder font")
+    bold = _ink(page)
+    page.locator("#style-reset").click()
+    _wait(lambda: _moved(page) == {}, what="the preview of the font as it is")
+    assert float(page.input_value("#style-weight input[type=number]")) == 0.0
+    assert bold > _ink(page) * 1.15
+
+
+@pytest.mark.parametrize("name", SLIDERS)
+def test_each_named_slider_moves_the_preview(page, name):
+    page.get_by_role("tab", name="Style sliders").click()
+    page.locator("#style-reset").click()
+    _wait(lambda: _moved(page) in ({}, None), what="the sliders at rest")
+    before = page.inner_html("#style-preview")
+    value = -1.5 if name in ("width",) else 1.5  # a direction the first font has room to go
+    _type(page, f"style-{name}", value)
+    _wait(lambda: name in (_moved(page) or {}), what=f"the {name} preview")
+    assert abs(_moved(page)[name]) > 0.3
+    assert page.inner_html("#style-preview") != before
+
+
+def test_a_typed_lambda_is_the_lambda_used(page):
+    page.get_by_role("tab", name="Interpolation").click()
+    live = page.locator("#live-preview .dvf-live")
+    _wait(lambda: live.count() > 0, what="the first live preview")
+    box = page.locator("#refine input")
+    if not box.is_visible():
+        page.get_by_text("Generation settings").click()
+    box.uncheck()
+    _type(page, "lambda", 0.1)
+    _wait(lambda: live.get_attribute("data-t") == "0.100", what="the preview at the typed λ")
+    page.locator("#interp-go").click()
+    _wait(lambda: "λ=0.10" in page.inner_text("#font-info"), timeout=180, what="the font at the typed λ")
+    assert "λ=0.50" not in page.inner_text("#font-info")

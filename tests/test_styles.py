@@ -1,0 +1,133 @@
+"""The named style sliders (``model.data.style_directions``, ``model.report.styles``): the fit's directions move their own
+trait's prediction and hold the others'; a move stops at the library's edge; the shipped
+directions move what they name in the shipped model's synthesized letters; the asset is
+checked when it loads; the app's preview and generation take the sliders and refuse
+amounts out of range."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from model.outline import traits as T
+from model.data import style_directions as S
+from model.report import styles as R
+from model.synthesis.settings import LIMITS
+
+LATENT = 12
+
+
+def _library(n=400, seed=0):
+    """Codes and traits where each controlled trait is a known linear function of the code
+    (plus noise), in traits' own units, the log traits positive."""
+    rng = np.random.default_rng(seed)
+    z = rng.normal(size=(n, LATENT))
+    A = rng.normal(size=(len(T.TRAITS), LATENT))
+    raw = z @ A.T * 0.1 + rng.normal(scale=0.01, size=(n, len(T.TRAITS)))
+    values = raw.copy()
+    for t in S.LOG_TRAITS:
+        values[:, T.TRAITS.index(t)] = np.exp(raw[:, T.TRAITS.index(t)])
+    return z.astype(np.float32), values
+
+
+def test_each_direction_moves_its_own_trait_by_the_amount_and_holds_the_others():
+    z, values = _library()
+    sd = S.fit(z, values)
+    assert sd.traits == [S.SLIDERS[n] for n in S.SLIDERS] + ["cap_height"]
+    assert np.all(sd.r2 > 0.95)  # linear traits are predicted from the code
+    mid = z[0] * 0.0  # the library's centre: every move stays within its range
+    for name in sd.names:
+        k = sd.traits.index(S.SLIDERS[name])
+        change = sd.predicted(sd.move(mid, {name: 1.0})) - sd.predicted(mid)
+        assert change[k] == pytest.approx(1.0, abs=1e-4)
+        assert np.abs(np.delete(change, k)).max() < 1e-4, name
+
+
+def test_a_move_stops_at_the_edge_of_the_library():
+    z, values = _library()
+    sd = S.fit(z, values)
+    k = sd.traits.index("weight")
+    start = sd.move(z[0] * 0.0, {"weight": 1.0})
+    room = sd.high[k] - sd.predicted(start)[k]
+    assert 0 < room < LIMITS.style_reach
+    far = sd.move(start, {"weight": LIMITS.style_reach})
+    assert sd.predicted(far)[k] == pytest.approx(sd.high[k], abs=1e-4)  # stopped at the edge
+    assert np.array_equal(sd.move(far, {"weight": 1.0}), far)  # past it: holds still
+    assert sd.predicted(sd.move(far, {"weight": -1.0}))[k] < sd.high[k] - 0.9  # back: moves
+    with pytest.raises(ValueError, match="no style slider named 'boldness'"):
+        sd.move(start, {"boldness": 1.0})
+    with pytest.raises(ValueError, match="must be a number"):
+        sd.move(start, {"weight": float("nan")})
+
+
+def test_the_asset_round_trips_and_a_foreign_file_is_refused(tmp_path):
+    z, values = _library()
+    sd = S.fit(z, values)
+    path = str(tmp_path / "dirs.npz")
+    sd.save(path)
+    back = S.StyleDirections.load(path)
+    assert back.names == sd.names and np.allclose(back.directions, sd.directions)
+    assert np.allclose(back.move(z[3], {"slant": 0.7}), sd.move(z[3], {"slant": 0.7}), atol=1e-6)
+    with pytest.raises(ValueError, match="made for a 12-d latent, this checkpoint has 13"):
+        S.StyleDirections.load(path, latent=LATENT + 1)
+    other = str(tmp_path / "other.npz")
+    np.savez(other, names=np.asarray(["weight"]), traits=np.asarray(["weight", "width"]),
+             directions=np.zeros((1, LATENT)), weights=np.zeros((1, LATENT)), bias=np.zeros(1), low=np.zeros(1),
+             high=np.zeros(1), mean=np.zeros(1), std=np.ones(1), r2=np.zeros(1), fonts=np.int64(1))
+    with pytest.raises(ValueError, match="not a style-directions file"):
+        S.StyleDirections.load(other)
+
+
+@pytest.fixture(scope="module")
+def shipped():
+    from model.synthesis.studio import Studio
+
+    studio = Studio()
+    assert studio.styles is not None, studio.styles_problem
+    return studio
+
+
+def _traits_at(studio, z):
+    _, img = studio.images(z, chars=T.ALL_LETTERS)
+    return S.measured(dict(zip(T.ALL_LETTERS, img)))
+
+
+@pytest.mark.parametrize("name,trait,least", [("weight", "weight", 0.3), ("width", "width", 0.1),
+                                              ("slant", "slant", 6.0), ("x-height", "x_height", 0.02)])
+def test_the_shipped_sliders_move_what_they_name_in_the_synthesized_letters(shipped, name, trait, least):
+    """A regular text face (the app's first font): the slider's two ends differ in its trait by
+    at least ``least`` (the trait's own units; weight a log), and the slider's middle lies in
+    between."""
+    lib = shipped.library
+    i = lib.text_pair("ofl")[0]
+    z = lib.style_map.latents[i].astype(np.float32)
+    lo, mid, hi = (_traits_at(shipped, shipped.styles.move(z, {name: s}))[trait] for s in (-2.0, 0.0, 2.0))
+    assert hi - lo >= least, (lib.name(i), lo, hi)
+    assert lo <= mid <= hi
+
+
+def test_the_app_previews_a_slider_and_generates_the_style(shipped, tmp_path):
+    import re
+
+    from app import session
+    from app.downloads import Downloads
+    from app.fonts import Fonts
+    from app.handlers import Generate
+
+    fonts = Fonts(shipped)
+    gen = Generate(shipped, fonts, Downloads(str(tmp_path)))
+    state = session.initial()
+    base = fonts.ends()[0]
+    plain = gen.style_preview(base, "Hamburg", 0, 0, 0, 0, 0, 0, state)
+    bold = gen.style_preview(base, "Hamburg", 2.0, 0, 0, 0, 0, 0, state)
+    assert 'data-moved="{}"' in plain and "weight" in bold
+    images = lambda h: re.findall(r'href="(data:image/png;base64,[^"]+)"', h)  # noqa: E731
+    assert len(images(bold)) == 7 and images(bold) != images(plain)  # H a m b u r g
+    refused = gen.style_preview(base, "", 3.0, 0, 0, 0, 0, 0, state)
+    assert "the weight slider goes from -2.5 to 2.5, not 3" in refused
+    outs = list(gen.styled(base, 2.0, 0, 0, 0, 0, 0, False, 0, 4, "Hamburg", None, "ofl", state))
+    last = outs[-1]
+    assert "weight +2.0" in last["status"] and last["files"][0].endswith(".zip")
+    z_made = np.asarray(last["state"]["generated"][-1]["z"], np.float32)
+    assert np.allclose(z_made, shipped.styles.move(fonts.latent(base, state), {"weight": 2.0}), atol=1e-5)
+    nothing = list(gen.styled(base, "heavy", 0, 0, 0, 0, 0, False, 0, 4, "", None, "ofl", state))
+    assert "the weight slider must be a number" in nothing[-1]["status"]
