@@ -283,7 +283,9 @@ def _wire_generation(c: dict, gen: Generate):
     # others, so that calls that leave them out keep their order), then the session
     naming = [c["family"], c["licences"], c["state"]]
     settings = [c["refine"], c["seed"], c["samples"], c["text"]] + naming
-    heavy = dict(outputs=outs, concurrency_id="generate", concurrency_limit=1)
+    # the progress shows on the font being made, not over the map and the font fields
+    heavy = dict(outputs=outs, concurrency_id="generate", concurrency_limit=1,
+                 show_progress_on=[c["grid"], c["info"]])
     few = settings[:4] + [c["regen"]] + naming  # few-shot also asks whether to keep the references
     placed = [c["svg_scale"], c["svg_shift"]]  # the placement the person confirmed in the preview
     c["svg_go"].click(_named(gen.fewshot_svg, c), [c["svg_files"], c["svg_chars"]] + few[:5] + placed + naming,

@@ -103,3 +103,15 @@ def test_the_first_pair_is_two_readable_text_faces_far_apart(shipped):
     assert serifs[0][0] < 0.3 and serifs[1][0] > 0.8 and serifs[1][1] > serifs[0][1] + 0.5, serifs
     z, text = lib.style_map.latents, lib.text_faces("ofl")
     assert np.linalg.norm(z[b] - z[a]) > np.median(np.linalg.norm(z[text] - z[a], axis=1))
+
+
+def test_a_generation_shows_its_progress_on_the_font_only(shipped):
+    """Issue 31, item 6: the progress of a generation greys the glyph grid and the font's
+    info, not the map, the font fields or the other outputs."""
+    _, _, client = shipped
+    config = client.config
+    ids = {c.get("props", {}).get("elem_id"): c["id"] for c in config["components"]}
+    for dep in config["dependencies"]:
+        if dep.get("api_name") in ("random_font", "interpolate", "fewshot_font", "styled"):
+            assert sorted(dep["show_progress_on"]) == sorted([ids["glyph-grid"], ids["font-info"]]), dep["api_name"]
+            assert ids["style-map"] in dep["outputs"] and ids["style-map"] not in dep["show_progress_on"]

@@ -133,3 +133,25 @@ def test_a_typed_lambda_is_the_lambda_used(page):
     page.locator("#interp-go").click()
     _wait(lambda: "λ=0.10" in page.inner_text("#font-info"), timeout=180, what="the font at the typed λ")
     assert "λ=0.50" not in page.inner_text("#font-info")
+
+
+_TRACES = """() => document.querySelector('#style-map .dvf-map-plot').data
+  .map(t => ({name: t.name, color: t.marker.color, n: t.x.length}))"""
+
+
+def _luminance(hex_colour: str) -> float:
+    r, g, b = (int(hex_colour[i:i + 2], 16) for i in (1, 3, 5))
+    return 0.2126 * r + 0.7152 * g + 0.0722 * b
+
+
+def test_the_map_colours_categories_and_an_ordered_weight_scale(page):
+    traces = _wait(lambda: page.evaluate(_TRACES), what="the map's traces")
+    names = [t["name"] for t in traces]
+    assert {"serif", "sans-serif", "display", "handwriting", "monospace"} <= set(names)
+    assert "unknown" not in names  # every training font has a category
+    page.locator("#colour-by").get_by_text("weight", exact=True).click()
+    _wait(lambda: any(t["name"] == "regular" for t in page.evaluate(_TRACES)), what="the weight colours")
+    order = ["thin / extra light", "light", "regular", "medium", "semibold", "bold", "heavy / black"]
+    colours = {t["name"]: t["color"] for t in page.evaluate(_TRACES)}
+    shades = [_luminance(colours[w]) for w in order if w in colours]
+    assert len(shades) >= 6 and all(a > b for a, b in zip(shades, shades[1:]))  # thin light, black dark

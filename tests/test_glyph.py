@@ -193,6 +193,11 @@ def test_text_file_named_ttf(tmp_path):
     with pytest.raises(GlyphError) as e:
         open_font(str(p))
     assert e.value.reason == "unreadable" and "not a font file" in str(e.value)
+    # said in plain words, not as a Python bytes literal
+    assert "it begins with the text “not a font”" in str(e.value) and "b'" not in str(e.value)
+    p.write_bytes(bytes([0xC8, 0xC9, 0, 1, 2, 3, 4, 5, 6]))
+    with pytest.raises(GlyphError, match="it begins with the bytes c8 c9 00 01 02 03 04 05"):
+        open_font(str(p))
 
 
 def test_truncated_font(tmp_path, dejavu_serif):

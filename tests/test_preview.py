@@ -193,6 +193,19 @@ def test_bundle_holds_the_contract_svgs_the_font_and_the_sheet(studio, result, t
 
 
 @pytest.mark.slow
+def test_a_bundle_that_fails_leaves_the_zip_before_it_whole(studio, result, tmp_path):
+    """The zip is written under a temporary name and renamed: a failed bundle (here notes the
+    summary cannot hold) leaves the earlier zip as it was and no partial file."""
+    path = tmp_path / "font.zip"
+    P.bundle(studio, result, str(path), "Bundle Test")
+    before = path.read_bytes()
+    with pytest.raises(Exception):
+        P.bundle(studio, result, str(path), "Bundle Test", {"not json": object()})
+    assert path.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["font.zip"]
+
+
+@pytest.mark.slow
 def test_interpolation_steps_run_from_a_to_b(studio):
     sm = studio.style_map
     za, zb = sm.latents[0], sm.latents[-1]

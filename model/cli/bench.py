@@ -50,6 +50,12 @@ def parser() -> argparse.ArgumentParser:
     g.add_argument("--repeats", type=int, default=1)
     g.add_argument("--sources", nargs="+", default=["model", "model,nearest,trace"],
                    help="candidate pools to time, one after the other in this run")
+    st = sub.add_parser("style", help="the style sliders' live preview")
+    st.add_argument("--checkpoint", default=DEFAULT_CHECKPOINT)
+    st.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
+    st.add_argument("--updates", type=int, default=30)
+    st.add_argument("--word", default="Hamburgefonstiv")
+    st.add_argument("--threads", type=int, default=1)
     it = sub.add_parser("interpolate")
     it.add_argument("--checkpoint", default=DEFAULT_CHECKPOINT)
     it.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
@@ -61,7 +67,9 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv=None):
     a = parser().parse_args(argv)
-    if a.cmd == "interpolate":
+    if a.cmd == "style":
+        print(json.dumps(bench.bench_style(a.checkpoint, a.style_map, a.updates, a.word, a.threads)))
+    elif a.cmd == "interpolate":
         print(json.dumps(bench.bench_interpolate(a.checkpoint, a.style_map, a.updates, a.word or CHARS, a.threads)))
     elif a.cmd == "raster":
         print(json.dumps(bench.bench_raster(threads=a.threads), indent=1))

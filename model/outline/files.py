@@ -16,6 +16,19 @@ from model.outline.glyph import GlyphError
 MAX_FONT_BYTES = 64 * 1024 * 1024  # the largest corpus files (CJK collections) are ~30 MB
 
 
+def beginning(head: bytes, n: int = 12) -> str:
+    """How a file begins, in words a person reads: its first characters where they are plain
+    text ("it begins with the text “this is a”"), else its first bytes in hex."""
+    head = bytes(head[:n])
+    try:
+        text = head.decode("utf-8")
+    except UnicodeDecodeError:
+        text = None
+    if text is not None and text.strip() and all(c.isprintable() or c in " \t" for c in text.replace("\n", " ")):
+        return f"it begins with the text “{' '.join(text.split())}”"
+    return "it begins with the bytes " + " ".join(f"{b:02x}" for b in head[:8])
+
+
 def _size(n: int) -> str:
     return f"{n / 1e6:.1f} MB" if n >= 1e6 else f"{n / 1e3:.0f} kB"
 

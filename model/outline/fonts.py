@@ -18,7 +18,7 @@ from fontTools.ttLib import TTCollection, TTFont
 
 from model.outline import fontinfo, type1
 from model.outline.charset import DRAWN, glyph_name
-from model.outline.files import MAX_FONT_BYTES, regular_file
+from model.outline.files import MAX_FONT_BYTES, beginning, regular_file
 from model.outline.fontinfo import FontInfo
 from model.outline.glyph import CHARS, GlyphError, canonicalize, canvas_transform, outline_from_drawable
 
@@ -49,7 +49,8 @@ def sniff_format(path: str) -> str:
         return "ttc"
     if head[:2] == b"\x80\x01" or head.startswith(b"%!PS-AdobeFont") or head.startswith(b"%!FontType1"):
         return "type1"
-    raise GlyphError("unreadable", f"{path}: not a font file (it starts with {head[:8]!r})")
+    raise GlyphError("unreadable", f"{path}: not a font file ({beginning(head)}; a font file begins with its "
+                                   "format's signature)")
 
 
 @dataclass

@@ -33,7 +33,7 @@ from model.data.dataset import load_index, load_split
 from model.nets.deepvecfont import DeepVecFont, NeuralRasterizer, Perceptual, make_config
 from model.outline.fonts import open_font
 from model.outline.glyph import CHARS, encode, path_data, render
-from model.report.preview import preview_sheet
+from model.report.preview import preview_sheet, quick_glyphs, typeset
 from model.synthesis.latent import interpolate
 from model.synthesis.raster import (DEFAULT_SAMPLES, DEFAULT_SOFTNESS, batch_segments, compiled_in_use, rasterize,
                                     render_tensor_glyphs, segments_from_tensor)
@@ -198,6 +198,34 @@ def _bench(repeats: int) -> dict:
 
 
 # ------------------------------------------------------------------ live preview
+
+
+def bench_style(checkpoint: str, style_map: str, updates: int = 30, word: str = "Hamburgefonstiv",
+                threads: int = 1, font: int = 0) -> dict:
+    """Milliseconds per style-slider update, the app's preview path on the server: move the
+    code (``StyleDirections.move``), synthesize the word's letters at 256² and trace them
+    (``quick_glyphs``), set the word and draw the sheet. The weight slider sweeps back and forth."""
+    torch.set_num_threads(threads)
+    studio = Studio(checkpoint, style_map)
+    if studio.style_map is None or studio.styles is None:
+        raise FileNotFoundError(f"needs the style map and the style directions ({studio.styles_problem})")
+    z0, chars = studio.style_map.latents[font].astype(np.float32), "".join(dict.fromkeys(word))
+
+    def update(s):
+        t0 = time.perf_counter()
+        z = studio.styles.move(z0, {"weight": s})
+        images, outlines = quick_glyphs(studio, z, chars)
+        advances = studio.advances(z, outlines, None)
+        typeset(outlines, advances, word, em=56)
+        preview_sheet(images, outlines, chars)
+        return time.perf_counter() - t0
+
+    for s in (0.0, 1.0):  # warm-up
+        update(s)
+    ms = np.asarray([update(2.0 * abs(((i / 10.0) % 2.0) - 1.0) - 1.0) for i in range(updates)]) * 1e3
+    return {"word": word, "letters": len(chars), "updates": updates, "threads": threads,
+            "ms_per_update": {"median": round(float(np.median(ms)), 1), "p90": round(float(np.percentile(ms, 90)), 1),
+                              "max": round(float(ms.max()), 1)}}
 
 
 def bench_interpolate(checkpoint: str, style_map: str, updates: int = 40, chars: str = CHARS,

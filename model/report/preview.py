@@ -468,15 +468,22 @@ def strip_svg(steps, text: str, em: float = 34.0, labels: tuple = ("A", "B")) ->
 def bundle(studio, result, zip_path: str, name: str = "DeepVecFont Generated", extra: dict | None = None) -> dict:
     """The download: the output-contract folder that ``Studio.write`` makes (svg/ and raw/
     under their contract names, font.otf, font.ttf, font.woff2, the font.ufo source,
-    PROVENANCE.txt, summary.json) plus ``contact_sheet.png``, zipped at ``zip_path``. Returns
-    the summary."""
-    with tempfile.TemporaryDirectory(prefix="dvf-bundle-") as tmp:
-        summary = studio.write(result, tmp, name, extra)
-        with open(os.path.join(tmp, "contact_sheet.png"), "wb") as f:
-            f.write(contact_sheet(result, title=name))
-        with zipfile.ZipFile(zip_path, "w", zipfile.ZIP_DEFLATED) as z:
-            for folder, _, files in sorted(os.walk(tmp)):
-                for fn in sorted(files):
-                    full = os.path.join(folder, fn)
-                    z.write(full, os.path.relpath(full, tmp))
+    PROVENANCE.txt, summary.json) plus ``contact_sheet.png``, zipped at ``zip_path``: written
+    under a temporary name beside it and renamed when whole, so a zip at ``zip_path`` is never
+    half-written. Returns the summary."""
+    part = f"{zip_path}.part-{os.getpid()}"
+    try:
+        with tempfile.TemporaryDirectory(prefix="dvf-bundle-") as tmp:
+            summary = studio.write(result, tmp, name, extra)
+            with open(os.path.join(tmp, "contact_sheet.png"), "wb") as f:
+                f.write(contact_sheet(result, title=name))
+            with zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as z:
+                for folder, _, files in sorted(os.walk(tmp)):
+                    for fn in sorted(files):
+                        full = os.path.join(folder, fn)
+                        z.write(full, os.path.relpath(full, tmp))
+        os.replace(part, zip_path)
+    finally:
+        if os.path.exists(part):
+            os.remove(part)
     return summary

@@ -16,6 +16,7 @@ from xml.etree.ElementTree import ParseError, TreeBuilder
 from defusedxml.common import DefusedXmlException, EntitiesForbidden, ExternalReferenceForbidden
 from defusedxml.ElementTree import DefusedXMLParser
 
+from model.outline.files import beginning
 from model.outline.glyph import GlyphError
 
 SVG_NS = "http://www.w3.org/2000/svg"
@@ -50,7 +51,7 @@ def parse_xml(data: bytes | str, name: str):
     if not stripped:
         raise GlyphError("not-svg", f"{name}: the file is empty")
     if not utf16 and not stripped.startswith(b"<"):
-        raise GlyphError("not-svg", f"{name}: not an SVG file (it starts with {stripped[:16]!r})")
+        raise GlyphError("not-svg", f"{name}: not an SVG file ({beginning(stripped, 16)}; an SVG begins with “<”)")
     parser = _SvgXmlParser(name)
     try:
         parser.feed(data)
