@@ -31,6 +31,14 @@ CSS = """
   background: #eef0f4; color: #3b4252; }
 .dvf-src-model { background: #e7f0ff; } .dvf-src-nearest { background: #eaf7ea; } .dvf-src-trace { background: #fff1e0; }
 .dvf-status { background: #f3f6fb; border-radius: 8px; padding: 2px 10px; min-height: 40px; }
+.dvf-inspect-big { display: flex; gap: 10px; flex-wrap: wrap; }
+.dvf-inspect-big figure, .dvf-thumb { margin: 0; text-align: center; font-size: 11px; color: #5c6370; }
+.dvf-inspect-big img, .dvf-inspect-big svg { width: 240px; height: 240px; border: 1px solid #e3e6ec;
+  border-radius: 6px; background: white; }
+.dvf-inspect-head { font-size: 12px; color: #5c6370; margin: 8px 0 4px; }
+.dvf-thumbs { display: flex; flex-wrap: wrap; gap: 6px; }
+.dvf-thumb svg { width: 64px; height: 64px; border: 1px solid #eef0f4; border-radius: 4px; background: white; }
+.dvf-thumb.dvf-chosen svg { border: 2px solid #2f6fde; }
 """
 
 THEME = gr.themes.Soft()  # its fonts ship with Gradio: nothing is fetched from the web

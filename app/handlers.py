@@ -17,7 +17,10 @@ import time
 
 import gradio as gr
 
+import numpy as np
+
 from model.outline.charset import LETTERS
+from model.outline.glyph import render_outlines
 from model.report import preview as P
 from model.synthesis.settings import DEFAULTS, LIMITS
 from model.synthesis.studio import Design, options
@@ -269,6 +272,17 @@ class Generate:
         chosen = res.choice.get(char)
         choices = [(html.candidate_label(i, x, i == chosen), i) for i, x in enumerate(res.pool[char])]
         return gr.update(choices=choices, value=chosen)
+
+    def inspect(self, char, state) -> str:
+        """The glyph inspector of the current font's ``char`` (``html.inspector``); every
+        candidate's L1 at 64² to the synthesized image, one unit for all."""
+        res = session.current_result(state)
+        if res is None or not isinstance(char, str) or char not in res.pool:
+            return html.NO_INSPECTOR
+        cands = res.pool[char]
+        drawn = render_outlines([c.outline or [] for c in cands], 64) if cands else []
+        target = res.images64[res.chars.index(char)]
+        return html.inspector(res, char, [float(np.abs(d - target).mean()) for d in drawn])
 
     def use_candidate(self, char, index, text, state, request: gr.Request = None):
         """Switch one glyph of the current font to another candidate; the downloads follow."""

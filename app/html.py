@@ -163,6 +163,34 @@ def strip(svg: str) -> str:
     return f'<div class="dvf-strip-wrap">{svg}</div>'
 
 
+NO_INSPECTOR = '<div class="dvf-empty">Pick a glyph above to see it large, its commands and points, and its candidates.</div>'
+
+
+def inspector(res, char: str, l1s: list) -> str:
+    """One glyph large — its synthesized image, the chosen raw outline and the final one with
+    every drawing command coloured and its points — and every candidate of its pool as a
+    thumbnail with its number, source and ``l1s`` (one unit for all: L1 at 64² to the
+    synthesized image)."""
+    i = res.chars.index(char)
+    images = res.images256 if res.images256 is not None else res.images64
+    chosen = res.choice.get(char)
+    thumbs = []
+    for k, (cand, l1) in enumerate(zip(res.pool.get(char, []), l1s)):
+        mark = " dvf-chosen" if k == chosen else ""
+        thumbs.append(f'<figure class="dvf-thumb{mark}" data-index="{k}" title="{html.escape(cand.label())}">'
+                      f'{P.glyph_svg(cand.outline or [], 64, guides=False)}<figcaption>{k + 1} · '
+                      f'{html.escape(cand.source)} · {l1:.4f}</figcaption></figure>')
+    shown = html.escape(char)
+    return (f'<div class="dvf-inspector" data-char="{shown}"><div class="dvf-inspect-big">'
+            f'<figure><img alt="synthesized {shown}" src="{P.data_uri(P.image_png(images[i], 240))}"/>'
+            f'<figcaption>synthesized</figcaption></figure>'
+            f'<figure>{P.command_svg(res.raw.get(char) or [], 240)}<figcaption>raw: each command a colour, '
+            f'points filled, handles hollow</figcaption></figure>'
+            f'<figure>{P.command_svg(res.final.get(char) or [], 240)}<figcaption>final</figcaption></figure></div>'
+            f'<div class="dvf-inspect-head">Candidates for <b>{shown}</b> (number · source · L1 at 64² to the '
+            f'synthesized image; the chosen one framed)</div><div class="dvf-thumbs">{"".join(thumbs)}</div></div>')
+
+
 def candidate_label(i: int, cand, chosen: bool) -> str:
     """One entry of a glyph's candidate list: number, source, L1 at its stage, commands."""
     if cand.stage == "fine":

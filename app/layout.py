@@ -254,6 +254,7 @@ def _current_font(c: dict, chars: str):
         c["cand"] = inputs.Dropdown([], value=None, label="its candidates (source, L1 to the synthesized image, "
                                     "commands)", scale=4, elem_id="pick-cand")
         c["use"] = gr.Button("Use this candidate", scale=1, min_width=140, elem_id="pick-use")
+    c["inspector"] = gr.HTML(html.NO_INSPECTOR, elem_id="inspector")
     c["grid"] = gr.HTML(html.NO_FONT, elem_id="glyph-grid")
 
 
@@ -332,9 +333,12 @@ def _wire_views(c: dict, gen: Generate):
                     trigger_mode="always_last", show_progress="hidden",
                     api_name="svg_placement" if comp is c["svg_files"] else False)
     c["char"].change(gen.candidates, [c["char"], c["state"]], c["cand"], api_name="candidates")
+    c["char"].change(gen.inspect, [c["char"], c["state"]], c["inspector"], api_name="inspect",
+                     concurrency_id="preview", concurrency_limit=1, show_progress="hidden")
     c["use"].click(_named(gen.use_candidate, c), [c["char"], c["cand"], c["text"], c["state"]],
                    [c[k] for k in OUTPUTS] + [c["cand"]], api_name="use_candidate", concurrency_id="generate",
-                   concurrency_limit=1)
+                   concurrency_limit=1).then(gen.inspect, [c["char"], c["state"]], c["inspector"], api_name=False,
+                                             show_progress="hidden")
     c["text"].change(gen.typeset, [c["text"], c["state"]], c["tester"], api_name="typeset",
                      trigger_mode="always_last", show_progress="hidden")
 
