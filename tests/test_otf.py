@@ -319,3 +319,45 @@ def test_a_thinned_arm_touching_its_own_contour_is_moved_off_and_kept(tmp_path):
     assert after["self_intersecting"] == 0 and after["wrong_direction"] == 0, after
     assert min(p[0] for _, a in clean.value for p in a) == 40  # the arm reaches as far as it did
     assert abs(_ink_area(clean) - _ink_area(t)) < 0.01 * _ink_area(t)
+
+
+def _notdef_boxes(path):
+    """The .notdef's contours' bounds (units) and its advance, read back from the font."""
+    from fontTools.pens.boundsPen import BoundsPen
+    from fontTools.pens.recordingPen import RecordingPen
+
+    font = TTFont(path)
+    gs = font.getGlyphSet()
+    rec = RecordingPen()
+    gs[".notdef"].draw(rec)
+    contours, cur = [], []
+    for op, args in rec.value:
+        if op == "moveTo":
+            cur = [args[0]]
+        elif op == "lineTo":
+            cur.append(args[0])
+        elif op in ("closePath", "endPath") and cur:
+            contours.append((min(p[0] for p in cur), min(p[1] for p in cur), max(p[0] for p in cur),
+                             max(p[1] for p in cur)))
+    bp = BoundsPen(gs)
+    gs["H"].draw(bp)
+    return contours, font["hmtx"][".notdef"], bp.bounds
+
+
+def test_notdef_is_a_box_in_the_font_s_weight(tmp_path):
+    """Issue 29, item 5: .notdef as designers draw it — the cap height tall, its sides the
+    font's stem thick — so DejaVu Sans Bold's box is heavier than DejaVu Sans's."""
+    thickness = {}
+    for name in ("DejaVuSans", "DejaVuSans-Bold"):
+        face = open_font(f"/usr/share/fonts/truetype/dejavu/{name}.ttf")[0]
+        outlines = {c: face.outline(c) for c in CHARS}
+        path = build_otf(str(tmp_path / f"{name}.otf"), outlines, {c: face.advance(c) for c in CHARS},
+                         family=f"Box {name.replace('-', ' ')}")
+        (outer, inner), (advance, lsb), h_bounds = _notdef_boxes(path)
+        assert outer[1] == 0 and abs(outer[3] - h_bounds[3]) <= 2  # on the baseline, the H's height
+        assert lsb == outer[0] and advance == outer[2] + outer[0]  # a margin either side
+        sides = {outer[3] - inner[3], inner[1] - outer[1], inner[0] - outer[0], outer[2] - inner[2]}
+        assert len(sides) == 1  # one stroke all round
+        thickness[name] = sides.pop()
+    assert 80 <= thickness["DejaVuSans"] <= 110  # DejaVu Sans' stems: ~ 0.09 em
+    assert thickness["DejaVuSans-Bold"] > 1.5 * thickness["DejaVuSans"]

@@ -59,7 +59,7 @@ from fontTools.pens.ttGlyphPen import TTGlyphPen
 from fontTools.ttLib import TTFont, newTable
 from fontTools.ttLib.tables import ttProgram
 
-from model.outline import charset, fontinfo, hygiene, kerning
+from model.outline import charset, fontinfo, hygiene, kerning, traits
 from model.outline.fontinfo import FontInfo
 from model.outline.glyph import CANVAS_EM, TOP_EM, draw_outline
 
@@ -137,6 +137,7 @@ class FontData:
     underline: tuple = (-100, 50)  # post underlinePosition, underlineThickness (units)
     strikeout: tuple = (250, 50)  # OS/2 yStrikeoutPosition, yStrikeoutSize (units)
     caret: tuple = (1, 0)  # hhea caretSlopeRise, caretSlopeRun
+    stem: int = 0  # the vertical stem's width in units, measured from the glyphs (0: unknown)
 
     def name_of(self, char: str) -> str:
         return glyph_name(char)
@@ -249,6 +250,8 @@ def font_data(outlines: dict, advances: dict, family: str = "DeepVecFont Generat
     data.x_height = _height(data, "x", info.x_height)
     data.cap_height = _height(data, "H", info.cap_height)
     data.underline, data.strikeout = _decorations(data)
+    measured = traits.stem(outlines, 256)
+    data.stem = otRound(measured * UPM) if math.isfinite(measured) and measured > 0 else 0
     run = otRound(UPM * math.tan(math.radians(-info.italic_angle)))
     data.caret = (UPM if run else 1, run)
     return data
@@ -289,9 +292,31 @@ def _height(data: FontData, char: str, known: float | None) -> int:
     return otRound((known or {"x": 0.5, "H": 0.7}[char]) * UPM)
 
 
-def notdef(pen) -> None:
-    """The customary empty box of .notdef, drawn counter-clockwise outside (PostScript's way)."""
-    for box, cw in (((50, 0, 450, 700), False), ((100, 50, 400, 650), True)):
+def notdef_shape(data: FontData, space: int) -> tuple:
+    """.notdef as designers draw it, a box in the font's weight: (advance, outer box, inner box)
+    in units — the cap height tall on the baseline, 0.6 of it wide (at least four stems), its
+    sides the font's stem thick (``FontData.stem``; at least 3 % of the height, at most a quarter
+    of the width), a stem's margin either side; a monospace font's box fills its one cell within
+    the margins."""
+    h = data.cap_height if data.cap_height > 0 else 700
+    stem = data.stem if data.stem > 0 else otRound(0.08 * h)
+    margin = max(stem, otRound(0.05 * UPM))
+    if data.info.fixed_pitch:
+        advance = space
+        margin = min(margin, max(1, advance // 6))
+        width = max(2, advance - 2 * margin)
+    else:
+        width = max(otRound(0.6 * h), 4 * stem)  # a heavy stroke keeps a counter
+        advance = width + 2 * margin
+    t = max(1, min(max(stem, otRound(0.03 * h)), width // 4))
+    outer = (margin, 0, margin + width, h)
+    return advance, outer, (outer[0] + t, t, outer[2] - t, h - t)
+
+
+def notdef(pen, data: FontData, space: int) -> None:
+    """Draw .notdef (``notdef_shape``), the outer contour counter-clockwise (PostScript's way)."""
+    _, outer, inner = notdef_shape(data, space)
+    for box, cw in ((outer, False), (inner, True)):
         x0, y0, x1, y1 = box
         pts = [(x0, y0), (x0, y1), (x1, y1), (x1, y0)] if cw else [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
         pen.moveTo(pts[0])
@@ -301,15 +326,15 @@ def notdef(pen) -> None:
 
 
 def notdef_advance(data: FontData, space: int) -> int:
-    """.notdef's advance: 500 units, or a monospace font's one advance (its cell)."""
-    return space if data.info.fixed_pitch else 500
+    """.notdef's advance (``notdef_shape``: its box and margins; a monospace font's one cell)."""
+    return notdef_shape(data, space)[0]
 
 
 def _setup_tables(fb: FontBuilder, data: FontData, space: int) -> None:
     info = data.info
     order = [".notdef", "space", NBSP] + [glyph_name(c) for c in data.order]
-    blank = notdef_advance(data, space)  # a monospace font's .notdef takes the one advance too
-    metrics = {".notdef": (blank, 50), "space": (space, 0), NBSP: (space, 0)}
+    blank, box, _ = notdef_shape(data, space)  # a monospace font's .notdef takes the one advance too
+    metrics = {".notdef": (blank, box[0]), "space": (space, 0), NBSP: (space, 0)}
     metrics.update({n: (data.advances[n], data.lsb[n]) for n in data.advances})
     fb.setupHorizontalMetrics(metrics)
     fb.setupHorizontalHeader(ascent=data.line[0], descent=data.line[1], lineGap=data.line[2],
@@ -398,7 +423,7 @@ def write_otf(path: str, data: FontData) -> str:
     fb = _builder(data, ttf=False)
     charstrings = {}
     pen = T2CharStringPen(notdef_advance(data, space), None)
-    notdef(pen)
+    notdef(pen, data, space)
     charstrings[".notdef"] = pen.getCharString()
     charstrings["space"] = charstrings[NBSP] = T2CharStringPen(space, None).getCharString()
     for n, rec in data.glyphs.items():
@@ -420,7 +445,7 @@ def write_ttf(path: str, data: FontData) -> str:
     fb = _builder(data, ttf=True)
     glyphs = {}
     pen = TTGlyphPen(None)
-    notdef(ReverseContourPen(pen))
+    notdef(ReverseContourPen(pen), data, space)
     glyphs[".notdef"] = pen.glyph()
     glyphs["space"] = TTGlyphPen(None).glyph()
     glyphs[NBSP] = TTGlyphPen(None).glyph()

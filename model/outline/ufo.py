@@ -60,7 +60,7 @@ def build_ufo(path: str, data: FontData, space: int) -> str:
     _info(ufo, data)
     g = ufo.newGlyph(".notdef")
     g.width = notdef_advance(data, space)  # a monospace font's cell, as in the binary fonts
-    notdef(ReverseContourPen(g.getPen()))
+    notdef(ReverseContourPen(g.getPen()), data, space)
     for name, code in (("space", 0x20), (NBSP, 0xA0)):
         g = ufo.newGlyph(name)
         g.width, g.unicodes = space, [code]
