@@ -2,9 +2,12 @@
 fonts built here with fontTools' FontBuilder from DejaVu's own outlines."""
 from __future__ import annotations
 
+import contextlib
 import glob
 import os
 import shutil
+import tempfile
+import time
 
 import pytest
 from fontTools.fontBuilder import FontBuilder
@@ -16,6 +19,75 @@ from model.outline.glyph import CHARS
 
 DEJAVU_DIRS = ["/usr/share/fonts/truetype/dejavu", "/usr/share/fonts/dejavu",
                "/usr/local/share/fonts"]
+
+
+CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
+
+
+@contextlib.contextmanager
+def served(*args, **kwargs):
+    """The studio launched on a free local port (``app.__main__.launch``'s arguments) → (demo,
+    url); closed after, and torch's thread count given back."""
+    import torch
+
+    from app.__main__ import launch
+    from app.chromium import free_port
+
+    threads = torch.get_num_threads()
+    demo, url = launch(*args, port=free_port(), block=False, **kwargs)
+    try:
+        yield demo, url
+    finally:
+        demo.close()
+        torch.set_num_threads(threads)
+
+
+@contextlib.contextmanager
+def chromium_page(url: str, **context):
+    """A page of Debian's Chromium (headless, Playwright) on ``url``, its map drawn."""
+    if not os.path.exists(CHROMIUM):
+        pytest.fail(f"no Chromium at {CHROMIUM}: run scripts/install-system.sh (installs Debian's chromium)")
+    sync_api = pytest.importorskip("playwright.sync_api")
+    from app.chromium import FLAGS
+
+    profile = tempfile.mkdtemp(prefix="dvf-chromium-")
+    pw = sync_api.sync_playwright().start()
+    try:
+        ctx = pw.chromium.launch_persistent_context(profile, executable_path=CHROMIUM, args=FLAGS, headless=True,
+                                                    viewport={"width": 1400, "height": 1000}, **context)
+        page = ctx.new_page()
+        page.set_default_timeout(90_000)
+        page.goto(url)
+        page.wait_for_selector("#style-map .scatterlayer .point")
+        yield page
+        ctx.close()
+    finally:
+        pw.stop()
+        shutil.rmtree(profile, ignore_errors=True)
+
+
+def wait_for(predicate, timeout: float, what: str = "condition"):
+    """``predicate()``'s first truthy value within ``timeout`` seconds (polled every 0.2 s)."""
+    end = time.time() + timeout
+    while time.time() < end:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.2)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def drag_slider(page, elem_id: str, fractions):
+    """Drag a Gradio slider's handle from its middle through ``fractions`` of its track."""
+    slider = page.locator(f"#{elem_id} input[type=range]")
+    slider.scroll_into_view_if_needed()
+    box = slider.bounding_box()
+    y = box["y"] + box["height"] / 2
+    page.mouse.move(box["x"] + box["width"] * 0.5, y)
+    page.mouse.down()
+    for f in fractions:
+        page.mouse.move(box["x"] + box["width"] * f, y, steps=3)
+    page.mouse.up()
 
 
 def find_font(name: str) -> str:

@@ -16,7 +16,8 @@ import urllib.request
 import httpx
 import pytest
 
-from app.chromium import free_port
+from conftest import served
+
 from model.outline.glyph import CHARS, path_data, svg_document, svg_filename
 
 gradio_client = pytest.importorskip("gradio_client")
@@ -39,17 +40,8 @@ SQUARE = ('<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 1000 1000">'
 
 @pytest.fixture(scope="module")
 def studio(tiny_checkpoint, tiny_nearest):
-    import torch
-
-    from app.__main__ import launch
-
-    threads = torch.get_num_threads()
-    demo, url = launch(*tiny_checkpoint, port=free_port(), block=False, nearest=tiny_nearest)
-    try:
+    with served(*tiny_checkpoint, nearest=tiny_nearest) as (demo, url):
         yield url, demo
-    finally:
-        demo.close()
-        torch.set_num_threads(threads)
 
 
 @pytest.fixture(scope="module")

@@ -6,59 +6,25 @@ from __future__ import annotations
 import json
 import os
 import re
-import shutil
-import tempfile
-import time
 import zipfile
 
 import pytest
+from conftest import chromium_page, drag_slider, served, wait_for
 
 from model.outline.charset import FULL
 from model.outline.glyph import CHARS, path_data, svg_document, svg_filename
-
-CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
-from app.chromium import FLAGS, free_port  # the one place that knows how to drive Chromium here
 
 pytestmark = pytest.mark.slow  # Chromium against the app on the session's trained tiny checkpoint
 
 
 @pytest.fixture(scope="module")
 def page(tiny_checkpoint):
-    if not os.path.exists(CHROMIUM):
-        pytest.fail(f"no Chromium at {CHROMIUM}: run scripts/install-system.sh (installs Debian's chromium)")
-    sync_api = pytest.importorskip("playwright.sync_api")
-    import torch
-
-    from app.__main__ import launch
-
-    threads = torch.get_num_threads()
-    demo, url = launch(*tiny_checkpoint, port=free_port(), block=False)
-    profile = tempfile.mkdtemp(prefix="dvf-chromium-")
-    pw = sync_api.sync_playwright().start()
-    try:
-        ctx = pw.chromium.launch_persistent_context(profile, executable_path=CHROMIUM, args=FLAGS, headless=True,
-                                                    viewport={"width": 1400, "height": 1000}, accept_downloads=True)
-        pg = ctx.new_page()
-        pg.set_default_timeout(60_000)
-        pg.goto(url)
-        pg.wait_for_selector("#style-map .scatterlayer .point")
+    with served(*tiny_checkpoint) as (_, url), chromium_page(url, accept_downloads=True) as pg:
         yield pg
-        ctx.close()
-    finally:
-        pw.stop()
-        demo.close()
-        shutil.rmtree(profile, ignore_errors=True)
-        torch.set_num_threads(threads)
 
 
 def _wait(predicate, timeout=60.0, what="condition"):
-    end = time.time() + timeout
-    while time.time() < end:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.2)
-    raise AssertionError(f"timed out waiting for {what}")
+    return wait_for(predicate, timeout, what)
 
 
 # A point with no other within 14 px (so the click cannot be taken by a neighbour), with
@@ -114,15 +80,7 @@ def test_dragging_lambda_changes_the_live_preview(page):
     before = page.inner_html("#live-preview")
     assert before_t == "0.500"
     _no_refine(page)  # so that the release renders the raw font quickly
-    slider = page.locator("#lambda input[type=range]")
-    slider.scroll_into_view_if_needed()
-    box = slider.bounding_box()
-    y = box["y"] + box["height"] / 2
-    page.mouse.move(box["x"] + box["width"] * 0.5, y)
-    page.mouse.down()
-    for f in (0.45, 0.35, 0.25, 0.15):
-        page.mouse.move(box["x"] + box["width"] * f, y, steps=3)
-    page.mouse.up()
+    drag_slider(page, "lambda", (0.45, 0.35, 0.25, 0.15))
     t = float(page.input_value("#lambda input[type=number]"))
     assert 0.1 < t < 0.25  # the slider followed the mouse
     # previews arrive while dragging; the last one is for where the slider stopped

@@ -7,19 +7,13 @@ from __future__ import annotations
 import base64
 import io
 import json
-import os
 import re
-import shutil
-import tempfile
-import time
 
 import numpy as np
 import pytest
+from conftest import chromium_page, drag_slider, served, wait_for
 
-from app.chromium import FLAGS, free_port
 from model import DEFAULT_CHECKPOINT, DEFAULT_NEAREST, DEFAULT_STYLE_MAP
-
-CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
 SLIDERS = ("weight", "width", "slant", "contrast", "x-height", "serif")
 
 pytestmark = pytest.mark.slow  # the shipped model and map, and a browser
@@ -27,41 +21,12 @@ pytestmark = pytest.mark.slow  # the shipped model and map, and a browser
 
 @pytest.fixture(scope="module")
 def page():
-    if not os.path.exists(CHROMIUM):
-        pytest.fail(f"no Chromium at {CHROMIUM}: run scripts/install-system.sh (installs Debian's chromium)")
-    sync_api = pytest.importorskip("playwright.sync_api")
-    import torch
-
-    from app.__main__ import launch
-
-    threads = torch.get_num_threads()
-    demo, url = launch(DEFAULT_CHECKPOINT, DEFAULT_STYLE_MAP, port=free_port(), block=False, nearest=DEFAULT_NEAREST)
-    profile = tempfile.mkdtemp(prefix="dvf-chromium-")
-    pw = sync_api.sync_playwright().start()
-    try:
-        ctx = pw.chromium.launch_persistent_context(profile, executable_path=CHROMIUM, args=FLAGS, headless=True,
-                                                    viewport={"width": 1400, "height": 1000})
-        pg = ctx.new_page()
-        pg.set_default_timeout(90_000)
-        pg.goto(url)
-        pg.wait_for_selector("#style-map .scatterlayer .point")
+    with served(DEFAULT_CHECKPOINT, DEFAULT_STYLE_MAP, nearest=DEFAULT_NEAREST) as (_, url), chromium_page(url) as pg:
         yield pg
-        ctx.close()
-    finally:
-        pw.stop()
-        demo.close()
-        shutil.rmtree(profile, ignore_errors=True)
-        torch.set_num_threads(threads)
 
 
 def _wait(predicate, timeout=90.0, what="condition"):
-    end = time.time() + timeout
-    while time.time() < end:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.2)
-    raise AssertionError(f"timed out waiting for {what}")
+    return wait_for(predicate, timeout, what)
 
 
 def _moved(page) -> dict | None:
@@ -88,15 +53,7 @@ def _type(page, elem: str, value: float):
 
 def test_dragging_the_weight_slider_makes_the_preview_bolder(page):
     page.get_by_role("tab", name="Style sliders").click()
-    slider = page.locator("#style-weight input[type=range]")
-    slider.scroll_into_view_if_needed()
-    box = slider.bounding_box()
-    y = box["y"] + box["height"] / 2
-    page.mouse.move(box["x"] + box["width"] * 0.5, y)
-    page.mouse.down()
-    for f in (0.6, 0.7, 0.8, 0.9):
-        page.mouse.move(box["x"] + box["width"] * f, y, steps=3)
-    page.mouse.up()
+    drag_slider(page, "style-weight", (0.6, 0.7, 0.8, 0.9))
     asked = float(page.input_value("#style-weight input[type=number]"))
     assert asked > 1.0  # the slider followed the mouse
     _wait(lambda: (_moved(page) or {}).get("weight", 0) > 0.5, what="the preview of the bolder font")

@@ -10,8 +10,9 @@ import os
 import httpx
 import pytest
 
+from conftest import served
+
 from app import private
-from app.chromium import free_port
 
 gradio_client = pytest.importorskip("gradio_client")
 from gradio_client import Client, handle_file  # noqa: E402
@@ -23,17 +24,8 @@ TIMEOUT_S = 120
 
 @pytest.fixture(scope="module")
 def studio(tiny_checkpoint, tiny_nearest):
-    import torch
-
-    from app.__main__ import launch
-
-    threads = torch.get_num_threads()
-    demo, url = launch(*tiny_checkpoint, port=free_port(), block=False, nearest=tiny_nearest)
-    try:
+    with served(*tiny_checkpoint, nearest=tiny_nearest) as (demo, url):
         yield url, demo
-    finally:
-        demo.close()
-        torch.set_num_threads(threads)
 
 
 def _cache_url(url: str, demo, written: str) -> str:
