@@ -273,6 +273,14 @@ class Generate:
         choices = [(html.candidate_label(i, x, i == chosen), i) for i, x in enumerate(res.pool[char])]
         return gr.update(choices=choices, value=chosen)
 
+    @staticmethod
+    def grid_pick(state, evt: gr.EventData):
+        """A click on a glyph of the grid (its script sends ``trigger('click', {char})``): that
+        glyph becomes the switcher's, which opens the inspector."""
+        char = getattr(evt, "char", None)
+        res = session.current_result(state)
+        return gr.update(value=char) if res is not None and isinstance(char, str) and char in res.pool else gr.skip()
+
     def inspect(self, char, state) -> str:
         """The glyph inspector of the current font's ``char`` (``html.inspector``); every
         candidate's L1 at 64² to the synthesized image, one unit for all."""

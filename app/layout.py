@@ -63,6 +63,12 @@ LICENCE_CHOICES = [("only from fonts I may ship under the OFL (default)", "ofl")
 # the style sliders, in model.data.style_directions.SLIDERS' order, and what their ends do
 STYLE_SLIDERS = {"weight": "− lighter, + bolder", "width": "− narrower, + wider", "slant": "+ leans right",
                  "contrast": "+ thinner hairlines", "x-height": "+ taller lowercase", "serif": "+ serifs"}
+# a click on a glyph of the grid picks it (the switcher and the inspector follow): one listener
+# on the component, which outlives the grid's redraws
+GRID_CLICKS = """element.addEventListener('click', (e) => {
+  const cell = e.target.closest('.dvf-cell');
+  if (cell && cell.dataset.char) trigger('click', {char: cell.dataset.char});
+});"""
 # what a generating endpoint returns, in order
 OUTPUTS = ("state", "grid", "info", "status", "download", "files", "map", "tester", "a", "b")
 
@@ -255,7 +261,7 @@ def _current_font(c: dict, chars: str):
                                     "commands)", scale=4, elem_id="pick-cand")
         c["use"] = gr.Button("Use this candidate", scale=1, min_width=140, elem_id="pick-use")
     c["inspector"] = gr.HTML(html.NO_INSPECTOR, elem_id="inspector")
-    c["grid"] = gr.HTML(html.NO_FONT, elem_id="glyph-grid")
+    c["grid"] = gr.HTML(html.NO_FONT, elem_id="glyph-grid", js_on_load=GRID_CLICKS)
 
 
 # ---------------------------------------------------------------------------- the wiring
@@ -333,6 +339,7 @@ def _wire_views(c: dict, gen: Generate):
                     trigger_mode="always_last", show_progress="hidden",
                     api_name="svg_placement" if comp is c["svg_files"] else False)
     c["char"].change(gen.candidates, [c["char"], c["state"]], c["cand"], api_name="candidates")
+    c["grid"].click(gen.grid_pick, c["state"], c["char"], api_name=False, queue=False, show_progress="hidden")
     c["char"].change(gen.inspect, [c["char"], c["state"]], c["inspector"], api_name="inspect",
                      concurrency_id="preview", concurrency_limit=1, show_progress="hidden")
     c["use"].click(_named(gen.use_candidate, c), [c["char"], c["cand"], c["text"], c["state"]],

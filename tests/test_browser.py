@@ -203,3 +203,14 @@ def test_switch_a_glyph_to_another_candidate(page):
     _wait(lambda: cell.locator("svg").nth(1).inner_html() != before_svg, what="the new g on the page")
     source = {"model": "model", "nearest": "nearest", "traced": "trace"}[wanted.split(". ")[1].split()[0]]
     assert cell.get_attribute("data-source") == source
+
+
+def test_a_click_on_a_glyph_opens_the_inspector(page):
+    """After the refined font of the test before: a click on the grid's B picks it and the
+    inspector shows it large, with its candidates, the chosen one framed."""
+    page.locator('#glyph-grid .dvf-cell[data-char="B"]').click()
+    _wait(lambda: page.input_value("#pick-char input") == "B", what="B picked by its click")
+    panel = page.locator('#inspector .dvf-inspector[data-char="B"]')
+    _wait(lambda: panel.count() == 1, what="the inspector of B")
+    assert panel.locator(".dvf-inspect-big figure").count() == 3
+    assert panel.locator(".dvf-thumb").count() >= 2 and panel.locator(".dvf-thumb.dvf-chosen").count() == 1
