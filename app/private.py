@@ -45,7 +45,7 @@ def owner(request) -> str | None:
 
 
 class Ledger:
-    """Who owns which generated file and which upload; forgets entries older than ``max_age_s``."""
+    """Who owns which generated file and which upload (``_prune``: for how long)."""
 
     def __init__(self, work_dir: str, max_age_s: float = 3600.0):
         self.work = os.path.realpath(work_dir)
@@ -93,8 +93,11 @@ class Ledger:
         return rec is not None and rec[0] == who
 
     def _prune(self, now: float):
-        for d in (self._outputs, self._uploads):
-            for k in [k for k, (_, t) in d.items() if now - t > self.max_age_s]:
+        """Forget old entries: uploads after ``max_age_s`` (the session TTL), generated files
+        after twice that — Gradio deletes its copies within 1.5 TTL (``delete_cache``), so no
+        copy outlives its owner's entry."""
+        for d, age in ((self._outputs, 2 * self.max_age_s), (self._uploads, self.max_age_s)):
+            for k in [k for k, (_, t) in d.items() if now - t > age]:
                 del d[k]
 
 
