@@ -75,13 +75,13 @@ class Ledger:
 
     def may_fetch(self, path: str, who: str | None) -> bool:
         """Whether ``who`` may fetch the served file ``path``: never the app's own folder; a
-        copy of a generated file only by its owner; anything else as Gradio decides."""
+        copy of a generated file, or an upload, only by its owner; anything else as Gradio decides."""
         real = os.path.realpath(path)
         if real == self.work or real.startswith(self.work + os.sep):
             return False
         with self._lock:
-            rec = self._outputs.get(os.path.basename(os.path.dirname(real)))
-        return rec is None or rec[0] == who
+            recs = [self._outputs.get(os.path.basename(os.path.dirname(real))), self._uploads.get(real)]
+        return all(rec is None or rec[0] == who for rec in recs)
 
     def may_use(self, path: str, who: str | None) -> bool:
         """Whether ``who`` may give the file at ``path`` as an input: one it uploaded itself

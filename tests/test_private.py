@@ -87,4 +87,9 @@ def test_an_upload_is_an_input_only_for_the_client_that_uploaded_it(studio, deja
             if line.startswith("data:"):
                 data = line[5:].strip()
     assert "was not uploaded in this session" in data, data[:300]
+    # nor can it fetch the upload itself; its uploader can
+    link = f"{url}gradio_api/file={uploaded[0]}"
+    assert httpx.get(link, cookies=cookies, timeout=TIMEOUT_S).status_code == 403
+    mine = httpx.get(link, cookies={private.COOKIE: owner.cookies[private.COOKIE]}, timeout=TIMEOUT_S)
+    assert mine.status_code == 200 and mine.content == open(dejavu_serif, "rb").read()
     assert os.path.dirname(uploaded[0]) not in data  # the message names the file, not the server's folder
