@@ -273,25 +273,6 @@ class Generate:
         choices = [(html.candidate_label(i, x, i == chosen), i) for i, x in enumerate(res.pool[char])]
         return gr.update(choices=choices, value=chosen)
 
-    @staticmethod
-    def grid_pick(state, evt: gr.EventData):
-        """A click on a glyph of the grid (its script sends ``trigger('click', {char})``): that
-        glyph becomes the switcher's, which opens the inspector."""
-        char = getattr(evt, "char", None)
-        res = session.current_result(state)
-        return gr.update(value=char) if res is not None and isinstance(char, str) and char in res.pool else gr.skip()
-
-    def inspect(self, char, state) -> str:
-        """The glyph inspector of the current font's ``char`` (``html.inspector``); every
-        candidate's L1 at 64² to the synthesized image, one unit for all."""
-        res = session.current_result(state)
-        if res is None or not isinstance(char, str) or char not in res.pool:
-            return html.NO_INSPECTOR
-        cands = res.pool[char]
-        drawn = render_outlines([c.outline or [] for c in cands], 64) if cands else []
-        target = res.images64[res.chars.index(char)]
-        return html.inspector(res, char, [float(np.abs(d - target).mean()) for d in drawn])
-
     def use_candidate(self, char, index, text, state, request: gr.Request = None):
         """Switch one glyph of the current font to another candidate; the downloads follow."""
         try:
@@ -372,6 +353,28 @@ class Generate:
         except checks.Refused as e:
             return html.problem(str(e))
         return html.tester(session.current_result(state), text)
+
+
+# ---------------------------------------------------------------------------- the glyph inspector
+
+
+def grid_pick(state, evt: gr.EventData):
+    """A click on a glyph of the grid (its script sends ``trigger('click', {char})``): that
+    glyph becomes the switcher's, which opens the inspector."""
+    char = getattr(evt, "char", None)
+    res = session.current_result(state)
+    return gr.update(value=char) if res is not None and isinstance(char, str) and char in res.pool else gr.skip()
+
+def inspect(char, state) -> str:
+    """The glyph inspector of the current font's ``char`` (``html.inspector``); every
+    candidate's L1 at 64² to the synthesized image, one unit for all."""
+    res = session.current_result(state)
+    if res is None or not isinstance(char, str) or char not in res.pool:
+        return html.NO_INSPECTOR
+    cands = res.pool[char]
+    drawn = render_outlines([c.outline or [] for c in cands], 64) if cands else []
+    target = res.images64[res.chars.index(char)]
+    return html.inspector(res, char, [float(np.abs(d - target).mean()) for d in drawn])
 
 
 class StyleMap:
