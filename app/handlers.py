@@ -365,7 +365,7 @@ def grid_pick(state, evt: gr.EventData):
     res = session.current_result(state)
     return gr.update(value=char) if res is not None and isinstance(char, str) and char in res.pool else gr.skip()
 
-def inspect(char, state) -> str:
+def inspect_glyph(char, state) -> str:
     """The glyph inspector of the current font's ``char`` (``html.inspector``); every
     candidate's L1 at 64² to the synthesized image, one unit for all."""
     res = session.current_result(state)

@@ -51,7 +51,7 @@ from .css import CSS, THEME
 from .downloads import Downloads
 from .expiry import DEFAULT_TTL_S, Expiry
 from .fonts import FONT_TYPES, Fonts
-from .handlers import STYLE_REACH, STYLE_TEXT, TARGETS, Generate, StyleMap, grid_pick, inspect
+from .handlers import STYLE_REACH, STYLE_TEXT, TARGETS, Generate, StyleMap, grid_pick, inspect_glyph
 
 MAX_REFERENCES, RANDOM_TEMPERATURE = LIMITS.max_references, DEFAULTS.random_temperature
 
@@ -340,11 +340,11 @@ def _wire_views(c: dict, gen: Generate):
                     api_name="svg_placement" if comp is c["svg_files"] else False)
     c["char"].change(gen.candidates, [c["char"], c["state"]], c["cand"], api_name="candidates")
     c["grid"].click(grid_pick, c["state"], c["char"], api_name=False, queue=False, show_progress="hidden")
-    c["char"].change(inspect, [c["char"], c["state"]], c["inspector"], api_name="inspect",
+    c["char"].change(inspect_glyph, [c["char"], c["state"]], c["inspector"], api_name="inspect",
                      concurrency_id="preview", concurrency_limit=1, show_progress="hidden")
     c["use"].click(_named(gen.use_candidate, c), [c["char"], c["cand"], c["text"], c["state"]],
                    [c[k] for k in OUTPUTS] + [c["cand"]], api_name="use_candidate", concurrency_id="generate",
-                   concurrency_limit=1).then(inspect, [c["char"], c["state"]], c["inspector"], api_name=False,
+                   concurrency_limit=1).then(inspect_glyph, [c["char"], c["state"]], c["inspector"], api_name=False,
                                              show_progress="hidden")
     c["text"].change(gen.typeset, [c["text"], c["state"]], c["tester"], api_name="typeset",
                      trigger_mode="always_last", show_progress="hidden")

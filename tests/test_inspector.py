@@ -12,7 +12,7 @@ import pytest
 from app import html, session
 from app.downloads import Downloads
 from app.fonts import Fonts
-from app.handlers import Generate, inspect
+from app.handlers import Generate, inspect_glyph
 from model.outline.glyph import render_outlines
 
 
@@ -29,7 +29,7 @@ def made(tmp_path_factory):
 def test_the_inspector_shows_the_glyph_large_and_every_candidate(made):
     gen, state = made
     res = session.current_result(state)
-    page = inspect("g", state)
+    page = inspect_glyph("g", state)
     assert 'data-char="g"' in page and page.count("<figure") == 3 + len(res.pool["g"])
     figures = re.findall(r'<figure class="dvf-thumb( dvf-chosen)?" data-index="(\d+)"', page)
     assert [int(k) for _, k in figures] == list(range(len(res.pool["g"])))
@@ -38,7 +38,7 @@ def test_the_inspector_shows_the_glyph_large_and_every_candidate(made):
     drawn = render_outlines([c.outline or [] for c in res.pool["g"]], 64)
     truth = [float(np.abs(d - res.images64[res.chars.index("g")]).mean()) for d in drawn]
     assert shown == pytest.approx(truth, abs=1e-4)
-    assert inspect("not a glyph", state) == html.NO_INSPECTOR == inspect("g", session.initial())
+    assert inspect_glyph("not a glyph", state) == html.NO_INSPECTOR == inspect_glyph("g", session.initial())
 
 
 def test_a_switch_moves_the_inspector_s_mark(made):
@@ -47,5 +47,5 @@ def test_a_switch_moves_the_inspector_s_mark(made):
     other = next(k for k in range(len(res.pool["a"])) if k != res.choice["a"])
     out = gen.use_candidate("a", other, "Ab", state)
     assert "now uses candidate" in out["status"], out["status"]
-    page = inspect("a", state)
+    page = inspect_glyph("a", state)
     assert re.findall(r'dvf-thumb dvf-chosen" data-index="(\d+)"', page) == [str(other)]
