@@ -72,9 +72,8 @@ class Fonts:
         outlines = dict(zip(letters, lib.glyphs(i, letters)))
         if not all(outlines.values()):
             return ""
-        row = self.map.advance[i]
-        advances = {c: float(row[chars.index(c)]) if math.isfinite(float(row[chars.index(c)])) else 0.6
-                    for c in letters}
+        own = {c: float(self.map.advance[i][chars.index(c)]) for c in letters}
+        advances = {c: a if math.isfinite(a) else 0.6 for c, a in own.items()}
         svg = P.typeset(outlines, advances, HOVER_WORD, em=44).svg
         return "data:image/svg+xml;base64," + base64.b64encode(svg.encode()).decode()
 

@@ -191,7 +191,8 @@ class Generate:
         session's)."""
         def run():
             settings, naming = checks.settings(refine, seed, samples, text), _naming(family, licences)
-            z, amounts, short = self._styled_code(base, (weight, width, slant, contrast, x_height, serif), state)
+            z0, amounts, short = self._styled_code(base, (weight, width, slant, contrast, x_height, serif), state)
+            z = self.studio.styles.move(z0, amounts)
             said = ", ".join(f"{k} {v:+.1f}" for k, v in amounts.items()) or "as it is"
             d = Design(z, None, f"{short} Styled DVF", {"styled": short, "sliders": amounts})
             yield from self._generate(state, d, f"{short} ({said})", f"{short}, style sliders", settings, progress,
@@ -200,14 +201,14 @@ class Generate:
         yield from _guarded(run())
 
     def _styled_code(self, base, values, state) -> tuple:
-        """(the moved code, {slider: amount asked}, the base's short name)."""
+        """(the base's code, {slider: amount asked}, the base's short name)."""
         sd = self.studio.styles
         if sd is None:
             raise checks.Refused(f"the style sliders are unavailable: {self.studio.styles_problem}")
         amounts = checks.style_amounts(sd.names, values, STYLE_REACH)
         z0 = self.fonts.latent(base, state)
         short = base[len(GENERATED):] if base.startswith(GENERATED) else base
-        return sd.move(z0, amounts), amounts, short
+        return z0, amounts, short
 
     @staticmethod
     def next_seed(seed) -> int:
@@ -321,8 +322,8 @@ class Generate:
         traces, the word set in them (empty: ``STYLE_TEXT``); no refinement."""
         try:
             word = checks.limited(word, checks.MAX_WORD, "the preview word")
-            z, amounts, short = self._styled_code(base, (weight, width, slant, contrast, x_height, serif), state)
-            moved = self.studio.styles.moved(self.fonts.latent(base, state), amounts)
+            z0, amounts, short = self._styled_code(base, (weight, width, slant, contrast, x_height, serif), state)
+            z, moved = self.studio.styles.move(z0, amounts), self.studio.styles.moved(z0, amounts)
             text = "".join(c for c in word if c in self.studio.chars or c == " ").strip() or STYLE_TEXT
             chars = _word_chars(text, self.studio.chars)
             images, outlines = P.quick_glyphs(self.studio, z, chars)
