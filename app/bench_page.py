@@ -1,4 +1,4 @@
-"""python -m app.bench_page [--loads 3] [--checkpoint PATH] [--style-map PATH] [--nearest PATH]
+"""python -m app.bench_page [--loads 3] [--clicks 8] [--checkpoint PATH] [--style-map PATH] [--nearest PATH]
                           [--chromium /usr/bin/chromium] [--url URL]
 
 The weight of the studio's page and how long it takes to load, on this machine: starts
@@ -9,7 +9,10 @@ studio at --url), then
             asks for gzip (the Content-Encoding it got back);
   Chromium  --loads loads of the page in Debian's Chromium (headless, a fresh profile each):
             seconds to the DOM, to the style map's points (the page in use) and the bytes
-            the browser took over the network (the Performance API's transferSize).
+            the browser took over the network (the Performance API's transferSize);
+  clicks    --clicks clicks on points of the map that stand apart: milliseconds from the
+            click to the map marking that font (its ring drawn) and to the font list showing
+            its name (the server's answer).
 
 Prints the machine (cores, load average) beside the numbers: they mean little without it."""
 from __future__ import annotations
@@ -27,7 +30,7 @@ from playwright.sync_api import sync_playwright
 
 from model import DEFAULT_CHECKPOINT, DEFAULT_NEAREST, DEFAULT_STYLE_MAP
 
-from .chromium import FLAGS
+from .chromium import FLAGS, LONELY_POINTS
 from .soak import Server
 
 ROUTES = ("", "config", "gradio_api/info")
@@ -83,6 +86,63 @@ def browser_loads(url: str, chromium: str, loads: int) -> list:
     return out
 
 
+# Timed in the page itself (performance.now from the mouse's press), so Playwright's own round
+# trips under load do not count: the first change of the map's selection with its ring shown,
+# then the font list's input holding the name (checked every frame).
+_WATCH = """() => {
+  const gd = document.querySelector('#style-map .dvf-map-plot');
+  const ring = document.querySelector('#style-map .dvf-map-ring');
+  window.__dvfClick = null;
+  document.addEventListener('mousedown', () => { window.__dvfClick = {down: performance.now()}; }, true);
+  new MutationObserver(() => {
+    const c = window.__dvfClick;
+    if (c && c.marked == null && ring.style.display === 'block') c.marked = performance.now() - c.down;
+  }).observe(gd, {attributes: true, attributeFilter: ['data-selected']});
+}"""
+_LISTED = """(name) => new Promise((done) => {
+  const c = window.__dvfClick;
+  const look = () => {
+    if (document.querySelector('#selected-font input').value === name) {
+      c.listed = performance.now() - c.down;
+      done(c);
+    } else requestAnimationFrame(look);
+  };
+  look();
+})"""
+
+
+def clicks(url: str, chromium: str, n: int) -> list:
+    """``n`` clicks on lonely map points → [{marked, listed}] in ms from the mouse's press."""
+    out = []
+    with sync_playwright() as pw:
+        profile = tempfile.mkdtemp(prefix="dvf-bench-")
+        try:
+            ctx = pw.chromium.launch_persistent_context(profile, executable_path=chromium, args=FLAGS,
+                                                        headless=True, viewport={"width": 1400, "height": 1000})
+            page = ctx.new_page()
+            page.set_default_timeout(300_000)
+            page.goto(url, wait_until="domcontentloaded")
+            page.wait_for_selector(READY)
+            page.evaluate(_WATCH)
+            for p in page.evaluate(LONELY_POINTS, {"n": n, "gap": 6}):
+                page.mouse.move(p["x"], p["y"])
+                page.mouse.click(p["x"], p["y"])
+                got = page.evaluate(_LISTED, p["name"])
+                if got.get("marked") is None or page.get_attribute("#style-map .dvf-map-plot",
+                                                                   "data-selected") != str(p["index"]):
+                    raise RuntimeError(f"the click on {p['name']} did not mark it on the map")
+                out.append({"marked": got["marked"], "listed": got["listed"]})
+            ctx.close()
+        finally:
+            shutil.rmtree(profile, ignore_errors=True)
+    return out
+
+
+def _median(values) -> float:
+    v = sorted(values)
+    return v[len(v) // 2]
+
+
 def machine() -> str:
     model = ""
     try:
@@ -100,6 +160,7 @@ def main(argv=None):
     p.add_argument("--checkpoint", default=DEFAULT_CHECKPOINT)
     p.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
     p.add_argument("--nearest", default=DEFAULT_NEAREST)
+    p.add_argument("--clicks", type=int, default=8)
     p.add_argument("--chromium", default="/usr/bin/chromium")
     p.add_argument("--url", default=None, help="measure a studio already running there instead of starting one")
     a = p.parse_args(argv)
@@ -125,6 +186,12 @@ def main(argv=None):
         if loads:
             ready = sorted(r["ready_s"] for r in loads)
             print(f"map drawn, median of {len(loads)}: {ready[len(ready) // 2]:.2f} s")
+        picked = clicks(url, a.chromium, a.clicks) if a.clicks > 0 else []
+        if picked:
+            print(f"map click → the font marked: median {_median(r['marked'] for r in picked):.0f} ms "
+                  f"(max {max(r['marked'] for r in picked):.0f}); → the font list shows it: median "
+                  f"{_median(r['listed'] for r in picked):.0f} ms (max {max(r['listed'] for r in picked):.0f}) "
+                  f"over {len(picked)} clicks")
         print(f"machine after: {machine()}")
     finally:
         if server is not None:

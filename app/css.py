@@ -39,6 +39,12 @@ CSS = """
 .dvf-thumbs { display: flex; flex-wrap: wrap; gap: 6px; }
 .dvf-thumb svg { width: 64px; height: 64px; border: 1px solid #eef0f4; border-radius: 4px; background: white; }
 .dvf-thumb.dvf-chosen svg { border: 2px solid #2f6fde; }
+.dvf-thumb, .dvf-kept { cursor: pointer; }
+.dvf-thumb.dvf-picked svg { outline: 2px dashed #f08c00; }
+.dvf-kept { margin: 0; padding: 4px 6px; border: 1px solid #e3e6ec; border-radius: 6px; background: white;
+  text-align: center; font-size: 11px; color: #3b4252; }
+.dvf-kept svg { width: 40px; height: 40px; }
+.dvf-kept.dvf-chosen { border: 2px solid #2f6fde; }
 """
 
 THEME = gr.themes.Soft()  # its fonts ship with Gradio: nothing is fetched from the web

@@ -28,6 +28,7 @@ from model.synthesis.studio import Design, options
 from . import checks, html, private, session
 from .downloads import Downloads
 from .fonts import GENERATED, Fonts
+from .lane import Busy, Lane, queued_words
 
 TARGETS = ["selection only", "interpolation A", "interpolation B"]  # what a click on the map sets
 STRIP_STEPS = 7
@@ -39,14 +40,18 @@ NAVIGATION_KEYS = {"ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight", "Enter", "
                    "PageUp", "PageDown", "Shift", "Control", "Alt", "Meta"}
 
 
-def _guarded(gen, uploads=()):
-    """Run a generating callback; a refusal becomes a warning and a status line."""
+def _guarded(gen, uploads=(), lane=None, state=None):
+    """Run a generating callback; a refusal becomes a warning and a status line. ``lane``: the
+    session's place in the generation line (``app.lane``) is given up however it ends."""
     try:
         yield from gen
     except Exception as e:  # noqa: BLE001 — the server stays up whatever an input does
         msg = checks.without_folders(checks.message(e), uploads)
         gr.Warning(msg)
         yield {"status": html.not_done(msg)}
+    finally:
+        if lane is not None and state:
+            lane.finish(state["id"])
 
 
 def _naming(family, licences) -> tuple:
@@ -64,19 +69,31 @@ def _word_chars(word: str, chars: str) -> str:
     return "".join(seen) or LETTERS
 
 
+def _own_inputs(ledger, paths, who):
+    """Refuse an input file this client did not upload itself (``app.private``)."""
+    for p in paths:
+        if p and not ledger.may_use(p, who):
+            raise checks.Refused(f"{os.path.basename(str(p))} was not uploaded in this session: upload the file again")
+
+
 class Generate:
     """The callbacks that make fonts, switch their glyphs and preview interpolations."""
 
-    def __init__(self, studio, fonts: Fonts, downloads: Downloads, ledger: private.Ledger | None = None):
+    def __init__(self, studio, fonts: Fonts, downloads: Downloads, ledger: private.Ledger | None = None,
+                 lane: Lane | None = None):
         self.studio, self.fonts, self.downloads = studio, fonts, downloads
         self.ledger = ledger or private.Ledger(downloads.work, downloads.max_age_s)
+        self.lane = lane or Lane()
 
-    def _own_inputs(self, paths, who):
-        """Refuse an input file this client did not upload itself (``app.private``)."""
-        for p in paths:
-            if p and not self.ledger.may_use(p, who):
-                raise checks.Refused(f"{os.path.basename(str(p))} was not uploaded in this session: upload the "
-                                     "file again")
+    def admit(self, state):
+        """A generating button's click, first: one font at a time per session (``app.lane``)."""
+        if not state:
+            return html.not_done("the page lost its session: reload it")
+        try:
+            ahead, estimate = self.lane.admit(state["id"])
+        except Busy as e:
+            raise gr.Error(str(e)[0].upper() + str(e)[1:] + ".") from None
+        return queued_words(ahead, estimate)
 
     # ------------------------------------------------------------------ endpoints that make a font
     # settings = (refine, seed, samples, text), the last the type tester's
@@ -91,7 +108,7 @@ class Generate:
         def run():
             settings, naming = checks.settings(refine, seed, samples, text), _naming(family, licences)
             keep = not checks.flag(regenerate, REGENERATE)
-            self._own_inputs(paths, who)
+            _own_inputs(self.ledger, paths, who)
             checks.svg_files(paths)
             d = self.studio.design("few-shot", svg=paths, chars=checks.letters_per_file(chars, len(paths)),
                                    svg_scale=scale, svg_shift=shift)
@@ -99,7 +116,7 @@ class Generate:
             yield from self._generate(state, d, "Few-shot (SVG)", f"{len(paths)} SVG file(s)", settings, progress,
                                       keep_references=keep, naming=naming, who=who)
 
-        yield from _guarded(run(), paths)
+        yield from _guarded(run(), paths, self.lane, state)
 
     def svg_placement(self, files, chars, scale=1.0, shift=0.0, request: gr.Request = None):
         """The SVG files as the model will read them, on the canvas with the guides, and the
@@ -108,7 +125,7 @@ class Generate:
         if not paths:
             return html.NO_PLACEMENT
         try:
-            self._own_inputs(paths, private.owner(request))
+            _own_inputs(self.ledger, paths, private.owner(request))
             checks.svg_files(paths)
             refs = self.studio.references_from_svg(paths, checks.letters_per_file(chars, len(paths)), scale, shift)
         except Exception as e:  # noqa: BLE001 — a file that cannot be read is said, not raised
@@ -124,11 +141,11 @@ class Generate:
             settings, naming = checks.settings(refine, seed, samples, text), _naming(family, licences)
             keep = not checks.flag(regenerate, REGENERATE)
             checks.font_file(path)
-            self._own_inputs([path], who)
+            _own_inputs(self.ledger, [path], who)
             yield from self._from_font(path, os.path.basename(path), chars, settings, state, progress, keep, naming,
                                        who)
 
-        yield from _guarded(run(), [path])
+        yield from _guarded(run(), [path], self.lane, state)
 
     def fewshot_example(self, example, chars, refine, seed, samples, text, regenerate=False, family=None,
                         licences=None, state=None, request: gr.Request = None, progress=gr.Progress()):
@@ -140,7 +157,7 @@ class Generate:
             yield from self._from_font(self.fonts.examples[example], example, chars, settings, state, progress,
                                        keep, naming, private.owner(request))
 
-        yield from _guarded(run())
+        yield from _guarded(run(), (), self.lane, state)
 
     def _from_font(self, path, label, ticked, settings, state, progress, keep_references=True, naming=(None, None),
                    who=None):
@@ -159,7 +176,7 @@ class Generate:
             yield from self._generate(state, d, f"{short} (re-drawn)", "its code on the style map", settings,
                                       progress, naming=naming, who=private.owner(request))
 
-        yield from _guarded(run())
+        yield from _guarded(run(), (), self.lane, state)
 
     def interpolate(self, a, b, t, refine, seed, samples, text, family=None, licences=None, state=None,
                     request: gr.Request = None, progress=gr.Progress()):
@@ -170,7 +187,7 @@ class Generate:
             yield from self._generate(state, d, f"Interpolation λ={t_:.2f}", f"{a} → {b}", settings, progress,
                                       naming=naming, who=private.owner(request))
 
-        yield from _guarded(run())
+        yield from _guarded(run(), (), self.lane, state)
 
     def random_font(self, seed, temperature, refine, samples, text, family=None, licences=None, state=None,
                     request: gr.Request = None, progress=gr.Progress()):
@@ -183,7 +200,7 @@ class Generate:
             yield from self._generate(state, d, f"Random seed {s} T={temp:g}", "the latent prior", settings,
                                       progress, naming=naming, who=private.owner(request))
 
-        yield from _guarded(run())
+        yield from _guarded(run(), (), self.lane, state)
 
     def styled(self, base, weight, width, slant, contrast, x_height, serif, refine, seed, samples, text,
                family=None, licences=None, state=None, request: gr.Request = None, progress=gr.Progress()):
@@ -191,31 +208,14 @@ class Generate:
         session's)."""
         def run():
             settings, naming = checks.settings(refine, seed, samples, text), _naming(family, licences)
-            z0, amounts, short = self._styled_code(base, (weight, width, slant, contrast, x_height, serif), state)
+            z0, amounts, short = _styled_code(self.studio, self.fonts, base, (weight, width, slant, contrast, x_height, serif), state)
             z = self.studio.styles.move(z0, amounts)
             said = ", ".join(f"{k} {v:+.1f}" for k, v in amounts.items()) or "as it is"
             d = Design(z, None, f"{short} Styled DVF", {"styled": short, "sliders": amounts})
             yield from self._generate(state, d, f"{short} ({said})", f"{short}, style sliders", settings, progress,
                                       naming=naming, who=private.owner(request))
 
-        yield from _guarded(run())
-
-    def _styled_code(self, base, values, state) -> tuple:
-        """(the base's code, {slider: amount asked}, the base's short name)."""
-        sd = self.studio.styles
-        if sd is None:
-            raise checks.Refused(f"the style sliders are unavailable: {self.studio.styles_problem}")
-        amounts = checks.style_amounts(sd.names, values, STYLE_REACH)
-        z0 = self.fonts.latent(base, state)
-        short = base[len(GENERATED):] if base.startswith(GENERATED) else base
-        return z0, amounts, short
-
-    @staticmethod
-    def next_seed(seed) -> int:
-        try:
-            return min(checks.seed(seed) + 1, checks.MAX_SEED)
-        except checks.Refused:
-            return 0
+        yield from _guarded(run(), (), self.lane, state)
 
     def _generate(self, state, d: Design, name, source, settings, progress, keep_references=True,
                   naming=(None, None), who=None):
@@ -230,6 +230,7 @@ class Generate:
         extra = d.extra
         state, name = session.numbered(state, name)
         t0 = time.perf_counter()
+        self.lane.begin(state["id"])
         progress(0.05, desc="drawing glyphs")
         stages = self.studio.font_stages(d, options(samples=samples, seed=seed, keep_references=keep_references,
                                                     licences=policy),
@@ -245,6 +246,8 @@ class Generate:
         progress(0.98, desc="writing the font and the zip")
         files = self.downloads.write(self.studio, res, name, extra, state["id"], session.current(state)["family"])
         self.ledger.made(files, who)
+        if refine:  # the line's estimate is of whole refined fonts
+            self.lane.finish(state["id"], time.perf_counter() - t0)
         done = "refined" if refine else "raw, unrefined"
         yield self._shown(state, text, files=files,
                           status=f"Generated **{name}** ({done}) in {time.perf_counter() - t0:.1f} s. "
@@ -257,7 +260,8 @@ class Generate:
         out = {"state": state, "grid": html.grid(res, refining),
                "info": html.info(cur["name"], cur["source"], res, cur["family"]),
                "status": status, "map": session.map_value(state), "tester": html.tester(res, text),
-               "a": gr.update(choices=self.fonts.choices(state)), "b": gr.update(choices=self.fonts.choices(state))}
+               "a": gr.update(choices=self.fonts.choices(state)), "b": gr.update(choices=self.fonts.choices(state)),
+               "history": html.history(session.kept(state), cur["name"])}
         if files is not None:
             out["download"] = gr.update(value=files[0], visible=True)
             out["files"] = files
@@ -271,7 +275,8 @@ class Generate:
         if res is None or not char or char not in res.pool:
             return gr.update(choices=[], value=None)
         chosen = res.choice.get(char)
-        choices = [(html.candidate_label(i, x, i == chosen), i) for i, x in enumerate(res.pool[char])]
+        choices = [(html.candidate_label(i, x, i == chosen, l1), i)
+                   for i, (x, l1) in enumerate(zip(res.pool[char], candidate_l1s(res, char)))]
         return gr.update(choices=choices, value=chosen)
 
     def use_candidate(self, char, index, text, state, request: gr.Request = None):
@@ -297,7 +302,33 @@ class Generate:
         out["cand"] = self.candidates(char, state)
         return out
 
-    # ------------------------------------------------------------------ cheap views
+    # ------------------------------------------------------------------ the session's history
+
+    def history_pick(self, text, state, evt: gr.EventData, request: gr.Request = None):
+        """A click on a font of the history strip (its script sends ``{name}``): that font back on
+        screen, its grid, tester, info and downloads as they were (its switched glyphs too)."""
+        name = getattr(evt, "name", None)
+        try:
+            text = checks.limited(text, checks.MAX_TEXT, "the type tester text")
+            state = session.restore(state, name)
+        except KeyError:
+            return {"status": html.not_done(f"this session keeps no font named {checks.quoted(name)} (it keeps the "
+                                            f"last {session.MAX_KEPT})")}
+        except Exception as e:  # noqa: BLE001
+            return {"status": html.not_done(checks.message(e))}
+        cur = session.current(state)
+        files = self.downloads.write(self.studio, cur["result"], cur["name"], cur["extra"], state["id"],
+                                     cur["family"])
+        self.ledger.made(files, private.owner(request))
+        return self._shown(state, text, files=files, status=f"**{cur['name']}** is on screen again.")
+
+
+class Views:
+    """The cheap views: the λ slider's live preview and strip, the style sliders' preview. No
+    refinement, nothing written: they run on their own lane beside the generations."""
+
+    def __init__(self, studio, fonts: Fonts):
+        self.studio, self.fonts = studio, fonts
 
     def interp_preview(self, a, b, t, word, state, licences=DEFAULTS.licences) -> str:
         """The λ slider's live view: the glyphs the font will have where the two fonts'
@@ -322,7 +353,7 @@ class Generate:
         traces, the word set in them (empty: ``STYLE_TEXT``); no refinement."""
         try:
             word = checks.limited(word, checks.MAX_WORD, "the preview word")
-            z0, amounts, short = self._styled_code(base, (weight, width, slant, contrast, x_height, serif), state)
+            z0, amounts, short = _styled_code(self.studio, self.fonts, base, (weight, width, slant, contrast, x_height, serif), state)
             z, moved = self.studio.styles.move(z0, amounts), self.studio.styles.moved(z0, amounts)
             text = "".join(c for c in word if c in self.studio.chars or c == " ").strip() or STYLE_TEXT
             chars = _word_chars(text, self.studio.chars)
@@ -347,13 +378,33 @@ class Generate:
         except Exception as e:  # noqa: BLE001
             return html.problem(checks.message(e))
 
-    @staticmethod
-    def typeset(text, state) -> str:
-        try:
-            text = checks.limited(text, checks.MAX_TEXT, "the type tester text")
-        except checks.Refused as e:
-            return html.problem(str(e))
-        return html.tester(session.current_result(state), text)
+
+def _styled_code(studio, fonts: Fonts, base, values, state) -> tuple:
+    """(the base's code, {slider: amount asked}, the base's short name)."""
+    sd = studio.styles
+    if sd is None:
+        raise checks.Refused(f"the style sliders are unavailable: {studio.styles_problem}")
+    amounts = checks.style_amounts(sd.names, values, STYLE_REACH)
+    z0 = fonts.latent(base, state)
+    short = base[len(GENERATED):] if base.startswith(GENERATED) else base
+    return z0, amounts, short
+
+
+def next_seed(seed) -> int:
+    """The Random tab's "Another": the next seed."""
+    try:
+        return min(checks.seed(seed) + 1, checks.MAX_SEED)
+    except checks.Refused:
+        return 0
+
+
+def typeset(text, state) -> str:
+    """The type tester: ``text`` set in the session's current font."""
+    try:
+        text = checks.limited(text, checks.MAX_TEXT, "the type tester text")
+    except checks.Refused as e:
+        return html.problem(str(e))
+    return html.tester(session.current_result(state), text)
 
 
 # ---------------------------------------------------------------------------- the glyph inspector
@@ -366,16 +417,32 @@ def grid_pick(state, evt: gr.EventData):
     res = session.current_result(state)
     return gr.update(value=char) if res is not None and isinstance(char, str) and char in res.pool else gr.skip()
 
+def candidate_l1s(res, char: str) -> list:
+    """Every candidate of ``char``'s pool: its L1 at 64² to the synthesized image, one unit for
+    all (the pool's own scores are at the stage each reached: 64² or 256²)."""
+    cands = res.pool.get(char, [])
+    drawn = render_outlines([c.outline or [] for c in cands], 64) if cands else []
+    target = res.images64[res.chars.index(char)]
+    return [float(np.abs(d - target).mean()) for d in drawn]
+
+
 def inspect_glyph(char, state) -> str:
-    """The glyph inspector of the current font's ``char`` (``html.inspector``); every
-    candidate's L1 at 64² to the synthesized image, one unit for all."""
+    """The glyph inspector of the current font's ``char`` (``html.inspector``)."""
     res = session.current_result(state)
     if res is None or not isinstance(char, str) or char not in res.pool:
         return html.NO_INSPECTOR
-    cands = res.pool[char]
-    drawn = render_outlines([c.outline or [] for c in cands], 64) if cands else []
-    target = res.images64[res.chars.index(char)]
-    return html.inspector(res, char, [float(np.abs(d - target).mean()) for d in drawn])
+    return html.inspector(res, char, candidate_l1s(res, char))
+
+
+def thumb_pick(char, state, evt: gr.EventData):
+    """A click on a candidate's thumbnail in the inspector (``{index}``): it becomes the
+    switcher's choice, for "Use this candidate"."""
+    res = session.current_result(state)
+    index = getattr(evt, "index", None)
+    if res is None or not isinstance(char, str) or char not in res.pool or not isinstance(index, int) or \
+            isinstance(index, bool) or not 0 <= index < len(res.pool[char]):
+        return gr.skip()
+    return gr.update(value=index)
 
 
 class StyleMap:

@@ -188,15 +188,29 @@ def inspector(res, char: str, l1s: list) -> str:
             f'points filled, handles hollow</figcaption></figure>'
             f'<figure>{P.command_svg(res.final.get(char) or [], 240)}<figcaption>final</figcaption></figure></div>'
             f'<div class="dvf-inspect-head">Candidates for <b>{shown}</b> (number · source · L1 at 64² to the '
-            f'synthesized image; the chosen one framed)</div><div class="dvf-thumbs">{"".join(thumbs)}</div></div>')
+            f'synthesized image; the chosen one framed; click one to pick it)</div><div class="dvf-thumbs">{"".join(thumbs)}</div></div>')
 
 
-def candidate_label(i: int, cand, chosen: bool) -> str:
-    """One entry of a glyph's candidate list: number, source, L1 at its stage, commands."""
-    if cand.stage == "fine":
-        l1 = f"L1 {cand.l1:.4f}"
-    elif cand.stage == "coarse":
-        l1 = f"L1 at 64² {cand.l1:.4f}"
-    else:
-        l1 = "unrefined"
-    return f"{i + 1}. {cand.label()} · {l1} · {cand.commands} commands{' · chosen' if chosen else ''}"
+def candidate_label(i: int, cand, chosen: bool, l1: float) -> str:
+    """One entry of a glyph's candidate list: number, source, ``l1`` (the inspector's one unit
+    for all: L1 at 64² to the synthesized image), commands."""
+    return f"{i + 1}. {cand.label()} · L1 {l1:.4f} · {cand.commands} commands{' · chosen' if chosen else ''}"
+
+
+NO_HISTORY = '<div class="dvf-note">The fonts you make in this session are kept here to go back to.</div>'
+
+
+def history(kept: list, current: str | None) -> str:
+    """The session's fonts, newest first (``session.kept``): each its name and its A a g, the one
+    on screen framed; a click puts a font back on screen."""
+    if not kept:
+        return NO_HISTORY
+    cards = []
+    for k in kept:
+        res, name = k["result"], k["name"]
+        letters = "".join(P.glyph_svg(res.final.get(c) or [], 40, guides=False) for c in "Aag" if c in res.chars)
+        mark = " dvf-chosen" if name == current else ""
+        cards.append(f'<figure class="dvf-kept{mark}" data-name="{html.escape(name)}" title="show {html.escape(name)}'
+                     f' again">{letters}<figcaption>{html.escape(name)}</figcaption></figure>')
+    return (f'<div class="dvf-inspect-head">This session\'s fonts (newest first; click one to show it again)</div>'
+            f'<div class="dvf-thumbs">{"".join(cards)}</div>')

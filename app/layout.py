@@ -51,7 +51,8 @@ from .css import CSS, THEME
 from .downloads import Downloads
 from .expiry import DEFAULT_TTL_S, Expiry
 from .fonts import FONT_TYPES, Fonts
-from .handlers import STYLE_REACH, STYLE_TEXT, TARGETS, Generate, StyleMap, grid_pick, inspect_glyph
+from .handlers import (STYLE_REACH, STYLE_TEXT, TARGETS, Generate, StyleMap, Views, grid_pick, inspect_glyph, next_seed,
+                       thumb_pick, typeset)
 
 MAX_REFERENCES, RANDOM_TEMPERATURE = LIMITS.max_references, DEFAULTS.random_temperature
 
@@ -70,7 +71,18 @@ GRID_CLICKS = """element.addEventListener('click', (e) => {
   if (cell && cell.dataset.char) trigger('click', {char: cell.dataset.char});
 });"""
 # what a generating endpoint returns, in order
-OUTPUTS = ("state", "grid", "info", "status", "download", "files", "map", "tester", "a", "b")
+OUTPUTS = ("state", "grid", "info", "status", "download", "files", "map", "tester", "a", "b", "history")
+THUMB_CLICKS = """element.addEventListener('click', (e) => {
+  const fig = e.target.closest('.dvf-thumb');
+  if (!fig || fig.dataset.index == null) return;
+  element.querySelectorAll('.dvf-thumb.dvf-picked').forEach((f) => f.classList.remove('dvf-picked'));
+  fig.classList.add('dvf-picked');
+  trigger('click', {index: Number(fig.dataset.index)});
+});"""
+HISTORY_CLICKS = """element.addEventListener('click', (e) => {
+  const fig = e.target.closest('.dvf-kept');
+  if (fig && fig.dataset.name) trigger('click', {name: fig.dataset.name});
+});"""
 
 
 def build(studio, work_dir: str | None = None, session_ttl: float = DEFAULT_TTL_S) -> tuple[gr.Blocks, dict]:
@@ -93,13 +105,13 @@ def build(studio, work_dir: str | None = None, session_ttl: float = DEFAULT_TTL_
             _style_tab(c, fonts)
             _random_tab(c)
         _current_font(c, studio.chars)
-        gen = Generate(studio, fonts, downloads, ledger)
+        gen, views = Generate(studio, fonts, downloads, ledger), Views(studio, fonts)
         _wire_generation(c, gen)
-        _wire_views(c, gen)
+        _wire_views(c, gen, views)
         _wire_map(c, StyleMap(fonts), fonts.map is not None)
         preview_in = [c["a"], c["b"], c["t"], c["word"], c["state"], c["licences"]]
-        demo.load(gen.interp_preview, preview_in, c["live"], api_name=False)
-        demo.load(gen.interp_strip, [c["a"], c["b"], c["word"], c["state"], c["licences"]], c["strip"], api_name=False)
+        demo.load(views.interp_preview, preview_in, c["live"], api_name=False)
+        demo.load(views.interp_strip, [c["a"], c["b"], c["word"], c["state"], c["licences"]], c["strip"], api_name=False)
     demo.queue(default_concurrency_limit=1, max_size=64)
     demo.dvf = {"downloads": downloads, "expiry": expiry, "ledger": ledger}  # for the tests to look into
     return demo, {"css": CSS, "allowed_paths": [stylemap.PLOTLY_JS, downloads.work], "theme": THEME,
@@ -236,7 +248,7 @@ def _random_tab(c: dict):
         c["r_seed"] = inputs.Number(1, minimum=0, maximum=MAX_SEED, step=1, label="Seed", elem_id="random-seed")
         c["r_temp"] = inputs.Slider(0.1, 2.0, value=RANDOM_TEMPERATURE, step=0.05,
                                     label="Temperature (latent scale; 1 = N(0, I))")
-        c["r_go"] = gr.Button("Generate", variant="primary")
+        c["r_go"] = gr.Button("Generate", variant="primary", elem_id="random-go")
         c["r_next"] = gr.Button("Another", elem_id="another")
 
 
@@ -260,7 +272,8 @@ def _current_font(c: dict, chars: str):
         c["cand"] = inputs.Dropdown([], value=None, label="its candidates (source, L1 to the synthesized image, "
                                     "commands)", scale=4, elem_id="pick-cand")
         c["use"] = gr.Button("Use this candidate", scale=1, min_width=140, elem_id="pick-use")
-    c["inspector"] = gr.HTML(html.NO_INSPECTOR, elem_id="inspector")
+    c["inspector"] = gr.HTML(html.NO_INSPECTOR, elem_id="inspector", js_on_load=THUMB_CLICKS)
+    c["history"] = gr.HTML(html.NO_HISTORY, elem_id="history", js_on_load=HISTORY_CLICKS)
     c["grid"] = gr.HTML(html.NO_FONT, elem_id="glyph-grid", js_on_load=GRID_CLICKS)
 
 
@@ -293,43 +306,54 @@ def _wire_generation(c: dict, gen: Generate):
     # the progress shows on the font being made, not over the map and the font fields
     heavy = dict(outputs=outs, concurrency_id="generate", concurrency_limit=1,
                  show_progress_on=[c["grid"], c["info"]])
+
+    def admitted(listener):
+        """A click, answered at once with the session's place in the line (``app.lane``: one
+        font at a time per session), then the generation if it was let in."""
+        return listener(gen.admit, c["state"], c["status"], api_name=False, concurrency_id="admit",
+                        concurrency_limit=None, show_progress="hidden")  # queued: its refusal is a toast
+
     few = settings[:4] + [c["regen"]] + naming  # few-shot also asks whether to keep the references
     placed = [c["svg_scale"], c["svg_shift"]]  # the placement the person confirmed in the preview
-    c["svg_go"].click(_named(gen.fewshot_svg, c), [c["svg_files"], c["svg_chars"]] + few[:5] + placed + naming,
-                      api_name="fewshot_svg", **heavy)
-    c["font_go"].click(_named(gen.fewshot_font, c), [c["font_file"], c["font_chars"]] + few,
-                       api_name="fewshot_font", **heavy)
-    c["example_go"].click(_named(gen.fewshot_example, c), [c["example"], c["example_chars"]] + few,
-                          api_name="fewshot_example", **heavy)
-    c["recon"].click(_named(gen.reconstruct, c), [c["selected"]] + settings, api_name="reconstruct", **heavy)
+    admitted(c["svg_go"].click).success(_named(gen.fewshot_svg, c), [c["svg_files"], c["svg_chars"]] + few[:5] + placed
+                                        + naming, api_name="fewshot_svg", **heavy)
+    admitted(c["font_go"].click).success(_named(gen.fewshot_font, c), [c["font_file"], c["font_chars"]] + few,
+                                         api_name="fewshot_font", **heavy)
+    admitted(c["example_go"].click).success(_named(gen.fewshot_example, c), [c["example"], c["example_chars"]] + few,
+                                            api_name="fewshot_example", **heavy)
+    admitted(c["recon"].click).success(_named(gen.reconstruct, c), [c["selected"]] + settings, api_name="reconstruct",
+                                       **heavy)
     interp_in = [c["a"], c["b"], c["t"]] + settings
-    c["interp_go"].click(_named(gen.interpolate, c), interp_in, api_name="interpolate", **heavy)
+    admitted(c["interp_go"].click).success(_named(gen.interpolate, c), interp_in, api_name="interpolate", **heavy)
+    # a release refines at the last λ let go of (always_last: one waits behind the running one)
     c["t"].release(_named(gen.interpolate, c), interp_in, api_name=False, trigger_mode="always_last", **heavy)
     style_in = [c["style_base"]] + _style_values(c) + settings
-    c["style_go"].click(_named(gen.styled, c), style_in, api_name="styled", **heavy)
+    admitted(c["style_go"].click).success(_named(gen.styled, c), style_in, api_name="styled", **heavy)
     random_in = [c["r_seed"], c["r_temp"], c["refine"], c["samples"], c["text"]] + naming
-    c["r_go"].click(_named(gen.random_font, c), random_in, api_name="random_font", **heavy)
-    c["r_next"].click(gen.next_seed, c["r_seed"], c["r_seed"], api_name=False, queue=False).then(
+    admitted(c["r_go"].click).success(_named(gen.random_font, c), random_in, api_name="random_font", **heavy)
+    admitted(c["r_next"].click(next_seed, c["r_seed"], c["r_seed"], api_name=False, queue=False).then).success(
         _named(gen.random_font, c), random_in, api_name=False, **heavy)
+    c["history"].click(_named(gen.history_pick, c), [c["text"], c["state"]], outs, api_name=False,
+                       concurrency_id="history", concurrency_limit=1, show_progress="hidden")
 
 
 def _style_values(c: dict) -> list:
     return [c[f"style_{name}"] for name in STYLE_SLIDERS]
 
 
-def _wire_views(c: dict, gen: Generate):
+def _wire_views(c: dict, gen: Generate, views: Views):
     live = dict(outputs=c["live"], concurrency_id="preview", concurrency_limit=1, show_progress="hidden",
                 trigger_mode="always_last")
     preview_in = [c["a"], c["b"], c["t"], c["word"], c["state"], c["licences"]]
     strip_in = [c["a"], c["b"], c["word"], c["state"], c["licences"]]
-    c["t"].change(gen.interp_preview, preview_in, api_name="interp_preview", **live)
+    c["t"].change(views.interp_preview, preview_in, api_name="interp_preview", **live)
     for comp in (c["a"], c["b"], c["word"], c["licences"]):
-        comp.change(gen.interp_preview, preview_in, api_name=False, **live)
-        comp.change(gen.interp_strip, strip_in, c["strip"], api_name="interp_strip" if comp is c["a"] else False,
+        comp.change(views.interp_preview, preview_in, api_name=False, **live)
+        comp.change(views.interp_strip, strip_in, c["strip"], api_name="interp_strip" if comp is c["a"] else False,
                     concurrency_id="preview", concurrency_limit=1, trigger_mode="always_last")
     style_in = [c["style_base"], c["style_word"]] + _style_values(c) + [c["state"]]
     for comp in [c["style_base"], c["style_word"]] + _style_values(c):
-        comp.change(gen.style_preview, style_in, c["style_live"], api_name="style_preview" if comp is c["style_base"]
+        comp.change(views.style_preview, style_in, c["style_live"], api_name="style_preview" if comp is c["style_base"]
                     else False, concurrency_id="preview", concurrency_limit=1, trigger_mode="always_last",
                     show_progress="hidden")
     c["style_reset"].click(lambda: [0.0] * len(STYLE_SLIDERS), None, _style_values(c), api_name=False, queue=False)
@@ -340,13 +364,15 @@ def _wire_views(c: dict, gen: Generate):
                     api_name="svg_placement" if comp is c["svg_files"] else False)
     c["char"].change(gen.candidates, [c["char"], c["state"]], c["cand"], api_name="candidates")
     c["grid"].click(grid_pick, c["state"], c["char"], api_name=False, queue=False, show_progress="hidden")
+    c["inspector"].click(thumb_pick, [c["char"], c["state"]], c["cand"], api_name=False, queue=False,
+                         show_progress="hidden")
     c["char"].change(inspect_glyph, [c["char"], c["state"]], c["inspector"], api_name="inspect",
                      concurrency_id="preview", concurrency_limit=1, show_progress="hidden")
     c["use"].click(_named(gen.use_candidate, c), [c["char"], c["cand"], c["text"], c["state"]],
                    [c[k] for k in OUTPUTS] + [c["cand"]], api_name="use_candidate", concurrency_id="generate",
                    concurrency_limit=1).then(inspect_glyph, [c["char"], c["state"]], c["inspector"], api_name=False,
                                              show_progress="hidden")
-    c["text"].change(gen.typeset, [c["text"], c["state"]], c["tester"], api_name="typeset",
+    c["text"].change(typeset, [c["text"], c["state"]], c["tester"], api_name="typeset",
                      trigger_mode="always_last", show_progress="hidden")
 
 

@@ -109,6 +109,30 @@ function hue(field, cat, c, n) {
 }
 const thumbCache = {};
 let P = null, asked = false;  // the points, fetched once from the server
+let drawn = null;  // what the plotted traces show (colouring, highlights, generated): the selection is no trace
+// The selected font is a ring and its name laid over the plot (an element of the page placed
+// by the axes' own data-to-pixel maps), so marking it costs no Plotly redraw: a trace would replot
+// every point, and even a relayout of shapes takes 150-270 ms on this map.
+let chosen = null;
+function place(div) {
+  const ring = element.querySelector('.dvf-map-ring');
+  const fl = div._fullLayout;
+  if (chosen == null || chosen < 0 || !P || chosen >= P.x.length || !fl || !fl.xaxis || !fl.xaxis.l2p) {
+    ring.style.display = 'none';
+    return;
+  }
+  const px = fl._size.l + fl.xaxis.l2p(P.x[chosen]), py = fl._size.t + fl.yaxis.l2p(P.y[chosen]);
+  const inside = px >= fl._size.l && px <= fl._size.l + fl._size.w && py >= fl._size.t && py <= fl._size.t + fl._size.h;
+  ring.style.display = inside ? 'block' : 'none';
+  ring.style.left = px + 'px';
+  ring.style.top = py + 'px';
+  ring.querySelector('.dvf-ring-name').textContent = P.names[chosen];
+}
+function select(div, i) {
+  chosen = i == null || i < 0 ? null : i;
+  place(div);
+  div.dataset.selected = chosen == null ? '' : String(chosen);
+}
 function card(i, name, extra) {
   const box = element.querySelector('.dvf-map-card');
   box.querySelector('.dvf-card-name').textContent = name;
@@ -130,6 +154,8 @@ function draw() {
   }
   const v = JSON.parse(props.value || '{}');
   const field = v.colour || 'serif';
+  const key = JSON.stringify([field, v.highlight || [], v.generated || []]);
+  if (key === drawn && div._dvfBound) { select(div, v.selected); return; }
   const traces = [];
   if (field === 'none' || !P.codes[field]) {
     traces.push({x: P.x, y: P.y, text: P.names, customdata: P.x.map((_, i) => i), name: 'training fonts',
@@ -152,13 +178,6 @@ function draw() {
                  name: 'search hits', type: 'scatter', mode: 'markers', hovertemplate: '%{text}<extra>search</extra>',
                  marker: {size: 15, color: 'rgba(0,0,0,0)', line: {color: '#f08c00', width: 3}}});
   }
-  if (v.selected != null && v.selected >= 0) {
-    const i = v.selected;
-    traces.push({x: [P.x[i]], y: [P.y[i]], text: [P.names[i]], customdata: [i], name: 'selected',
-                 type: 'scatter', mode: 'markers+text', textposition: 'top center', textfont: {size: 12, color: '#111'},
-                 hovertemplate: '%{text}<extra>selected</extra>',
-                 marker: {size: 18, symbol: 'circle-open', color: '#111', line: {width: 3}}});
-  }
   const G = v.generated || [];
   if (G.length) {
     traces.push({x: G.map(g => g.x), y: G.map(g => g.y), text: G.map(g => g.name),
@@ -173,13 +192,18 @@ function draw() {
                   paper_bgcolor: 'rgba(0,0,0,0)', uirevision: 'keep'};
   Plotly.react(div, traces, layout, {displaylogo: false, responsive: true, scrollZoom: true,
                                      modeBarButtonsToRemove: ['select2d', 'lasso2d', 'toImage']});
-  div.dataset.selected = v.selected == null ? '' : String(v.selected);
+  drawn = key;
+  select(div, v.selected);
   div.dataset.generated = String(G.length);
   if (!div._dvfBound) {
     div._dvfBound = true;
+    div.on('plotly_relayout', () => place(div));  // zoom, pan, resize: the ring follows its point
+    div.on('plotly_relayouting', () => place(div));
+    div.on('plotly_afterplot', () => place(div));
     div.on('plotly_click', (ev) => {
       const p = ev.points && ev.points[0];
       if (!p || p.customdata == null) return;
+      if (p.customdata >= 0) select(div, p.customdata);  // marked at once; the server's answer agrees
       trigger('click', {index: p.customdata, name: p.text});
     });
     div.on('plotly_hover', (ev) => {
@@ -209,9 +233,14 @@ _CSS = """
 .dvf-map-card img { height: 44px; max-width: 260px; image-rendering: auto; }
 .dvf-card-name { font-weight: 600; font-size: 13px; color: #16181d; }
 .dvf-card-meta { font-size: 11px; color: #5c6370; }
+.dvf-map-ring { position: absolute; display: none; width: 20px; height: 20px; margin: -10px 0 0 -10px;
+  border: 3px solid #111; border-radius: 50%; pointer-events: none; z-index: 4; box-sizing: border-box; }
+.dvf-ring-name { position: absolute; bottom: 22px; left: 50%; transform: translateX(-50%); white-space: nowrap;
+  font-size: 12px; color: #111; background: rgba(255,255,255,.85); padding: 0 3px; border-radius: 3px; }
 """
 
 _TEMPLATE = ('<div class="dvf-map-wrap"><div class="dvf-map-plot" style="height:460px"></div>'
+             '<div class="dvf-map-ring"><div class="dvf-ring-name"></div></div>'
              '<div class="dvf-map-card"><img alt="" /><div><div class="dvf-card-name"></div>'
              '<div class="dvf-card-meta"></div></div></div></div>')
 

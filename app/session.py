@@ -5,6 +5,8 @@ session lives in a module or on the shared ``Studio``.
     id          a random name for the session's folder of downloads (``app.downloads``)
     current     the font on screen: {name, source, result (a Studio Result), extra, family (its
                 files' family name)}, or None
+    kept        the session's history: the last ``MAX_KEPT`` fonts as ``current`` holds them,
+                oldest first, any of which can be put back on screen (``restore``)
     generated   the session's fonts, oldest first: {name, z, x, y, nearest}, the last
                 ``MAX_GENERATED`` of them
     selected    the style map's selected point, highlight: its search hits
@@ -23,12 +25,13 @@ from . import map as stylemap
 
 DEFAULT_COLOUR = "category"
 MAX_GENERATED = 50
+MAX_KEPT = 8  # whole results (every glyph's candidates) kept to go back to: a few MB each
 
 
 def initial() -> dict:
     """A new session's dict (``gr.State`` calls this once per session)."""
-    return {"id": uuid.uuid4().hex, "current": None, "generated": [], "selected": None, "highlight": [],
-            "colour": DEFAULT_COLOUR, "counter": 0}
+    return {"id": uuid.uuid4().hex, "current": None, "generated": [], "kept": [], "selected": None,
+            "highlight": [], "colour": DEFAULT_COLOUR, "counter": 0}
 
 
 def current(state) -> dict | None:
@@ -54,7 +57,24 @@ def with_font(state, name: str, z, xy, res, source: str, extra: dict, family: st
     entry = {"name": name, "z": [float(v) for v in z], "x": xy[0], "y": xy[1], "nearest": [n for n, _ in res.closest]}
     state["generated"] = ([g for g in state["generated"] if g["name"] != name] + [entry])[-MAX_GENERATED:]
     state["current"] = {"name": name, "source": source, "result": res, "extra": extra, "family": family}
+    state["kept"] = ([k for k in state.get("kept", []) if k["name"] != name] + [state["current"]])[-MAX_KEPT:]
     return state
+
+
+def kept(state) -> list:
+    """The session's history, newest first: the fonts ``restore`` can put back."""
+    return list(reversed(state.get("kept", []))) if state else []
+
+
+def restore(state, name: str) -> dict:
+    """The kept font ``name`` becomes the current one again (``KeyError`` where the session keeps
+    no font of that name: it was never made here, or is older than the last ``MAX_KEPT``)."""
+    for k in state.get("kept", []):
+        if k["name"] == name:
+            state = dict(state)
+            state["current"] = k
+            return state
+    raise KeyError(name)
 
 
 def generated_names(state) -> list:

@@ -27,7 +27,7 @@ Client, handle_file = gradio_client.Client, gradio_client.handle_file
 
 pytestmark = pytest.mark.slow  # every test but one drives the app on the session's trained tiny checkpoint
 
-OUTPUTS = ("grid", "info", "status", "download", "files", "map", "tester", "a", "b")
+OUTPUTS = ("grid", "info", "status", "download", "files", "map", "tester", "a", "b", "history")
 
 
 def _free_port() -> int:

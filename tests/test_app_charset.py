@@ -27,7 +27,7 @@ Client, handle_file = gradio_client.Client, gradio_client.handle_file
 pytestmark = pytest.mark.slow  # the app on the session's trained tiny checkpoint
 
 MISSING_BOX = 'width="0.4" height="0.7" fill="none"'  # what the type setter draws for a missing glyph
-OUTPUTS = ("grid", "info", "status", "download", "files", "map", "tester", "a", "b")
+OUTPUTS = ("grid", "info", "status", "download", "files", "map", "tester", "a", "b", "history")
 
 
 def _free_port() -> int:

@@ -11,6 +11,7 @@ import zipfile
 import pytest
 from conftest import chromium_page, drag_slider, served, wait_for
 
+from app.chromium import LONELY_POINTS
 from model.outline.charset import FULL
 from model.outline.glyph import CHARS, path_data, svg_document, svg_filename
 
@@ -27,24 +28,6 @@ def _wait(predicate, timeout=60.0, what="condition"):
     return wait_for(predicate, timeout, what)
 
 
-# A point with no other within 14 px (so the click cannot be taken by a neighbour), with
-# the font name and map index Plotly holds for it.
-_LONELY_POINT = """() => {
-  const gd = document.querySelector('#style-map .dvf-map-plot');
-  const pts = [];
-  gd.querySelectorAll('.scatterlayer .trace').forEach((tr, t) => {
-    tr.querySelectorAll('.point').forEach((el, i) => {
-      const r = el.getBoundingClientRect();
-      pts.push({t, i, x: r.x + r.width / 2, y: r.y + r.height / 2});
-    });
-  });
-  for (const p of pts) {
-    if (pts.every(q => q === p || Math.hypot(q.x - p.x, q.y - p.y) > 14)) {
-      return {x: p.x, y: p.y, name: gd.data[p.t].text[p.i], index: gd.data[p.t].customdata[p.i]};
-    }
-  }
-  return null;
-}"""
 
 
 def _no_refine(page):
@@ -57,8 +40,9 @@ def _no_refine(page):
 def test_clicking_a_point_selects_its_font(page):
     plot = page.locator("#style-map .dvf-map-plot")
     assert plot.get_attribute("data-selected") == ""
-    p = page.evaluate(_LONELY_POINT)
-    assert p, "no point on the map stands apart from the others"
+    found = page.evaluate(LONELY_POINTS, {"n": 1, "gap": 14})
+    assert found, "no point on the map stands apart from the others"
+    p = found[0]
     name, index = p["name"], p["index"]
     box = {"x": p["x"] - 1, "y": p["y"] - 1, "width": 2, "height": 2}
     page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
@@ -70,6 +54,10 @@ def test_clicking_a_point_selects_its_font(page):
     _wait(lambda: page.input_value("#selected-font input") == name, what="the dropdown to show the click")
     _wait(lambda: plot.get_attribute("data-selected") == str(index), what="the map to mark the selection")
     assert name in page.inner_text("#status")
+    # the mark is a ring on the clicked point and its name, drawn on the plot
+    ring = page.locator("#style-map .dvf-map-ring").bounding_box()
+    assert abs(ring["x"] + ring["width"] / 2 - p["x"]) < 3 and abs(ring["y"] + ring["height"] / 2 - p["y"]) < 3
+    assert page.locator("#style-map .dvf-ring-name").inner_text() == name
 
 
 def test_dragging_lambda_changes_the_live_preview(page):
@@ -214,3 +202,46 @@ def test_a_click_on_a_glyph_opens_the_inspector(page):
     _wait(lambda: panel.count() == 1, what="the inspector of B")
     assert panel.locator(".dvf-inspect-big figure").count() == 3
     assert panel.locator(".dvf-thumb").count() >= 2 and panel.locator(".dvf-thumb.dvf-chosen").count() == 1
+
+
+def test_a_click_on_a_thumbnail_picks_that_candidate(page):
+    """The inspector of B (the test before): a click on a thumbnail not chosen puts its number in
+    the candidate list; "Use this candidate" then switches B to it."""
+    thumbs = page.locator("#inspector .dvf-thumb")
+    other = next(i for i in range(thumbs.count()) if "dvf-chosen" not in (thumbs.nth(i).get_attribute("class") or ""))
+    index = int(thumbs.nth(other).get_attribute("data-index"))
+    thumbs.nth(other).click()
+    _wait(lambda: page.input_value("#pick-cand input").startswith(f"{index + 1}. "), what="the thumbnail's pick")
+    page.click("#pick-use")
+    _wait(lambda: f"now uses candidate {index + 1}" in page.inner_text("#status"), timeout=120, what="the switch")
+    _wait(lambda: page.locator("#inspector .dvf-thumb.dvf-chosen").get_attribute("data-index") == str(index),
+          what="the inspector's frame on the new choice")
+
+
+def test_the_history_puts_an_earlier_font_back(page):
+    """The session made fonts (the SVG files raw, then refined, …): the history strip shows them,
+    newest first and framed; a click on the one before puts it back on screen."""
+    cards = page.locator("#history .dvf-kept")
+    _wait(lambda: cards.count() >= 2, what="the session's fonts in the history")
+    names = [cards.nth(i).get_attribute("data-name") for i in range(cards.count())]
+    assert len(set(names)) == len(names) and all(n.endswith(f"#{len(names) - i}") for i, n in enumerate(names))
+    newest, older = cards.nth(0).get_attribute("data-name"), cards.nth(1).get_attribute("data-name")
+    assert "dvf-chosen" in cards.nth(0).get_attribute("class") and newest in page.inner_text("#font-info")
+    cards.nth(1).click()
+    _wait(lambda: f"{older} is on screen again" in page.inner_text("#status"), timeout=60, what="the older font back")
+    assert older in page.inner_text("#font-info") and newest not in page.inner_text("#font-info")
+    _wait(lambda: "dvf-chosen" in (page.locator("#history .dvf-kept").nth(1).get_attribute("class") or ""),
+          what="the history's frame on it")
+
+
+def test_a_second_font_of_the_session_waits_for_the_first(page):
+    """A font from the SVG files, then at once a random one: the first is let in, the second
+    refused in plain words until the first is done (a second click on the same button is not
+    even sent: Gradio's "once" trigger)."""
+    page.click("#svg-go")
+    page.get_by_role("tab", name="Random").click()
+    page.click("#random-go")
+    toast = page.locator(".toast-body")
+    _wait(lambda: "already" in " ".join(toast.all_inner_texts()), what="the refusal of the second font")
+    assert "wait for it to finish" in " ".join(toast.all_inner_texts())
+    _wait(lambda: "(refined)" in page.inner_text("#status"), timeout=480, what="the first font")

@@ -111,18 +111,18 @@ def test_the_app_previews_a_slider_and_generates_the_style(shipped, tmp_path):
     from app import session
     from app.downloads import Downloads
     from app.fonts import Fonts
-    from app.handlers import Generate
+    from app.handlers import Generate, Views
 
     fonts = Fonts(shipped)
-    gen = Generate(shipped, fonts, Downloads(str(tmp_path)))
+    gen, views = Generate(shipped, fonts, Downloads(str(tmp_path))), Views(shipped, fonts)
     state = session.initial()
     base = fonts.ends()[0]
-    plain = gen.style_preview(base, "Hamburg", 0, 0, 0, 0, 0, 0, state)
-    bold = gen.style_preview(base, "Hamburg", 2.0, 0, 0, 0, 0, 0, state)
+    plain = views.style_preview(base, "Hamburg", 0, 0, 0, 0, 0, 0, state)
+    bold = views.style_preview(base, "Hamburg", 2.0, 0, 0, 0, 0, 0, state)
     assert 'data-moved="{}"' in plain and "weight" in bold
     images = lambda h: re.findall(r'href="(data:image/png;base64,[^"]+)"', h)  # noqa: E731
     assert len(images(bold)) == 7 and images(bold) != images(plain)  # H a m b u r g
-    refused = gen.style_preview(base, "", 3.0, 0, 0, 0, 0, 0, state)
+    refused = views.style_preview(base, "", 3.0, 0, 0, 0, 0, 0, state)
     assert "the weight slider goes from -2.5 to 2.5, not 3" in refused
     outs = list(gen.styled(base, 2.0, 0, 0, 0, 0, 0, False, 0, 4, "Hamburg", None, "ofl", state))
     last = outs[-1]

@@ -91,6 +91,7 @@ def prepare(library, z: np.ndarray, refs, chars: str, synthesized: tuple, mu=Non
                                     retrieval.reference_images(refs))
         else:
             tgt = target.blend(library, lenders, chars, img64, img256, far, s)
+        tgt = target.with_own(tgt, img64, img256, s.own_share)
     else:
         tgt = target.Target(img64, img256)
     plan = budgets(library, z, refs, chars, ranking, s)

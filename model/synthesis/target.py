@@ -87,6 +87,17 @@ def blend(library, ranking, chars: str, img64: np.ndarray, img256: np.ndarray, s
     return Target(_mix(img64, small, have, w), _mix(img256, drawn, have, w), names)
 
 
+def with_own(tgt: Target, img64: np.ndarray, img256: np.ndarray, share: float) -> Target:
+    """``tgt`` mixed with the synthesized images themselves, ``share`` of them: the blend's
+    retrieved fonts pull every candidate toward existing designs, the images alone carry the
+    references' own (test-time adapted) features but blur at 256²."""
+    if share <= 0:
+        return tgt
+    return Target((share * img64 + (1.0 - share) * tgt.images64).astype(np.float32),
+                  (share * img256 + (1.0 - share) * tgt.images256).astype(np.float32),
+                  [(n, w * (1.0 - share)) for n, w in tgt.weights] + [("synthesized, own share", share)])
+
+
 @torch.no_grad()
 def synthesize(net, library, ranking, refs, chars: str, img64: np.ndarray, img256: np.ndarray,
                synth_distance: float, ref_images: np.ndarray) -> Target:
