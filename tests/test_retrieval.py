@@ -112,6 +112,33 @@ def test_the_blend_follows_the_reference_distances(studio):
     assert target.weights(0.01, [0.04])[0] > 0.999
 
 
+def test_the_synthesized_images_keep_their_share_of_the_target_unless_a_twin_lends(studio, dejavu_sans):
+    """``Settings.own_share``: the target is that share the synthesized images themselves and the
+    rest the blend; where a lender draws the references as they are (a twin), the blend alone."""
+    from model.synthesis import brief as B
+
+    refs = studio.references_from_font(dejavu_sans, "ABab")
+    z = studio.encode(refs)
+    synthesized = studio.images(z)
+    s0 = replace(DEFAULTS, own_share=0.0)  # under the default policy no Vera clone lends: DejaVu Sans has no twin
+    plain = B.prepare(studio.library, z, refs, studio.chars, synthesized, z, 0.03, None, s0)
+    assert not plain.twins
+    half = B.prepare(studio.library, z, refs, studio.chars, synthesized, z, 0.03, None, replace(s0, own_share=0.5))
+    for mine, blended, own in ((half.images64, plain.images64, synthesized[0]),
+                               (half.images256, plain.images256, synthesized[1])):
+        assert np.allclose(mine, 0.5 * own + 0.5 * blended, atol=1e-5)
+        assert np.abs(mine - blended).mean() > 1e-3  # the share changed the target
+    assert half.target.weights[-1] == ("synthesized, own share", 0.5)
+    # a training font's own references: its glyphs are the design, the share is not taken
+    tw = _font_refs(studio, 1200)
+    zt = studio.encode(tw)
+    st = studio.images(zt)
+    anyone = replace(s0, licences="any")
+    twin = B.prepare(studio.library, zt, tw, studio.chars, st, zt, 0.03, None, replace(anyone, own_share=0.5))
+    base = B.prepare(studio.library, zt, tw, studio.chars, st, zt, 0.03, None, anyone)
+    assert twin.twins and np.array_equal(twin.images256, base.images256)
+
+
 def test_the_net_at_initialisation_returns_the_retrieved_glyph(studio):
     net = AnalogyNet(AnalogyConfig(chars=studio.chars, k=2))
     rows = [int(studio.style_map.meta[i]["row"]) for i in (40, 41, 42)]

@@ -85,20 +85,21 @@ def prepare(library, z: np.ndarray, refs, chars: str, synthesized: tuple, mu=Non
     img64, img256 = synthesized
     ranking = retrieval.retrieve(library, mu if refs else z, refs, s)
     lenders = retrieval.lenders(library, ranking, z, s.licences, s)
+    twins = frozenset(library.name(i) for i, d in zip(lenders.order, lenders.distance) if d < s.twin) \
+        if lenders is not None and lenders.by == "references" else frozenset()
     if refs and s.blend:
         if analogy is not None:
             tgt = target.synthesize(analogy, library, lenders, refs, chars, img64, img256, far,
                                     retrieval.reference_images(refs))
         else:
             tgt = target.blend(library, lenders, chars, img64, img256, far, s)
-        tgt = target.with_own(tgt, img64, img256, s.own_share)
+        if not twins:  # a twin's glyphs are the design itself: the blend holds them
+            tgt = target.with_own(tgt, img64, img256, s.own_share)
     else:
         tgt = target.Target(img64, img256)
     plan = budgets(library, z, refs, chars, ranking, s)
     check = LetterCheck.build(library, z, chars, tgt.images256, ranking, refs, s) if s.check_letters \
         else LetterCheck(settings=s)
     lending = frozenset(library.name(i) for i in lenders.order) if lenders is not None else frozenset()
-    twins = frozenset(library.name(i) for i, d in zip(lenders.order, lenders.distance) if d < s.twin) \
-        if lenders is not None and lenders.by == "references" else frozenset()
     return Brief(np.asarray(z), refs, chars, synthesized, tgt, ranking, lenders, plan, check, s, lending, twins,
                  ends=ends)

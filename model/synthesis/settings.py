@@ -39,7 +39,7 @@ class Settings:
     neighbours: int = 5  # the training fonts nearest the design: budgets, spacing, metrics, checks, SVG placement
     check_letters: bool = True  # candidates that break their letter's structure rank last [The letter check of the selection]
     blend: bool = True  # with references, judge against the synthesized images blended with retrieved fonts
-    own_share: float = 0.0  # the synthesized images' own share of that target beside the blend (1: them alone) [A target that keeps the design]
+    own_share: float = 0.65  # the synthesized images' own share of that target beside the blend (1: them alone) [A target that keeps the design: the synthesized images' own share]
     keep_references: bool = True  # the user's reference glyphs come back as given
     licences: str = "ofl"  # whose glyphs may be borrowed: "ofl" (fonts the result may ship under the OFL) or "any"
     # --- interpolation between two fonts' outlines ---------------------------------------
