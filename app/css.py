@@ -43,6 +43,7 @@ CSS = """
 .dvf-thumb.dvf-picked svg { outline: 2px dashed #f08c00; }
 .dvf-kept { margin: 0; padding: 4px 6px; border: 1px solid #e3e6ec; border-radius: 6px; background: white;
   text-align: center; font-size: 11px; color: #3b4252; }
+.dvf-kept-letters { display: flex; gap: 2px; justify-content: center; }
 .dvf-kept svg { width: 40px; height: 40px; }
 .dvf-kept.dvf-chosen { border: 2px solid #2f6fde; }
 """

@@ -211,6 +211,6 @@ def history(kept: list, current: str | None) -> str:
         letters = "".join(P.glyph_svg(res.final.get(c) or [], 40, guides=False) for c in "Aag" if c in res.chars)
         mark = " dvf-chosen" if name == current else ""
         cards.append(f'<figure class="dvf-kept{mark}" data-name="{html.escape(name)}" title="show {html.escape(name)}'
-                     f' again">{letters}<figcaption>{html.escape(name)}</figcaption></figure>')
+                     f' again"><div class="dvf-kept-letters">{letters}</div><figcaption>{html.escape(name)}</figcaption></figure>')
     return (f'<div class="dvf-inspect-head">This session\'s fonts (newest first; click one to show it again)</div>'
             f'<div class="dvf-thumbs">{"".join(cards)}</div>')
