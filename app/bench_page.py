@@ -10,14 +10,15 @@ studio at --url), then
   Chromium  --loads loads of the page in Debian's Chromium (headless, a fresh profile each):
             seconds to the DOM, to the style map's points (the page in use) and the bytes
             the browser took over the network (the Performance API's transferSize);
-  clicks    --clicks clicks on points of the map that stand apart: milliseconds from the
-            click to the map marking that font (its ring drawn) and to the font list showing
-            its name (the server's answer).
+  clicks    --clicks clicks on points of the map that stand apart, the pointer resting on each
+            for DWELL_MS first: milliseconds from the press to the map marking that font (its
+            ring drawn) and to the font list showing its name (the server's answer).
 
 Prints the machine (cores, load average) beside the numbers: they mean little without it."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 import gzip
 import os
 import shutil
@@ -35,6 +36,7 @@ from .soak import Server
 
 ROUTES = ("", "config", "gradio_api/info")
 READY = "#style-map .scatterlayer .point"  # the map drawn: the page can be used
+DWELL_MS = 300  # the pointer rests on a point this long before a click (Plotly's hover settles)
 
 
 def fetch(url: str, gzip_ok: bool, timeout: float = 120.0) -> tuple[int, int, str]:
@@ -63,26 +65,33 @@ _TRANSFER = """() => {
 }"""
 
 
+@contextlib.contextmanager
+def _fresh_page(pw, chromium: str):
+    """A page of Debian's Chromium, headless, in a profile of its own (removed after)."""
+    profile = tempfile.mkdtemp(prefix="dvf-bench-")
+    try:
+        ctx = pw.chromium.launch_persistent_context(profile, executable_path=chromium, args=FLAGS,
+                                                    headless=True, viewport={"width": 1400, "height": 1000})
+        page = ctx.new_page()
+        page.set_default_timeout(300_000)
+        yield page
+        ctx.close()
+    finally:
+        shutil.rmtree(profile, ignore_errors=True)
+
+
 def browser_loads(url: str, chromium: str, loads: int) -> list:
     """``loads`` loads of the page, each in a fresh profile: {dom_s, ready_s, transferred}."""
     out = []
     with sync_playwright() as pw:
         for _ in range(loads):
-            profile = tempfile.mkdtemp(prefix="dvf-bench-")
-            try:
-                ctx = pw.chromium.launch_persistent_context(profile, executable_path=chromium, args=FLAGS,
-                                                            headless=True, viewport={"width": 1400, "height": 1000})
-                page = ctx.new_page()
-                page.set_default_timeout(300_000)
+            with _fresh_page(pw, chromium) as page:
                 t0 = time.perf_counter()
                 page.goto(url, wait_until="domcontentloaded")
                 dom = time.perf_counter() - t0
                 page.wait_for_selector(READY)
                 ready = time.perf_counter() - t0
                 out.append({"dom_s": dom, "ready_s": ready, "transferred": int(page.evaluate(_TRANSFER))})
-                ctx.close()
-            finally:
-                shutil.rmtree(profile, ignore_errors=True)
     return out
 
 
@@ -114,27 +123,19 @@ _LISTED = """(name) => new Promise((done) => {
 def clicks(url: str, chromium: str, n: int) -> list:
     """``n`` clicks on lonely map points → [{marked, listed}] in ms from the mouse's press."""
     out = []
-    with sync_playwright() as pw:
-        profile = tempfile.mkdtemp(prefix="dvf-bench-")
-        try:
-            ctx = pw.chromium.launch_persistent_context(profile, executable_path=chromium, args=FLAGS,
-                                                        headless=True, viewport={"width": 1400, "height": 1000})
-            page = ctx.new_page()
-            page.set_default_timeout(300_000)
-            page.goto(url, wait_until="domcontentloaded")
-            page.wait_for_selector(READY)
-            page.evaluate(_WATCH)
-            for p in page.evaluate(LONELY_POINTS, {"n": n, "gap": 6}):
-                page.mouse.move(p["x"], p["y"])
-                page.mouse.click(p["x"], p["y"])
-                got = page.evaluate(_LISTED, p["name"])
-                if got.get("marked") is None or page.get_attribute("#style-map .dvf-map-plot",
-                                                                   "data-selected") != str(p["index"]):
-                    raise RuntimeError(f"the click on {p['name']} did not mark it on the map")
-                out.append({"marked": got["marked"], "listed": got["listed"]})
-            ctx.close()
-        finally:
-            shutil.rmtree(profile, ignore_errors=True)
+    with sync_playwright() as pw, _fresh_page(pw, chromium) as page:
+        page.goto(url, wait_until="domcontentloaded")
+        page.wait_for_selector(READY)
+        page.evaluate(_WATCH)
+        for p in page.evaluate(LONELY_POINTS, {"n": n, "gap": 6}):
+            page.mouse.move(p["x"], p["y"])
+            page.wait_for_timeout(DWELL_MS)  # a person's pointer rests on the point before the press
+            page.mouse.click(p["x"], p["y"])
+            got = page.evaluate(_LISTED, p["name"])
+            if got.get("marked") is None or page.get_attribute("#style-map .dvf-map-plot",
+                                                               "data-selected") != str(p["index"]):
+                raise RuntimeError(f"the click on {p['name']} did not mark it on the map")
+            out.append({"marked": got["marked"], "listed": got["listed"]})
     return out
 
 
@@ -184,8 +185,7 @@ def main(argv=None):
             print(f"Chromium load {i}: DOM {r['dom_s']:.2f} s, map drawn {r['ready_s']:.2f} s, "
                   f"{r['transferred']:,} bytes over the network")
         if loads:
-            ready = sorted(r["ready_s"] for r in loads)
-            print(f"map drawn, median of {len(loads)}: {ready[len(ready) // 2]:.2f} s")
+            print(f"map drawn, median of {len(loads)}: {_median(r['ready_s'] for r in loads):.2f} s")
         picked = clicks(url, a.chromium, a.clicks) if a.clicks > 0 else []
         if picked:
             print(f"map click → the font marked: median {_median(r['marked'] for r in picked):.0f} ms "

@@ -244,14 +244,20 @@ class Generate:
             yield out
             res = next(stages)  # the same result, refined in place
         progress(0.98, desc="writing the font and the zip")
-        files = self.downloads.write(self.studio, res, name, extra, state["id"], session.current(state)["family"])
-        self.ledger.made(files, who)
+        files = self._written(state, who)
         if refine:  # the line's estimate is of whole refined fonts
             self.lane.finish(state["id"], time.perf_counter() - t0)
         done = "refined" if refine else "raw, unrefined"
         yield self._shown(state, text, files=files,
                           status=f"Generated **{name}** ({done}) in {time.perf_counter() - t0:.1f} s. "
                                  f"{html.licence_line(res)}")
+
+    def _written(self, state, who) -> list:
+        """The session's current font written (zip, font.otf, contact sheet), its files the owner's."""
+        cur = session.current(state)
+        files = self.downloads.write(self.studio, cur["result"], cur["name"], cur["extra"], state["id"], cur["family"])
+        self.ledger.made(files, who)
+        return files
 
     def _shown(self, state, text, refining=False, files=None, status="") -> dict:
         """Every output of a generating endpoint for the session's current font."""
@@ -294,8 +300,7 @@ class Generate:
         i = checks.switchable(cur, char, index)
         res = cur["result"]
         self.studio.choose(res, char, i)
-        files = self.downloads.write(self.studio, res, cur["name"], cur["extra"], state["id"], cur["family"])
-        self.ledger.made(files, who)
+        files = self._written(state, who)
         x = res.pool[char][i]
         out = self._shown(state, text, files=files, status=f"**{char}** now uses candidate {i + 1}: {x.label()} "
                                                              f"(L1 {x.l1:.4f}, {x.commands} commands).")
@@ -317,9 +322,7 @@ class Generate:
         except Exception as e:  # noqa: BLE001
             return {"status": html.not_done(checks.message(e))}
         cur = session.current(state)
-        files = self.downloads.write(self.studio, cur["result"], cur["name"], cur["extra"], state["id"],
-                                     cur["family"])
-        self.ledger.made(files, private.owner(request))
+        files = self._written(state, private.owner(request))
         return self._shown(state, text, files=files, status=f"**{cur['name']}** is on screen again.")
 
 
