@@ -135,7 +135,9 @@ def tester(res, text: str) -> str:
     """The type tester: ``text`` set in the font of ``res`` (None: no font yet)."""
     if res is None:
         return NO_TESTER
-    ts = P.typeset(res.final, res.advances, text or "", em=44, max_width_em=24)
+    # the drawn glyphs and those the written font composes from them (é, ı, the combining marks)
+    ts = P.typeset({**res.composed, **res.final}, {**res.composed_advances, **res.advances}, text or "", em=44,
+                   max_width_em=24)
     note = (f'<div class="dvf-note">not in the font (shown as boxes): {" ".join(ts.missing)}</div>'
             if ts.missing else "")
     return f'<div class="dvf-tester">{ts.svg}</div>{note}'

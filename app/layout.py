@@ -42,6 +42,7 @@ import gradio as gr
 
 from model.outline.charset import LETTERS
 from model.outline.svg.placement import SCALE_RANGE, SHIFT_RANGE_EM
+from model.report.preview import sample_text
 from model.synthesis.settings import DEFAULTS, LIMITS
 
 from . import compress, html, inputs, private, session
@@ -56,7 +57,6 @@ from .handlers import (STYLE_REACH, STYLE_TEXT, TARGETS, Generate, StyleMap, Vie
 
 MAX_REFERENCES, RANDOM_TEMPERATURE = LIMITS.max_references, DEFAULTS.random_temperature
 
-DEFAULT_TEXT = "Hamburgefonstiv\nThe quick brown fox jumps over the lazy dog"
 DEFAULT_REFERENCES = list("ABab")
 SEARCH_HINT = "type a part of its name to search the map and your fonts"
 # the licence switch: what it says → Settings.licences (docs/licences.md)
@@ -258,7 +258,7 @@ def _current_font(c: dict, chars: str):
     c["info"] = gr.Markdown("", elem_id="font-info")
     with gr.Row(equal_height=False):
         with gr.Column(scale=3):
-            c["text"] = gr.Textbox(DEFAULT_TEXT, lines=2, label="Type tester", elem_id="tester-text",
+            c["text"] = gr.Textbox(sample_text(chars), lines=4, label="Type tester", elem_id="tester-text",
                                    max_length=MAX_TEXT)
             c["tester"] = gr.HTML(html.NO_TESTER, elem_id="tester")
         with gr.Column(scale=1, min_width=260):

@@ -15,6 +15,7 @@ import zipfile
 
 import numpy as np
 import pytest
+from fontTools.ttLib import TTFont
 from PIL import Image
 
 from model.outline.charset import FULL, LETTERS, svg_filename
@@ -158,10 +159,17 @@ def test_wide_font_shows_every_glyph_and_sets_digits(wide, dejavu_serif):
     assert f'd="{path_data(want.final["1"])}"' in tester and f'd="{path_data(want.final["?"])}"' in tester
     typed = client.predict("A1", api_name="/typeset")
     assert typed.count("<path") == 2 and f'd="{path_data(want.final["1"])}"' in typed
+    # the letters the font composes from its glyphs are set too: Ș (S and the comma below), ı (i undotted)
+    typed = client.predict("Șı", api_name="/typeset")
+    assert typed.count("<path") == 2 and "not in the font" not in typed
+    assert "not in the font (shown as boxes): é" in client.predict("é", api_name="/typeset")  # no acute drawn
     with _zip(url, out) as z:
         summary = json.loads(z.read("summary.json"))
         assert {f"svg/{svg_filename(c)}" for c in FULL} <= set(z.namelist())
+        cmap = TTFont(io.BytesIO(z.read("font.ttf"))).getBestCmap()
+        assert ord("Ș") in cmap and ord("ı") in cmap and ord("é") not in cmap
     assert summary["references"] == ["A", "b", "0", "&"] and list(summary["glyphs"]) == list(FULL)
+    assert summary["composites"]["Ș"] == ["S", "uni0326"] and summary["coverage"]["of"] == 319
 
 
 def test_letters_only_font_is_as_before(letters, dejavu_serif):

@@ -148,7 +148,7 @@ def test_kerning_is_class_based_and_brings_pairs_to_the_designer_gaps(dejavu_fon
     otf = str(out / FILES["otf"])
     assert _kern(otf, "AV") < -20 and _kern(otf, "To") < -40 and _kern(otf, "HH") == 0
     gpos = TTFont(otf)["GPOS"].table
-    formats = {st.Format for lk in gpos.LookupList.Lookup for st in lk.SubTable}
+    formats = {st.Format for lk in gpos.LookupList.Lookup for st in lk.SubTable if lk.LookupType == 2}
     assert formats == {2}  # class pairs
     r = spacing.compare(dejavu_sans, otf)  # DejaVu's own kerning is the designer's
     assert r["pairs"] >= 40 and r["kerned"] < 0.75 * r["unkerned"], r
@@ -219,7 +219,8 @@ def test_weight_monospace_and_line_height_follow_a_bold_monospace_reference(tiny
             assert b.bounds[0] >= 0 and b.bounds[2] <= cell, g  # no ink outside its cell
     line = lambda f: (f["hhea"].ascent - f["hhea"].descent + f["hhea"].lineGap) / f["head"].unitsPerEm  # noqa: E731
     assert abs(line(tt) / line(source) - 1) < 0.10
-    assert "GPOS" not in tt  # a monospace font is not kerned: its cells are its spacing
+    kern = [fr for fr in tt["GPOS"].table.FeatureList.FeatureRecord if fr.FeatureTag == "kern"] if "GPOS" in tt else []
+    assert kern == []  # a monospace font is not kerned: its cells are its spacing (GPOS only places marks)
     results = _fontbakery(out / "font.ttf", tmp_path)
     assert _bad(results) == {}, _bad(results)
     s = json.loads((out / "summary.json").read_text())

@@ -52,7 +52,8 @@ def test_full_character_set_maps_code_points_to_agl_names(tmp_path, dejavu_sans)
     assert [cmap[cp] for cp in range(0x30, 0x3A)] == ["zero", "one", "two", "three", "four", "five", "six",
                                                         "seven", "eight", "nine"]
     assert cmap[ord('"')] == "quotedbl" and cmap[ord(".")] == "period" and cmap[ord("&")] == "ampersand"
-    assert font.getGlyphOrder() == [".notdef", "space", "uni00A0"] + [glyph_name(c) for c in FULL]
+    drawn = [".notdef", "space", "uni00A0"] + [glyph_name(c) for c in FULL]
+    assert font.getGlyphOrder()[:len(drawn)] == drawn  # then the composites its glyphs build (Ș ď ı …)
     again = open_font(path)[0]
     a = render([again.direct_svg_path(c) for c in "0.&\""], 128)
     b = render([face.direct_svg_path(c) for c in "0.&\""], 128)

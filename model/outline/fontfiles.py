@@ -19,6 +19,7 @@ from fontTools.pens.transformPen import TransformPen
 from model.outline import otf
 from model.outline.charset import svg_filename
 from model.outline.fontinfo import FontInfo
+from model.outline.glyph import canonicalize, outline_from_drawable
 from model.outline.ufo import build_ufo
 
 FILES = {"otf": "font.otf", "ttf": "font.ttf", "woff2": "font.woff2", "ufo": "font.ufo"}
@@ -36,6 +37,21 @@ def write_fonts(folder: str, outlines: dict, advances: dict, family: str, info: 
     build_ufo(os.path.join(folder, FILES["ufo"]), data, otf.space_advance(data))
     write_em_svgs(os.path.join(folder, EM_SVG_DIR), data)
     return data
+
+
+def composed(data: otf.FontData) -> tuple:
+    """(char → canvas outline, char → advance in em) of the glyphs the layout composed rather
+    than took as drawn: the accented letters, the combining marks, ı ȷ made from i j — what a
+    preview sets beside the drawn glyphs to show the font as it is."""
+    outlines, advances = {}, {}
+    drawn = set(data.drawn)
+    for c in data.order:
+        if c in drawn:
+            continue
+        n = otf.glyph_name(c)
+        outlines[c] = canonicalize(outline_from_drawable(data.glyphs[n].replay, None, otf.UPM, data.advances[n]))
+        advances[c] = data.advances[n] / otf.UPM
+    return outlines, advances
 
 
 def write_em_svgs(folder: str, data: otf.FontData) -> list:

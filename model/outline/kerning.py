@@ -39,6 +39,7 @@ MAX_NEGATIVE_EM = 0.2
 MAX_POSITIVE_EM = 0.0  # designers open pairs up rarely; computed positive kerning made pairs worse
 CLASS_UNITS = 6
 CURVE_STEPS = 12
+LANGUAGES = "languagesystem DFLT dflt;\nlanguagesystem latn dflt;\n"
 
 
 class ProfilePen(BasePen):
@@ -147,6 +148,37 @@ def compute(profiles: dict, advances: dict, upm: int, strength: float = STRENGTH
             if abs(units[i, j]) >= MIN_UNITS}
 
 
+def inherit(pairs: dict, bases: dict, profiles: dict, advances: dict, upm: int) -> dict:
+    """``pairs`` with every composite (``bases``: char → the base it is built on) kerned as its
+    base is, against every partner and composite alike, but never so far that the pair comes
+    closer than ``MIN_GAP_EM`` in a row where both have ink (an accent over an overhang)."""
+    if not bases or not pairs:
+        return pairs
+    chars = [c for c in profiles if group_of(bases.get(c, c)) != "figure" and not np.isnan(profiles[c][0]).all()]
+    index = {c: i for i, c in enumerate(chars)}
+    room = np.stack([advances[c] - profiles[c][1] for c in chars])
+    left = np.stack([profiles[c][0] for c in chars])
+    new = [c for c in chars if c in bases]
+    out = dict(pairs)
+    for rows, cols in (([index[c] for c in new], list(range(len(chars)))),
+                       (list(range(len(chars))), [index[c] for c in new])):
+        if not rows or not cols:
+            continue
+        g = room[rows][:, None, :] + left[cols][None, :, :]
+        narrow = np.where(np.isnan(g), np.inf, g).min(2)  # the pair's narrowest row (inf: no shared row)
+        floor = np.minimum(0.0, MIN_GAP_EM - narrow) * upm
+        for i, r in enumerate(rows):
+            a = chars[r]
+            for j, k in enumerate(cols):
+                b = chars[k]
+                v = pairs.get((bases.get(a, a), bases.get(b, b)), 0)
+                if v and (a in bases or b in bases):
+                    v = int(round(max(v, floor[i, j])))
+                    if abs(v) >= MIN_UNITS:
+                        out[(a, b)] = v
+    return out
+
+
 def _classes(pairs: dict, chars: list, side: int) -> list:
     """Chars grouped so that members kern alike (within ``CLASS_UNITS``) against every partner."""
     partners = sorted({p[1 - side] for p in pairs})
@@ -185,7 +217,7 @@ def feature_text(pairs: dict, glyph_name) -> str:
     lefts, rights, values = class_pairs(pairs)
     if not values:
         return ""
-    lines = ["languagesystem DFLT dflt;", "languagesystem latn dflt;"]
+    lines = [LANGUAGES.strip()]
     for prefix, classes in (("L", lefts), ("R", rights)):
         for i, cl in enumerate(classes):
             lines.append(f"@{prefix}{i} = [{' '.join(glyph_name(c) for c in cl)}];")

@@ -59,7 +59,7 @@ from fontTools.pens.ttGlyphPen import TTGlyphPen
 from fontTools.ttLib import TTFont, newTable
 from fontTools.ttLib.tables import ttProgram
 
-from model.outline import charset, fontinfo, hygiene, kerning, traits
+from model.outline import charset, composites, fontinfo, hygiene, kerning, traits
 from model.outline.fontinfo import FontInfo
 from model.outline.glyph import CANVAS_EM, TOP_EM, draw_outline
 
@@ -138,6 +138,11 @@ class FontData:
     strikeout: tuple = (250, 50)  # OS/2 yStrikeoutPosition, yStrikeoutSize (units)
     caret: tuple = (1, 0)  # hhea caretSlopeRise, caretSlopeRun
     stem: int = 0  # the vertical stem's width in units, measured from the glyphs (0: unknown)
+    components: dict = field(default_factory=dict)  # glyph name → [(component, dx, dy)]: the composites
+    extras: list = field(default_factory=list)  # unencoded glyph names (.case marks …), after ``order``
+    anchors: dict = field(default_factory=dict)  # glyph name → {anchor: (x, y)} (the UFO's anchors)
+    features: str = ""  # ccmp, mark and mkmk (``composites.feature_text``)
+    drawn: list = field(default_factory=list)  # the characters of ``order`` given as outlines (the rest composed)
 
     def name_of(self, char: str) -> str:
         return glyph_name(char)
@@ -210,9 +215,46 @@ def _unique(family: str, order: list, glyphs: dict, advances: dict) -> str:
     return h.hexdigest()[:10]
 
 
+def _profile(rec: RecordingPen):
+    pen = kerning.ProfilePen(scale=1 / UPM)
+    rec.replay(pen)
+    return pen.profiles()
+
+
+def _overlap(glyphs: dict, comp: composites.Composition, parts: list) -> bool:
+    """Whether a composite's components' boxes overlap (a cedilla tucked into its base)."""
+    boxes = []
+    for name, dx, dy in parts:
+        b = _bounds(glyphs[name] if name in glyphs else comp.glyphs[name])
+        if b:
+            boxes.append((b[0] + dx, b[1] + dy, b[2] + dx, b[3] + dy))
+    return any(a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+               for i, a in enumerate(boxes) for b in boxes[i + 1:])
+
+
+def _compose(glyphs: dict, adv: dict, lsb: dict, profiles: dict, order: list, stem: int,
+             compose: bool, fixed: bool) -> composites.Composition:
+    """Add the composites of GF Latin Core that the drawn glyphs build (``model.outline.composites``):
+    their decomposed outlines cleaned once more (a cedilla's overlap merged), advances and bearings."""
+    if not compose:
+        return composites.Composition()
+    comp = composites.plan(glyphs, adv, order, UPM, stem, fixed)
+    for n, rec in comp.glyphs.items():
+        parts = comp.components.get(n, [])
+        glyphs[n] = hygiene.clean_rounded(rec, otRound) if len(parts) > 1 and _overlap(glyphs, comp, parts) else rec
+        adv[n] = comp.advances[n]
+        b = _bounds(glyphs[n])
+        lsb[n] = math.floor(b[0]) if b else 0
+    for c in comp.bases:
+        profiles[c] = _profile(glyphs[glyph_name(c)])
+    return comp
+
+
 def font_data(outlines: dict, advances: dict, family: str = "DeepVecFont Generated", info: FontInfo | None = None,
-              version: str = "1.000", provenance: dict | None = None, kern: bool = True) -> FontData:
-    """Lay out a font: outlines (char → canvas outline), advances (char → em), ``info``."""
+              version: str = "1.000", provenance: dict | None = None, kern: bool = True,
+              compose: bool = True) -> FontData:
+    """Lay out a font: outlines (char → canvas outline), advances (char → em), ``info``; with
+    ``compose``, the accented letters of GF Latin Core its glyphs build, as composites."""
     info = info or replace(fontinfo.DEFAULT, notes=[])
     outlines = {c: o for c, o in outlines.items() if c != " "}
     squeeze, advances = _fixed(outlines, advances, info)
@@ -225,15 +267,22 @@ def font_data(outlines: dict, advances: dict, family: str = "DeepVecFont Generat
         glyphs[n] = _record(outlines[c], adv[n] / UPM, squeeze[c])
         b = _bounds(glyphs[n])
         lsb[n] = math.floor(b[0]) if b else 0
+        profiles[c] = _profile(glyphs[n])
+    measured = traits.stem(outlines, 256)
+    stem = otRound(measured * UPM) if math.isfinite(measured) and measured > 0 else 0
+    comp = _compose(glyphs, adv, lsb, profiles, order, stem, compose, bool(info.fixed_pitch))
+    drawn, order = list(order), order + comp.chars
+    for n in glyphs:
+        b = _bounds(glyphs[n])
         if b:
             ymin, ymax = min(ymin, math.floor(b[1])), max(ymax, math.ceil(b[3]))
-        pen = kerning.ProfilePen(scale=1 / UPM)
-        glyphs[n].replay(pen)
-        profiles[c] = pen.profiles()
     # a monospace design is not kerned: its cells are its spacing (kerning DejaVu Sans Mono's
     # pairs put them 3.5× further from the designer's gaps; docs/measurements.md)
     kern = kern and not info.fixed_pitch
-    pairs = kerning.compute(profiles, {c: adv[glyph_name(c)] / UPM for c in order}, UPM) if kern else {}
+    drawn = {c: p for c, p in profiles.items() if c not in comp.bases}
+    em_adv = {c: adv[glyph_name(c)] / UPM for c in profiles}
+    pairs = kerning.compute(drawn, em_adv, UPM) if kern else {}
+    pairs = kerning.inherit(pairs, comp.bases, profiles, em_adv, UPM) if kern else {}
     asc, desc, gap = fontinfo.line_metrics(info)
     # the source's line gap goes half above and half below (where CSS puts it anyway): the distance
     # between baselines stays the source's, hhea's and typo's gap 0 (fontbakery, Google Fonts)
@@ -247,11 +296,12 @@ def font_data(outlines: dict, advances: dict, family: str = "DeepVecFont Generat
     prov = provenance or {}
     names = _name_records(family, info, version, unique, prov)
     data = FontData(family, info, order, glyphs, adv, lsb, pairs, version, unique, names, prov, line, win)
+    data.components, data.extras, data.anchors, data.drawn = comp.components, comp.extras, comp.anchors, drawn
+    data.features = composites.feature_text(comp)
     data.x_height = _height(data, "x", info.x_height)
     data.cap_height = _height(data, "H", info.cap_height)
     data.underline, data.strikeout = _decorations(data)
-    measured = traits.stem(outlines, 256)
-    data.stem = otRound(measured * UPM) if math.isfinite(measured) and measured > 0 else 0
+    data.stem = stem
     run = otRound(UPM * math.tan(math.radians(-info.italic_angle)))
     data.caret = (UPM if run else 1, run)
     return data
@@ -332,7 +382,7 @@ def notdef_advance(data: FontData, space: int) -> int:
 
 def _setup_tables(fb: FontBuilder, data: FontData, space: int) -> None:
     info = data.info
-    order = [".notdef", "space", NBSP] + [glyph_name(c) for c in data.order]
+    order = [".notdef", "space", NBSP] + [glyph_name(c) for c in data.order] + data.extras
     blank, box, _ = notdef_shape(data, space)  # a monospace font's .notdef takes the one advance too
     metrics = {".notdef": (blank, box[0]), "space": (space, 0), NBSP: (space, 0)}
     metrics.update({n: (data.advances[n], data.lsb[n]) for n in data.advances})
@@ -396,6 +446,8 @@ def stat_axes(info: FontInfo) -> list:
 def _finish(fb: FontBuilder, data: FontData) -> None:
     """The tables that need the whole font: kerning, Unicode and code-page ranges."""
     feature = kerning.feature_text(data.kerning, glyph_name)
+    if data.features:
+        feature = (feature or kerning.LANGUAGES) + data.features
     if feature:
         addOpenTypeFeaturesFromString(fb.font, feature)
     os2 = fb.font["OS/2"]
@@ -407,7 +459,7 @@ def _finish(fb: FontBuilder, data: FontData) -> None:
 
 def _builder(data: FontData, ttf: bool) -> FontBuilder:
     fb = FontBuilder(UPM, isTTF=ttf)
-    fb.setupGlyphOrder([".notdef", "space", NBSP] + [glyph_name(c) for c in data.order])
+    fb.setupGlyphOrder([".notdef", "space", NBSP] + [glyph_name(c) for c in data.order] + data.extras)
     fb.setupCharacterMap({32: "space", 0xA0: NBSP, **{ord(c): glyph_name(c) for c in data.order}})
     return fb
 
@@ -450,8 +502,12 @@ def write_ttf(path: str, data: FontData) -> str:
     glyphs["space"] = TTGlyphPen(None).glyph()
     glyphs[NBSP] = TTGlyphPen(None).glyph()
     for n, rec in data.glyphs.items():
-        pen = TTGlyphPen(None)
-        rec.replay(Cu2QuPen(pen, CU2QU_ERROR, reverse_direction=False))  # the canvas's order is TrueType's
+        pen = TTGlyphPen(glyphs)
+        if n in data.components:  # a composite: its components moved, as they are
+            for base, dx, dy in data.components[n]:
+                pen.addComponent(base, (1, 0, 0, 1, dx, dy))
+        else:
+            rec.replay(Cu2QuPen(pen, CU2QU_ERROR, reverse_direction=False))  # the canvas's order is TrueType's
         glyphs[n] = pen.glyph()
     fb.setupGlyf(glyphs)
     fb.setupMaxp()

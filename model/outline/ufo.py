@@ -3,8 +3,10 @@ binary fonts: every glyph with its advance and code point, contours counter-cloc
 (PostScript's way, as UFO editors expect), the font info (names, vertical metrics and line
 gap, underline, strikeout, x-height, cap height, weight and width class, italic angle and caret,
 fsSelection, PANOSE, monospace, .notdef in the one cell) and the
-kerning as UFO 3 groups (``public.kern1.*`` / ``public.kern2.*``) and class pairs, so an
-editor (FontForge, Glyphs, FontLab, RoboFont) opens the font ready to edit.
+kerning as UFO 3 groups (``public.kern1.*`` / ``public.kern2.*``) and class pairs, the accented
+letters as composites (components and the anchors that placed them; the ``ccmp``, ``mark`` and
+``mkmk`` features in features.fea), so an editor (FontForge, Glyphs, FontLab, RoboFont) opens the
+font ready to edit.
 """
 from __future__ import annotations
 
@@ -64,12 +66,20 @@ def build_ufo(path: str, data: FontData, space: int) -> str:
     for name, code in (("space", 0x20), (NBSP, 0xA0)):
         g = ufo.newGlyph(name)
         g.width, g.unicodes = space, [code]
-    for c in data.order:
-        n = glyph_name(c)
+    for c in list(data.order) + data.extras:
+        n = c if c in data.extras else glyph_name(c)
         g = ufo.newGlyph(n)
-        g.width, g.unicodes = data.advances[n], [ord(c)]
-        data.glyphs[n].replay(ReverseContourPen(g.getPen()))
-    ufo.glyphOrder = [".notdef", "space", NBSP] + [glyph_name(c) for c in data.order]
+        g.width, g.unicodes = data.advances[n], ([] if c in data.extras else [ord(c)])
+        if n in data.components:  # a composite keeps its components
+            for base, dx, dy in data.components[n]:
+                g.getPen().addComponent(base, (1, 0, 0, 1, dx, dy))
+        else:
+            data.glyphs[n].replay(ReverseContourPen(g.getPen()))
+        for anchor, (x, y) in data.anchors.get(n, {}).items():
+            g.appendAnchor({"name": anchor, "x": x, "y": y})
+    ufo.glyphOrder = [".notdef", "space", NBSP] + [glyph_name(c) for c in data.order] + data.extras
+    if data.features:  # ccmp, mark and mkmk as the binary fonts have them (kerning: groups and pairs)
+        ufo.features.text = kerning.LANGUAGES + data.features
     lefts, rights, values = kerning.class_pairs(data.kerning) if data.kerning else ([], [], {})
     for prefix, classes in (("public.kern1.L", lefts), ("public.kern2.R", rights)):
         for k, cl in enumerate(classes):

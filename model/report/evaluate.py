@@ -50,6 +50,7 @@ from model.nets.deepvecfont import aggregate_kl, aggregate_moments
 from model.outline.glyph import CHARS, GlyphError, GlyphTensor, command_count, decode, path_data, render
 from model.outline.fonts import display_names
 from model.report import identity as I
+from model.report import nonletters
 from model.report import outline_quality as Q
 from model.synthesis.latent import random_latent
 from model.synthesis import stages
@@ -262,6 +263,7 @@ def _quality(studio, res, split, row: int, gt: dict, outs: dict, gt_img: np.ndar
         studio.write(res, os.path.join(tmp, "font"), "Eval Font")
         font = os.path.join(tmp, "font", "font.otf")
         q["fontforge"] = Q.fontforge_counts(font)
+        q["coverage"] = nonletters.covered(os.path.join(tmp, "font", "font.ttf"))
         try:
             q["cer"], q["cer_source"] = Q.cer_pair(font, split.fonts[row]["path"])
         except OSError:  # a source Pillow's FreeType cannot open (e.g. a Type 1 font)
@@ -336,8 +338,10 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
         if identity and studio.nearest is not None else None
     who = {m: [] for m in IDENTITY if m in tally.methods}
     quality, groups = [], []
+    beyond = nonletters.NonLetters(data, split_name, studio.chars)
     for row in tqdm(rows, desc="evaluating", disable=not progress, file=sys.stderr):
         gt, res = _generate_font(studio, split, int(row), tally, settings)
+        beyond.add(int(row), res.final)
         gt_img = render([path_data(gt[c]) for c in OTHERS], 256)
         retr = _retrieve(split, train, train_refs, int(row), tally)
         outs = {"raw": [best_of(res, c, "model", "raw") for c in OTHERS]}
@@ -383,7 +387,8 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
             "by_refs": nr, "seconds_per_font": float(np.mean(tally.seconds)), "samples": samples,
             "k_nearest": k_nearest, "sources": sources,
             "fine_per_glyph": float(np.mean(tally.fine_counts)) / len(OTHERS), "quality": quality_table(quality),
-            "identity": ident, "settings": changed}
+            "identity": ident, "settings": changed, "nonletters": beyond.table(),
+            "coverage": [q["coverage"] for q in quality]}
 
 
 class LetterReader:
@@ -574,6 +579,7 @@ def to_markdown(r: dict, checkpoint: str, data: str, split: str) -> str:
         lines.append(f"| {k} | {REF_SETS[int(k)]} | {v['l1']:.4f} | {v['mdn']:.4f} | {v['ce']:.4f} |")
     if r.get("quality"):
         lines += quality_markdown(r["quality"])
+    lines += nonletters.markdown(r.get("nonletters") or {}, r.get("coverage") or [])
     if "prior" in r:
         lines += [""] + prior_markdown(r["prior"], r.get("spread"))
     return "\n".join(lines) + "\n"

@@ -41,13 +41,30 @@ import numpy as np
 from PIL import Image
 
 from model.outline.charset import svg_filename
+from model.outline.composites import buildable
 from model.outline.glyph import CANVAS_EM, CURVE, TOP_EM, path_data
 from model.outline.svg.extents import CAP_EM, DESCENDER_EM, XHEIGHT_EM
 from model.synthesis import trace as TR
 from model.synthesis.latent import interpolate
+from model.report.coverage import PANGRAMS
 
 # A periodic palette of ten colours that stay apart from each other on white and from the
 # grey glyph body, so that neighbouring commands never share a hue.
+SAMPLE_HEAD = "Hamburgefonstiv"
+SAMPLE_LANGUAGES = ("German", "French", "Polish", "Czech", "Spanish")
+SAMPLE_LINES = 3
+SAMPLE_FALLBACK = "The quick brown fox jumps over the lazy dog"
+
+
+def sample_text(chars: str) -> str:
+    """The type tester's first text for fonts of ``chars``: a test word, then sentences of
+    European languages that such a font sets whole (its drawn glyphs and the accented letters
+    they compose: ``model.outline.composites.buildable``), else the English pangram."""
+    have = set(buildable(chars))
+    lines = [PANGRAMS[lang] for lang in SAMPLE_LANGUAGES if set(PANGRAMS[lang]) <= have][:SAMPLE_LINES]
+    return "\n".join([SAMPLE_HEAD] + (lines or [SAMPLE_FALLBACK]))
+
+
 PALETTE = ("#e6194b", "#3cb44b", "#4363d8", "#f58231", "#911eb4",
            "#0fa3b1", "#d6338a", "#9a6324", "#2f7d32", "#7a5cff")
 BASELINE = TOP_EM / CANVAS_EM  # the baseline's height on the canvas, from the top

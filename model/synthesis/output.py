@@ -17,6 +17,10 @@ per character of the result's ``chars`` — the checkpoint's set — under
 - ``scores``: per glyph the winning candidate's source, its L1 to the synthesized image
   before and after refinement and its command count (``model.synthesis.pool.score_entry``);
 - ``sources`` and ``pool``: every candidate of every glyph, the chosen one marked;
+- ``composites``: each accented letter the fonts compose (``model.outline.composites``) →
+  its components' glyph names [base, mark] (they have no SVG of their own: svg/ holds the
+  drawn glyphs, ``svg-em/`` every glyph of the font), and ``coverage``: how many of GF Latin
+  Core's code points the fonts map;
 - ``notes`` and whatever ``extra`` adds (the interpolation's or random draw's settings).
 """
 from __future__ import annotations
@@ -34,10 +38,10 @@ from contextlib import contextmanager
 from dataclasses import replace
 
 from model import ROOT
-from model.outline.charset import svg_filename
+from model.outline.charset import LATIN_CORE, glyph_name, svg_filename
 from model.outline.glyph import GlyphError, command_count, path_data, svg_document
 from model.outline import fontinfo
-from model.outline.fontfiles import FILES, write_fonts
+from model.outline.fontfiles import FILES, composed, write_fonts
 from model.synthesis import fontmeta
 from model.synthesis.settings import FORMATS
 from model.synthesis.pool import candidate_row
@@ -262,6 +266,7 @@ def _write_into(res, out: str, checkpoint: str, name: str, extra: dict | None, s
     prov = fontmeta.provenance(res)
     with font_warnings(logged):
         data = write_fonts(out, {c: o for c, o in final.items() if o}, advances, name, info, prov)
+    res.composed, res.composed_advances = composed(data)
     with open(os.path.join(out, "PROVENANCE.txt"), "w") as f:
         f.write(fontmeta.provenance_text(prov, name))
     summary = {
@@ -274,6 +279,10 @@ def _write_into(res, out: str, checkpoint: str, name: str, extra: dict | None, s
         "advances_em": {c: round(v, 4) for c, v in advances.items()},
         "fonts": dict(FILES), "metrics": _metrics(data, squeezed), "provenance": prov,
         "empty": [c for c in chars if not res.final.get(c)],
+        "composites": {c: [base for base, _, _ in data.components[glyph_name(c)]] for c in res.composed
+                       if glyph_name(c) in data.components},
+        "coverage": {"glyph_set": "GF Latin Core", "covered": sum(c in data.order for c in LATIN_CORE),
+                     "of": len(LATIN_CORE)},
         "notes": list(res.notes) + [f"fontTools: {m}" for m in logged] +
         [f"removed {os.path.basename(p)}, left by a run that was killed" for p in stale],
         "latent": [round(float(v), 5) for v in res.z],

@@ -51,6 +51,10 @@ class Result:
     kept: list = field(default_factory=list)  # reference characters kept as the user gave them
     notes: list = field(default_factory=list)
     refined: bool = False
+    # the glyphs the written font composes from these (accented letters, combining marks, ı ȷ):
+    # char → canvas outline and char → em, set when the font is written (``model.synthesis.output``)
+    composed: dict = field(default_factory=dict)
+    composed_advances: dict = field(default_factory=dict)
 
     # what the brief knows, as the writers and the app ask for it
     z = property(lambda self: self.brief.z)

@@ -1,0 +1,213 @@
+"""Accented letters as composites (``model.outline.composites``): a font of DejaVu Sans's drawn
+glyphs (the 158 characters of GF Latin Core that are drawn) gets every one of GF Latin Core's
+319 code points, judged by HarfBuzz shaping nine languages, by DejaVu's own accented letters
+(its designers placed them), by the glyf table's composites, the UFO's components and anchors,
+FontForge's validate and fontbakery's GF Latin Core coverage check; and the evaluation of the
+glyphs beyond the letters (``model.report.nonletters``)."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import ufoLib2
+import uharfbuzz as hb
+from fontTools.ttLib import TTFont
+
+from model.outline import charset
+from model.outline.composites import buildable
+from model.outline.fontfiles import FILES, write_fonts
+from model.outline.fonts import open_font
+from model.outline.glyph import canonicalize, outline_from_drawable, render_outlines
+from model.report import coverage, nonletters
+from model.report.preview import sample_text
+from model.report.outline_quality import fontforge_counts
+from tests.conftest import find_font
+
+COMPOSED = [c for c in charset.LATIN_CORE if charset.is_composite(c)]
+
+
+@pytest.fixture(scope="module")
+def core_font(tmp_path_factory, dejavu_sans):
+    """DejaVu Sans's drawn glyphs only (no accented letter, no combining mark) in every format."""
+    face = open_font(dejavu_sans)[0]
+    chars = [c for c in charset.DRAWN if face.has(c)]
+    assert len(chars) == len(charset.DRAWN)
+    out = tmp_path_factory.mktemp("core")
+    data = write_fonts(str(out), {c: face.outline(c) for c in chars}, {c: face.advance(c) for c in chars},
+                       "Core Sans", face.info())
+    return out, data
+
+
+def _outlines(path, chars, advances_from=None):
+    """Canvas outlines of ``chars`` read from a font, each placed by the advance of the same
+    glyph in ``advances_from`` (so that two fonts' glyphs share their origin)."""
+    tt = TTFont(str(path))
+    other = TTFont(str(advances_from)) if advances_from else tt
+    gs, cmap, upm = tt.getGlyphSet(), tt.getBestCmap(), tt["head"].unitsPerEm
+    ocmap, oupm = other.getBestCmap(), other["head"].unitsPerEm
+    out = []
+    for c in chars:
+        adv = other["hmtx"][ocmap[ord(c)]][0] * upm / oupm
+        out.append(canonicalize(outline_from_drawable(gs[cmap[ord(c)]].draw, gs, upm, adv)))
+    return out
+
+
+def _shape(path, text):
+    with open(path, "rb") as f:
+        font = hb.Font(hb.Face(hb.Blob(f.read())))
+    buf = hb.Buffer()
+    buf.add_str(text)
+    buf.guess_segment_properties()
+    hb.shape(font, buf, {})
+    names = [font.glyph_to_string(g.codepoint) for g in buf.glyph_infos]
+    return names, [(p.x_advance, p.x_offset, p.y_offset) for p in buf.glyph_positions]
+
+
+def test_the_drawn_glyphs_cover_gf_latin_core_and_set_nine_languages(core_font):
+    out, _ = core_font
+    for fmt in ("otf", "ttf", "woff2"):
+        n, missing = coverage.covered(str(out / FILES[fmt]))
+        assert (n, missing) == (319, []), fmt
+    for fmt in ("otf", "ttf"):
+        assert coverage.shaped(str(out / FILES[fmt])) == {lang: "" for lang in coverage.PANGRAMS}, fmt
+    broken = str(out / "missing.ttf")  # the judge itself: a font without ł sets Polish with a .notdef
+    tt = TTFont(str(out / FILES["ttf"]))
+    for table in tt["cmap"].tables:
+        table.cmap.pop(0x142, None)
+    tt.save(broken)
+    assert coverage.shaped(broken)["Polish"] == "łł"  # łódź, Łąka keeps its Ł
+
+
+def test_accents_sit_where_dejavus_designers_put_them(core_font, dejavu_sans):
+    out, _ = core_font
+    assert coverage.placement(str(out / FILES["ttf"])) == {}
+    ours = render_outlines(_outlines(out / FILES["ttf"], COMPOSED, dejavu_sans), 128)
+    theirs = render_outlines(_outlines(dejavu_sans, COMPOSED), 128)
+    l1 = np.abs(ours - theirs).mean((1, 2))
+    assert l1.mean() < 0.012 and l1.max() < 0.04, sorted(zip(l1.round(4), COMPOSED))[-5:]
+    # the judge sees a misplaced accent: é's acute pushed down into the e
+    tt = TTFont(str(out / FILES["ttf"]))
+    tt["glyf"]["eacute"].components[1].y -= 200
+    tt.save(str(out / "low.ttf"))
+    assert set(coverage.placement(str(out / "low.ttf"))) == {"é"}
+
+
+def test_accented_letters_are_components_in_the_ttf_and_the_ufo(core_font):
+    out, data = core_font
+    glyf = TTFont(str(out / FILES["ttf"]))["glyf"]
+    assert [c.glyphName for c in glyf["eacute"].components] == ["e", "acutecomb"]
+    assert [c.glyphName for c in glyf["Eacute"].components] == ["E", "acutecomb.case"]
+    assert [c.glyphName for c in glyf["iacute"].components] == ["dotlessi", "acutecomb"]
+    assert [c.glyphName for c in glyf[charset.glyph_name("ș")].components][0] == "s"
+    assert all(glyf[charset.glyph_name(c)].isComposite() for c in COMPOSED)
+    ufo = ufoLib2.Font.open(str(out / FILES["ufo"]))
+    assert [c.baseGlyph for c in ufo["aring"].components] == ["a", "uni030A"]
+    assert {a.name for a in ufo["a"].anchors} >= {"top", "ogonek"} and ufo["uni030A"].anchors[0].name == "_top"
+    assert "feature mark" in ufo.features.text and "feature ccmp" in ufo.features.text
+    # the CFF has no components: its accented letters are drawn, and draw what the TrueType's do
+    otf_ink = render_outlines(_outlines(out / FILES["otf"], COMPOSED), 128)
+    ttf_ink = render_outlines(_outlines(out / FILES["ttf"], COMPOSED), 128)
+    assert np.abs(otf_ink - ttf_ink).mean((1, 2)).max() < 0.01
+
+
+def test_decomposed_text_takes_the_marks_the_composites_have(core_font):
+    """Text typed as base + combining mark, in a font whose cmap lacks the precomposed letter
+    (so that HarfBuzz cannot compose it), gets the mark where the composite has it: ccmp picks
+    ı and the capital's .case mark, mark places it, mkmk stacks a second."""
+    out, _ = core_font
+    ttf = str(out / FILES["ttf"])
+    tt = TTFont(ttf)
+    glyf, hmtx = tt["glyf"], tt["hmtx"]
+    cases = (("e\u0301", "é"), ("E\u0301", "É"), ("i\u0301", "í"), ("a\u0328", "ą"), ("c\u0327", "ç"),
+             ("u\u030a", "ů"), ("S\u0326", "Ș"))
+    for table in tt["cmap"].tables:
+        for _, c in cases:
+            table.cmap.pop(ord(c), None)
+    tt.save(str(out / "decomposed.ttf"))
+    for text, char in cases:
+        names, pos = _shape(str(out / "decomposed.ttf"), text)
+        base, mark = glyf[charset.glyph_name(char)].components
+        assert names == [base.glyphName, mark.glyphName], text
+        assert (hmtx[base.glyphName][0] + pos[1][1], pos[1][2]) == (mark.x, mark.y), (text, pos)
+    names, pos = _shape(ttf, "x\u0308\u0301")  # the acute stacked on the dieresis (mkmk)
+    assert names == ["x", "uni0308", "acutecomb"] and pos[2][2] > pos[1][2] + 100, pos
+
+
+def test_accented_letters_kern_as_their_bases(core_font):
+    out, data = core_font
+    otf = str(out / FILES["otf"])
+    kern = lambda text: sum(p[0] for p in _shape(otf, text)[1])  # noqa: E731
+    for pair, base in (("Té", "Te"), ("Vá", "Va"), ("Ŕa", "Ra"), ("ŤŮ", "TU")):
+        assert kern(pair) - data.advances[charset.glyph_name(pair[1])] == \
+            kern(base) - data.advances[charset.glyph_name(base[1])], pair
+    assert kern("Te") < data.advances["T"] + data.advances["e"]  # and the bases are kerned
+    ufo = ufoLib2.Font.open(str(out / FILES["ufo"]))
+    assert any({"e", "eacute", "egrave", "ecaron"} <= set(g) for g in ufo.groups.values())
+
+
+def test_fontforge_validates_the_composites_and_a_monospace_font_keeps_its_cell(core_font, tmp_path):
+    out, _ = core_font
+    for fmt in ("otf", "ttf"):
+        counts = fontforge_counts(str(out / FILES[fmt]))
+        assert counts and counts["glyphs"] > 150, counts
+        assert counts["self_intersecting"] == counts["wrong_direction"] == counts["missing_extrema"] == 0, (fmt, counts)
+    mono = open_font(find_font("DejaVuSansMono.ttf"))[0]
+    chars = [c for c in charset.DRAWN if mono.has(c)]
+    write_fonts(str(tmp_path), {c: mono.outline(c) for c in chars}, {c: mono.advance(c) for c in chars},
+                "Core Mono", mono.info())
+    tt = TTFont(str(tmp_path / FILES["ttf"]))
+    undrawn = [c for c in charset.LATIN_CORE if c not in chars and not charset.is_composite(c)
+               and c not in charset.COMBINING and c not in " \xa0"]
+    # ď's apostrophe has no room in the cell (and Ď goes with it: the case mapping holds both or neither)
+    assert coverage.covered(str(tmp_path / FILES["ttf"]))[1] == sorted(undrawn + ["Ď", "ď"])
+    assert len({tt["hmtx"][g][0] for g in tt.getGlyphOrder()}) == 1
+
+
+@pytest.mark.slow
+def test_fontbakery_finds_gf_latin_core_covered(core_font, tmp_path):
+    out, _ = core_font
+    report = tmp_path / "gf.json"
+    subprocess.run([sys.executable, "-m", "fontbakery", "check-googlefonts", "-c", "glyph_coverage", "--json",
+                    str(report), str(out / FILES["ttf"])], capture_output=True, text=True, timeout=600)
+    results = {c["key"][1]: c["result"] for s in json.loads(report.read_text())["sections"] for c in s["checks"]}
+    assert results == {"<FontBakeryCheck:googlefonts/glyph_coverage>": "PASS"}, results
+
+
+def test_glyphs_beyond_the_letters_are_judged_against_the_fonts_that_draw_them(dejavu_dataset):
+    """The evaluation's non-letter L1 per group: a font's own glyphs score 0, a digit drawn as
+    another digit does not, and DejaVu Sans as the floor is 0 on DejaVu Sans only."""
+    beyond = nonletters.NonLetters(dejavu_dataset, "train", charset.FULL)
+    paths = [os.path.basename(f["path"]) for f in beyond.split.fonts]
+    serif, sans = paths.index("DejaVuSerif.ttf"), paths.index("DejaVuSans.ttf")
+    own = beyond.truth(serif)
+    assert set(own) == set(charset.DIGITS + charset.PUNCTUATION)
+    beyond.add(serif, own)
+    t = beyond.table()
+    assert set(t["pool"]) == {"digits", "punctuation"} and all(v["l1"] == 0 for v in t["pool"].values())
+    assert t["pool"]["digits"]["glyphs"] == 10 and t["DejaVu Sans"]["digits"]["l1"] > 0.005
+    wrong = dict(own, **{"1": own["7"]})
+    again = nonletters.NonLetters(dejavu_dataset, "train", charset.FULL)
+    again.add(serif, wrong)
+    again.add(sans, again.truth(sans))
+    t = again.table()
+    assert t["pool"]["digits"]["l1"] > 0.001 and t["pool"]["digits"]["glyphs"] == 20
+    assert t["DejaVu Sans"]["digits"]["l1"] < beyond.table()["DejaVu Sans"]["digits"]["l1"]  # half its fonts are itself
+    md = "\n".join(nonletters.markdown(t, []))
+    assert "| digits |" in md and "DejaVu Sans" in md
+
+
+def test_what_a_character_set_can_set_is_what_its_fonts_map(core_font, dejavu_sans, tmp_path):
+    """``buildable`` (the tester's first text comes from it) says what the written fonts map,
+    for the letters, the 75 characters and the drawn set."""
+    out, _ = core_font
+    assert set(buildable(charset.DRAWN)) == {chr(u) for u in TTFont(str(out / FILES["ttf"])).getBestCmap()}
+    face = open_font(dejavu_sans)[0]
+    for name, chars in (("letters", charset.LETTERS), ("full", charset.FULL)):
+        write_fonts(str(tmp_path), {c: face.outline(c) for c in chars}, {c: face.advance(c) for c in chars}, name)
+        assert set(buildable(chars)) == {chr(u) for u in TTFont(str(tmp_path / FILES["ttf"])).getBestCmap()}, name
+    assert sample_text(charset.FULL).endswith("lazy dog")  # no accent drawn: no sentence with one
+    text = sample_text(charset.DRAWN)
+    assert "zwölf" in text and "cœur" in text
+    assert coverage.shaped(str(out / FILES["ttf"]), {"sample": text.replace("\n", " ")}) == {"sample": ""}
