@@ -12,6 +12,7 @@ from fontTools.ttLib import TTFont
 
 from model.nets.deepvecfont import DeepVecFont, SuperResolution, load_checkpoint, make_config, save_checkpoint
 from model.outline.charset import FULL, LETTERS, glyph_name, svg_filename
+from model.outline.composites import buildable
 from model.outline.fonts import open_font
 from model.outline.glyph import CURVE, LINE, path_data, render
 
@@ -39,7 +40,11 @@ def check_contract(out, refs, chars=FULL):
     assert s["checkpoint"]
     font = TTFont(str(out / "font.otf"))
     cmap = font.getBestCmap()
-    assert {cp: cmap[cp] for cp in cmap if cp not in (0x20, 0xA0)} == {ord(c): glyph_name(c) for c in chars}
+    drawn = {ord(c): glyph_name(c) for c in chars}
+    assert {cp: cmap[cp] for cp in drawn} == drawn
+    # beyond the drawn glyphs, only what they compose (accented letters, combining marks, ı ȷ)
+    assert {chr(cp) for cp in cmap if cp not in drawn} <= set(buildable(chars)) - set(chars)
+    assert {c for c in s["composites"]} <= {chr(cp) for cp in cmap} and s["coverage"]["of"] == 319
     face = open_font(str(out / "font.otf"))[0]
     # the font draws what svg/ holds (the tiny model may put a glyph off the canvas: both agree)
     font_img = render([face.direct_svg_path(c) for c in chars], 64)
@@ -248,7 +253,7 @@ def test_letters_only_checkpoint_writes_52_glyphs(letters_checkpoint, tiny_check
     assert sorted(os.listdir(out / "svg")) == sorted(svg_filename(c) for c in LETTERS)
     assert len(os.listdir(out / "raw")) == 52
     cmap = TTFont(str(out / "font.otf")).getBestCmap()
-    assert set(cmap) <= {0x20, 0xA0} | {ord(c) for c in LETTERS}
+    assert set(cmap) <= {ord(c) for c in buildable(LETTERS)}  # the letters, the spaces, ı ȷ
     assert not any("have no" in n for n in s["notes"])
 
 

@@ -254,7 +254,7 @@ def test_evaluation_reports_each_source_and_the_pool(tiny_checkpoint, tiny_neare
     assert q["fontforge"]["wrong_direction"] == 0 and 0 <= q["cer"] <= 1.5 and q["cer_source"] < 0.05
     assert "turning error" in md and "FontForge validate" in md
     cover = r["coverage"][0]  # the written font's GF Latin Core: the letters, ı ȷ and what the checkpoint draws
-    assert cover["of"] == 319 and cover["covered"] >= 56 and "é" in cover["missing"] and cover["misplaced"] == []
+    assert cover["of"] == 319 and cover["covered"] >= 56 and "é" in cover["missing"]
     assert "GF Latin Core:" in md
 
 

@@ -7,7 +7,9 @@ shapes them with the font's own features (ccmp, mark, kern) and counts the glyph
 could not map. ``placement`` reads the TrueType's composite glyphs back — the base and the mark
 components where the font put them — and checks each accent as a reader would: a top mark's
 ink above the base's ink, a cedilla, ogonek or comma below reaching under the baseline, and the
-mark's middle within the base's width (the apostrophe caron of ď ľ Ľ right of the stem).
+mark's middle within the base's width (a mark below: the middle of its head, the top
+``HEAD`` of it, where it hangs from the base), the apostrophe caron of ď ľ ť Ľ clear of the base's
+ink at its height.
 """
 from __future__ import annotations
 
@@ -32,6 +34,7 @@ PANGRAMS = {
     "Latvian": "Glāžšķūņa rūķīši dzērumā čiepj Baha koncertflīģeļu vākus. Ģ Ķ Ļ Ņ Ŗ ŗ Ē Ī Ū.",
 }
 TOP_TOLERANCE = 2  # font units a top mark's ink may dip into its base's box (rounding)
+HEAD = 0.3  # the top share of a mark below whose middle is where it hangs from
 
 
 def covered(path: str, glyphset: str = charset.LATIN_CORE) -> tuple:
@@ -62,20 +65,20 @@ def _box(glyph_set, name: str, dx: float = 0, dy: float = 0):
     return (b[0] + dx, b[1] + dy, b[2] + dx, b[3] + dy) if b else None
 
 
-def _right_of(glyph_set, name: str, lo: float, hi: float, upm: int):
-    """The base's rightmost ink between heights lo and hi (units), or None where it has none."""
+def _ink_between(glyph_set, name: str, lo: float, hi: float, upm: int):
+    """(leftmost, rightmost) ink of a glyph between heights lo and hi (units), or None."""
     pen = kerning.ProfilePen(glyph_set, scale=1 / upm)
     glyph_set[name].draw(pen)
-    _, right = pen.profiles()
+    left, right = pen.profiles()
     rows = (kerning.ROWS * upm >= lo) & (kerning.ROWS * upm <= hi) & ~np.isnan(right)
-    return float(np.nanmax(right[rows])) * upm if rows.any() else None
+    return (float(np.nanmin(left[rows])) * upm, float(np.nanmax(right[rows])) * upm) if rows.any() else None
 
 
 def placement(path: str) -> dict:
     """{character: what is wrong with its accent} for every two-component composite of the
     TrueType at ``path`` (empty: every accent sits on its base)."""
     tt = TTFont(path)
-    glyf, gs = tt["glyf"], tt.getGlyphSet()
+    glyf, gs, upm = tt["glyf"], tt.getGlyphSet(), tt["head"].unitsPerEm
     by_name = {n: chr(u) for u, n in tt.getBestCmap().items()}
     wrong = {}
     for name, char in by_name.items():
@@ -90,10 +93,13 @@ def placement(path: str) -> dict:
         kind = unicodedata.normalize("NFD", char)[1]
         middle = (mark[0] + mark[2]) / 2
         if m.glyphName.startswith("caroncomb.alt"):  # beside the stem: right of the base's ink at its height
-            reach = _right_of(gs, b.glyphName, mark[1], mark[3], tt["head"].unitsPerEm)
-            if reach is not None and mark[0] < reach - TOP_TOLERANCE:
-                wrong[char] = f"the apostrophe (from x {mark[0]:.0f}) overlaps the base's ink (to x {reach:.0f})"
+            ink = _ink_between(gs, b.glyphName, mark[1] - b.y, mark[3] - b.y, upm)
+            if ink is not None and mark[0] < ink[1] + b.x - TOP_TOLERANCE:
+                wrong[char] = f"the apostrophe (from x {mark[0]:.0f}) overlaps the base's ink (to x {ink[1]:.0f})"
             continue
+        if kind in "\u0326\u0327\u0328" and char != "ģ":  # a mark below hangs from its head: its top part's middle
+            head = _ink_between(gs, m.glyphName, mark[3] - m.y - HEAD * (mark[3] - mark[1]), mark[3] - m.y, upm)
+            middle = (head[0] + head[1]) / 2 + m.x if head else middle
         if not base[0] <= middle <= base[2]:
             wrong[char] = f"the mark's middle {middle:.0f} is outside the base's width {base[0]:.0f}–{base[2]:.0f}"
         elif kind in "\u0326\u0327\u0328" and char != "ģ":
