@@ -10,6 +10,7 @@ import subprocess
 import sys
 
 import numpy as np
+import ots
 import pytest
 import ufoLib2
 import uharfbuzz as hb
@@ -65,11 +66,13 @@ def _shape(path, text):
     return names, [(p.x_advance, p.x_offset, p.y_offset) for p in buf.glyph_positions]
 
 
-def test_the_drawn_glyphs_cover_gf_latin_core_and_set_nine_languages(core_font):
+def test_the_drawn_glyphs_cover_gf_latin_core_and_set_nine_languages(core_font, tmp_path):
     out, _ = core_font
     for fmt in ("otf", "ttf", "woff2"):
         n, missing = coverage.covered(str(out / FILES[fmt]))
         assert (n, missing) == (319, []), fmt
+        r = ots.sanitize(str(out / FILES[fmt]), str(tmp_path / f"clean.{fmt}"), capture_output=True, text=True)
+        assert r.returncode == 0, (fmt, r.stderr)  # OTS: GSUB ccmp, GPOS mark/mkmk and the composites are clean
     for fmt in ("otf", "ttf"):
         assert coverage.shaped(str(out / FILES[fmt])) == {lang: "" for lang in coverage.PANGRAMS}, fmt
     broken = str(out / "missing.ttf")  # the judge itself: a font without ł sets Polish with a .notdef
@@ -211,3 +214,18 @@ def test_what_a_character_set_can_set_is_what_its_fonts_map(core_font, dejavu_sa
     text = sample_text(charset.DRAWN)
     assert "zwölf" in text and "cœur" in text
     assert coverage.shaped(str(out / FILES["ttf"]), {"sample": text.replace("\n", " ")}) == {"sample": ""}
+
+
+def test_fontforge_opens_the_ufo_with_its_composites_intact(core_font, tmp_path):
+    out, _ = core_font
+    script = tmp_path / "refs.py"
+    script.write_text("import fontforge, sys, json\nf = fontforge.open(sys.argv[1])\n"
+                      "print(json.dumps({n: [[r[0], list(r[1])[4:]] for r in f[n].references] + [len(f[n].foreground)]"
+                      " for n in ('eacute', 'Aogonek', 'uni0219', 'iacute')}))\n")
+    r = subprocess.run(["fontforge", "-quiet", "-lang=py", "-script", str(script), str(out / FILES["ufo"])],
+                       capture_output=True, text=True, timeout=300)
+    got = json.loads(r.stdout.strip().splitlines()[-1])
+    glyf = TTFont(str(out / FILES["ttf"]))["glyf"]
+    for n, refs in got.items():  # the components, where the TrueType has them, and no outline of its own
+        want = [[c.glyphName, [c.x, c.y]] for c in glyf[n].components]
+        assert refs[:-1] == want and refs[-1] == 0, (n, refs, want)

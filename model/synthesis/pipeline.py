@@ -10,8 +10,9 @@ its networks (``model.synthesis.studio.Studio.font_stages``):
   fonts' outlines (``keep_blends``); advances (``model.synthesis.spacing``), metrics
   (``fontmeta``), the licences of the fonts that lent candidates, the closest fonts' names and
   the notes (``assemble``);
-- ``finish(res, refine)``: the stages and the pick (``refine_result`` →
-  ``model.synthesis.selection.refine``) unless ``refine`` is off, then the provenance's notes;
+- ``finish(res, refine, library)``: the stages and the pick (``refine_result`` →
+  ``model.synthesis.selection.refine``), then each letter's weight moved toward what the lending
+  fonts predict (``model.synthesis.ink``), unless ``refine`` is off; the provenance's notes;
 - ``choose``: switch a glyph to another candidate later.
 
 Seconds per stage go into ``Result.seconds`` (encode, retrieve, decode, pool, score, refine,
@@ -26,7 +27,7 @@ import numpy as np
 
 from model.outline.glyph import path_data, render
 from model.outline.fontinfo import FontInfo
-from model.synthesis import fontmeta, judge, selection, sources as S, spacing
+from model.synthesis import fontmeta, ink, judge, selection, sources as S, spacing
 from model.synthesis.brief import Brief
 from model.synthesis.pool import Candidate, score_entry
 
@@ -151,13 +152,16 @@ def keep_blends(res: Result) -> None:
         res.kept.append(c)
 
 
-def refine_result(res: Result, progress=None, fine_all: bool = False) -> Result:
+def refine_result(res: Result, progress=None, fine_all: bool = False, library=None) -> Result:
     """Refine a result's pool and pick every glyph (``model.synthesis.selection.refine``), in
     place; the other candidates stay in the pool (``choose`` switches to one). ``fine_all``
     takes every source's best to the fine stage (the evaluation measures each source alone
-    that way); the choice still follows the margin rule."""
+    that way); the choice still follows the margin rule. With the ``library``, the picked
+    glyphs' weights are then moved toward their lenders' (``model.synthesis.ink``)."""
     t = time.perf_counter()
     selection.refine(res, progress, fine_all)
+    if library is not None:
+        res.final.update(ink.matched(res.brief, library, res.final, set(res.kept)))
     dt = time.perf_counter() - t
     res.seconds["refine"] = round(dt, 3)
     res.seconds["total"] = round(res.seconds["total"] + dt, 3)
@@ -165,10 +169,10 @@ def refine_result(res: Result, progress=None, fine_all: bool = False) -> Result:
     return res
 
 
-def finish(res: Result, refine: bool, progress=None) -> Result:
+def finish(res: Result, refine: bool, progress=None, library=None) -> Result:
     """Refine (unless ``refine`` is off) and add the provenance's notes: the font as written."""
     if refine:
-        refine_result(res, progress)
+        refine_result(res, progress, library=library)
     res.notes += fontmeta.provenance(res)["notes"]
     return res
 

@@ -40,6 +40,11 @@ class Settings:
     check_letters: bool = True  # candidates that break their letter's structure rank last [The letter check of the selection]
     blend: bool = True  # with references, judge against the synthesized images blended with retrieved fonts
     own_share: float = 0.65  # the synthesized images' own share of that target beside the blend (1: them alone) [A target that keeps the design: the synthesized images' own share]
+    ink_match: float = 0.5  # how far each refined letter's ink moves toward its lenders' prediction (log ratio; 0: off) [Each letter's weight from the fonts that lent it]
+    ink_lenders: int = 5  # the nearest fonts whose letter-to-reference ink ratios predict each letter's ink [Each letter's weight from the fonts that lent it]
+    ink_lender_search: int = 2  # … found among this many times as many nearest fonts (those with every glyph) [Each letter's weight from the fonts that lent it]
+    ink_min_log: float = 0.01  # a smaller move (log ink ratio) is left undone [Each letter's weight from the fonts that lent it]
+    ink_rounds: int = 3  # Newton's steps of the offset that gives a glyph its ink [Each letter's weight from the fonts that lent it]
     keep_references: bool = True  # the user's reference glyphs come back as given
     licences: str = "ofl"  # whose glyphs may be borrowed: "ofl" (fonts the result may ship under the OFL) or "any"
     # --- interpolation between two fonts' outlines ---------------------------------------

@@ -366,7 +366,7 @@ class Studio:
         res = pipeline.generate(self.library, brief, samples, s.sources, seconds)
         if refine:
             yield res
-        yield pipeline.finish(res, refine, progress)
+        yield pipeline.finish(res, refine, progress, self.library)
 
     def make_font(self, d: Design, s: Settings = DEFAULTS, refine: bool = True, progress=None) -> pipeline.Result:
         """The finished font of a design (``font_stages``)."""
@@ -382,7 +382,7 @@ class Studio:
 
     def refine(self, res: pipeline.Result, progress=None, fine_all: bool = False) -> pipeline.Result:
         """Refine a result made with ``refine=False``, in place (``pipeline.refine_result``)."""
-        return pipeline.refine_result(res, progress, fine_all)
+        return pipeline.refine_result(res, progress, fine_all, self.library)
 
     def choose(self, res: pipeline.Result, char: str, index: int) -> pipeline.Result:
         """Switch one glyph to another candidate (``pipeline.choose``)."""

@@ -4,8 +4,9 @@ per group of characters.
 ``make_val_batches(split, cfg, n_fonts)`` → {group: batches}: for the letters, the first
 ``n_fonts`` fonts of the split with A B a b (``model.data.batches.DEFAULT_REFS``) as
 references and 8 fixed other targets per font, spread evenly over the remaining 48 letters,
-in batches of 16 fonts; where ``cfg.chars`` holds them, the same for 4 fixed digits and 4
-fixed punctuation marks, on the first ``n_fonts`` fonts that have them. The same batches at
+in batches of 16 fonts; where ``cfg.chars`` holds them, the same for 4 fixed digits, 4
+punctuation marks, 4 symbols (@ % # €) and 4 spacing accents (´ ¨ ˆ ˜), on the first ``n_fonts``
+fonts that have them. The same batches at
 every validation and after a resume. ``validate(kind, module, ndr, batches, cfg, device)``:
 per group the mean over its batches of image L1, MDN loss, command CE, KL and, with a
 rasterizer, its loss (main), image L1 (ndr) and the 256² image L1 (sr); the letters' columns
@@ -22,7 +23,9 @@ from model.data.batches import DEFAULT_REFS, Batcher
 from model.outline.charset import LETTERS
 from model.training.losses import ndr_loss, render_targets, to_device
 
-GROUP_TARGETS = {"digits": "0258", "punctuation": ".,?&"}
+# where the checkpoint draws them: 4 each of the digits, the punctuation, and of the wider set's
+# symbols and spacing accents (the marks composites are built of)
+GROUP_TARGETS = {"digits": "0258", "punctuation": ".,?&", "symbols": "@%#\u20ac", "marks": "\u00b4\u00a8\u02c6\u02dc"}
 
 
 def _batches(batcher, rows, refs, targets):
@@ -31,7 +34,7 @@ def _batches(batcher, rows, refs, targets):
 
 def make_val_batches(split, cfg, n_fonts) -> dict:
     """Fixed validation batches per group: A B a b as references; 8 fixed other letters, and
-    4 digits and 4 marks where the model draws them."""
+    4 of each other group (``GROUP_TARGETS``) where the model draws them."""
     batcher = Batcher(split, cfg, seed=1234)
     refs = [cfg.chars.index(c) for c in DEFAULT_REFS]
     others = [i for i in range(len(LETTERS)) if i not in refs]

@@ -1,0 +1,57 @@
+"""Each letter's weight from the fonts that lent it (``model.synthesis.ink``), on the shipped
+studio with DejaVu Sans's A B a b as references: the prediction, the offset that gives a glyph
+its ink, and the pipeline's use of both."""
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from model.outline.glyph import path_data, render, render_outlines
+from model.outline.fonts import open_font
+from model.synthesis import ink
+from model.synthesis.letter_check import topology
+from model.synthesis.settings import DEFAULTS
+from model.synthesis.studio import Design, Studio
+
+
+@pytest.fixture(scope="module")
+def made(dejavu_sans):
+    studio = Studio()
+    refs = studio.references_from_font(dejavu_sans, "ABab")
+    z = studio.encode(refs)
+    s = replace(DEFAULTS, samples=2, ink_match=0.0)
+    return studio, refs, z, studio.make_font(Design(z, refs, "", {}), s)
+
+
+def _ink(outline) -> float:
+    return float(render_outlines([outline], 64).sum())
+
+
+def test_an_offset_gives_a_glyph_the_ink_asked(dejavu_sans):
+    o = open_font(dejavu_sans)[0].outline("o")
+    for ratio in (0.8, 1.25):
+        moved = ink.toward(o, ratio, 3)
+        assert abs(_ink(moved) / _ink(o) - ratio) < 0.03, ratio
+        assert topology(render([path_data(moved)], 256)[0]) == topology(render([path_data(o)], 256)[0])
+
+
+def test_letters_move_toward_the_ink_their_lenders_predict(made):
+    studio, refs, z, res = made
+    assert ink.matched(res.brief, studio.library, res.final, set(res.kept)) == {}  # off in this brief
+    brief = replace(res.brief, settings=replace(res.brief.settings, ink_match=1.0))
+    chars = [c for c in res.final if res.final[c] and c not in res.kept]
+    want = dict(zip(chars, ink.predicted(brief, studio.library, chars)))
+    moved = ink.matched(brief, studio.library, res.final, set(res.kept))
+    assert len(moved) > 10 and not set(moved) & set(res.kept)  # the references stay as given
+    before = np.mean([abs(np.log(_ink(res.final[c]) / want[c])) for c in moved])
+    after = np.mean([abs(np.log(_ink(moved[c]) / want[c])) for c in moved])
+    assert after < 0.3 * before, (before, after)
+    for c, g in moved.items():  # parts and holes as they were
+        assert topology(render([path_data(g)], 256)[0]) == topology(render([path_data(res.final[c])], 256)[0]), c
+
+
+def test_the_pipeline_moves_the_refined_letters_when_asked(made):
+    studio, refs, z, res = made
+    again = studio.make_font(Design(z, refs, "", {}), replace(DEFAULTS, samples=2, ink_match=1.0))
+    changed = [c for c in again.final if c not in again.kept and again.final[c] != res.final[c]]
+    assert len(changed) > 10 and all(again.final[c] == res.final[c] for c in again.kept)
