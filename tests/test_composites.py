@@ -229,3 +229,16 @@ def test_fontforge_opens_the_ufo_with_its_composites_intact(core_font, tmp_path)
     for n, refs in got.items():  # the components, where the TrueType has them, and no outline of its own
         want = [[c.glyphName, [c.x, c.y]] for c in glyf[n].components]
         assert refs[:-1] == want and refs[-1] == 0, (n, refs, want)
+
+
+def test_a_small_cedilla_and_ogonek_still_hang_below_the_baseline(dejavu_sans, tmp_path):
+    """A design whose ¸ and ˛ are small (a model's first draws are): they tuck into the base at
+    most half their height, so every one still reaches under the baseline."""
+    face = open_font(dejavu_sans)[0]
+    outlines = {c: face.outline(c) for c in charset.DRAWN}
+    for c in "\u00b8\u02db":  # shrunk to a fifth about the canvas's middle
+        outlines[c] = [(tuple(0.5 + 0.2 * (v - 0.5) for v in start),
+                        [tuple(tuple(0.5 + 0.2 * (v - 0.5) for v in p) if isinstance(p, tuple) else p for p in seg)
+                         for seg in segs]) for start, segs in outlines[c]]
+    write_fonts(str(tmp_path), outlines, {c: face.advance(c) for c in charset.DRAWN}, "Small Marks")
+    assert coverage.placement(str(tmp_path / FILES["ttf"])) == {}

@@ -55,3 +55,14 @@ def test_the_pipeline_moves_the_refined_letters_when_asked(made):
     again = studio.make_font(Design(z, refs, "", {}), replace(DEFAULTS, samples=2, ink_match=1.0))
     changed = [c for c in again.final if c not in again.kept and again.final[c] != res.final[c]]
     assert len(changed) > 10 and all(again.final[c] == res.final[c] for c in again.kept)
+    assert set(changed) <= set(again.weighted) and res.weighted == []
+
+
+def test_without_the_fonts_outlines_the_refined_font_is_made_and_nothing_moves(made):
+    """A studio without the nearest-font asset (the outlines the prediction reads) refines as
+    before: no lenders, no move, no error."""
+    studio, refs, z, _ = made
+    bare = Studio(nearest=None)
+    res = bare.make_font(Design(z, refs, "", {}), replace(DEFAULTS, samples=2, ink_match=1.0))
+    assert res.refined and all(res.final[c] for c in res.final if c not in refs.chars)
+    assert ink.matched(res.brief, bare.library, res.final, set(res.kept)) == {}

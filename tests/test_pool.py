@@ -94,7 +94,8 @@ def test_pool_is_never_worse_than_the_best_single_source(studio, dejavu_serif):
         best = min(v[c] for v in single.values() if c in v)
         # the margin rule may skip a source far behind at 64²: it never costs more than a hair
         assert x.l1 <= best + 2e-3, (c, x.source, x.l1, best)
-        assert x.stage == "fine" and x.outline is pool.final[c]
+        # the glyph written is the candidate, or the candidate moved to its lenders' ink (model.synthesis.ink)
+        assert x.stage == "fine" and (x.outline is pool.final[c] or c in pool.weighted)
     free = chosen
     assert np.mean([x.l1 for x in free.values()]) <= np.mean(
         [min(v[c] for v in single.values() if c in v) for c in free]) + 1e-4

@@ -20,7 +20,7 @@ mark, placed by the GPOS ``mark`` feature; ``mkmk`` stacks a second top mark ove
   comma's top ``BELOW_GAP`` of the accent gap under the ink;
 - *cedilla* and *ogonek* (Ç ş / Ą ę į ų): the cedilla under the middle of the bottom band, the
   ogonek's joint under the bottom band's last stroke (its right edge less half a stem), both
-  tucked ``TUCK_STEMS`` of a stem into the base's bottom stroke;
+  tucked ``TUCK_STEMS`` of a stem into the base's bottom stroke (at most ``TUCK_MAX`` of their own height);
 - a mark's own anchor (``_top`` …) is the middle of its ink at the side that faces the base.
 
 **As fonts do it**: í ì î ï ī take the dotless ı (drawn, or made from i by dropping the
@@ -53,6 +53,7 @@ CASE_GAP = 0.75  # a capital's accent gap, of the lowercase's
 CASE_FLATTEN = 0.8  # a capital's top mark, of the mark's height
 BELOW_GAP = 0.6  # the comma below's gap under the base, of the accent gap
 TUCK_STEMS = 0.5  # how far a cedilla's and an ogonek's top reach into the base's bottom stroke
+TUCK_MAX = 0.5  # … but at most this share of the mark's own height
 APOSTROPHE_GAP_STEMS = 0.3  # ď ľ ť Ľ: the apostrophe's gap right of the stem, in stems
 RAISE_EM, RAISE_STEPS = 0.01, 30  # … raised by this, up to so many times, until it clears the base's ink
 TOP_MARKS = "\u0300\u0301\u0302\u0303\u0304\u0306\u0307\u0308\u030a\u030b\u030c"
@@ -356,6 +357,9 @@ def plan(glyphs: dict, advances: dict, chars, upm: int, stem: int = 0, fixed: bo
             continue
         bx, by = _base_anchor(font, base, attach, base.isupper())
         mx, my = comp.anchors[mark_name][f"_{attach}"]
+        if attach in ("cedilla", "ogonek"):  # a small mark tucks in at most half its height: it still hangs below
+            m, low = _bounds(comp.glyphs[mark_name]), _bounds(font.glyphs[name(base)])[1]
+            by = min(by, round(low + TUCK_MAX * (m[3] - m[1])))
         _compose(font, comp, char, base, mark_name, bx - mx, by - my)
     _pairs_only(font, comp, wanted)
     _base_anchors(font, comp)

@@ -38,9 +38,9 @@ def _alike(char: str, given: list) -> list:
 
 def predicted(brief, library, chars: list) -> np.ndarray | None:
     """The predicted ink at 64² of each of ``chars`` (the module text), or None where there
-    are no references or no lending font has every glyph asked."""
+    are no references, no fonts' outlines or no lending font has every glyph asked."""
     s, refs = brief.settings, brief.refs
-    if not refs or brief.ranking is None:
+    if not refs or brief.ranking is None or not library.ready:
         return None
     given = list(refs.chars)
     own = dict(zip(given, _ink([refs.outlines[c] for c in given])))

@@ -17,6 +17,8 @@ per character of the result's ``chars`` — the checkpoint's set — under
 - ``scores``: per glyph the winning candidate's source, its L1 to the synthesized image
   before and after refinement and its command count (``model.synthesis.pool.score_entry``);
 - ``sources`` and ``pool``: every candidate of every glyph, the chosen one marked;
+- ``weighted``: the glyphs whose refined outline was then offset toward the ink their lending
+  fonts predict (``model.synthesis.ink``: so they differ from their pool candidate's outline);
 - ``composites``: each accented letter the fonts compose (``model.outline.composites``) →
   its components' glyph names [base, mark] (they have no SVG of their own: svg/ holds the
   drawn glyphs, ``svg-em/`` every glyph of the font), and ``coverage``: how many of GF Latin
@@ -279,6 +281,7 @@ def _write_into(res, out: str, checkpoint: str, name: str, extra: dict | None, s
         "advances_em": {c: round(v, 4) for c, v in advances.items()},
         "fonts": dict(FILES), "metrics": _metrics(data, squeezed), "provenance": prov,
         "empty": [c for c in chars if not res.final.get(c)],
+        "weighted": list(res.weighted),
         "composites": {c: [base for base, _, _ in data.components[glyph_name(c)]] for c in res.composed
                        if glyph_name(c) in data.components},
         "coverage": {"glyph_set": "GF Latin Core", "covered": sum(c in data.order for c in LATIN_CORE),

@@ -52,6 +52,7 @@ class Result:
     kept: list = field(default_factory=list)  # reference characters kept as the user gave them
     notes: list = field(default_factory=list)
     refined: bool = False
+    weighted: list = field(default_factory=list)  # chars whose refined glyph was moved to its lenders' ink (``ink``)
     # the glyphs the written font composes from these (accented letters, combining marks, ı ȷ):
     # char → canvas outline and char → em, set when the font is written (``model.synthesis.output``)
     composed: dict = field(default_factory=dict)
@@ -161,7 +162,9 @@ def refine_result(res: Result, progress=None, fine_all: bool = False, library=No
     t = time.perf_counter()
     selection.refine(res, progress, fine_all)
     if library is not None:
-        res.final.update(ink.matched(res.brief, library, res.final, set(res.kept)))
+        moved = ink.matched(res.brief, library, res.final, set(res.kept))
+        res.final.update(moved)
+        res.weighted = sorted(moved, key=res.chars.index)
     dt = time.perf_counter() - t
     res.seconds["refine"] = round(dt, 3)
     res.seconds["total"] = round(res.seconds["total"] + dt, 3)
