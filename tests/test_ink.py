@@ -8,6 +8,7 @@ import pytest
 
 from model.outline.glyph import path_data, render, render_outlines
 from model.outline.fonts import open_font
+from model.outline.offset import to_area
 from model.synthesis import ink
 from model.synthesis.letter_check import topology
 from model.synthesis.settings import DEFAULTS
@@ -30,7 +31,7 @@ def _ink(outline) -> float:
 def test_an_offset_gives_a_glyph_the_ink_asked(dejavu_sans):
     o = open_font(dejavu_sans)[0].outline("o")
     for ratio in (0.8, 1.25):
-        moved = ink.toward(o, ratio, 3)
+        moved = to_area(o, ratio, 3)
         assert abs(_ink(moved) / _ink(o) - ratio) < 0.03, ratio
         assert topology(render([path_data(moved)], 256)[0]) == topology(render([path_data(o)], 256)[0])
 

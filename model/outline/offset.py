@@ -11,7 +11,8 @@ canonical outlines of ``model.outline.glyph``: counters run the other way round)
 ``weight_offset(given, own)`` is the offset that gives a font's glyphs the weight of another's:
 over pairs of the same letters, how far the own letter's outline must move for its ink area,
 once scaled onto the given letter's box, to match the given one's (area ≈ perimeter × offset
-for strokes, solved by a few Newton steps).
+for strokes, solved by a few Newton steps); ``to_area(outline, ratio)`` the glyph whose ink area is
+``ratio`` times its own, by the same steps.
 """
 from __future__ import annotations
 
@@ -99,6 +100,26 @@ def _onto(outline, box):
     return canonicalize(pen.outline())
 
 
+def _solve(moved, area: float, rounds: int) -> float:
+    """The offset d after which ``moved(d)`` has ink area ``area``: Newton's steps on
+    area ≈ perimeter × offset."""
+    d = 0.0
+    for _ in range(rounds):
+        got, perim, _ = _measures(moved(d))
+        if perim <= EPS:
+            break
+        d += (area - got) / perim
+    return d
+
+
+def to_area(outline, ratio: float, rounds: int = 3):
+    """``outline`` offset so that its ink area is ``ratio`` times what it was."""
+    if not outline:
+        return outline
+    area, _, _ = _measures(outline)
+    return offset(outline, _solve(lambda d: offset(outline, d), area * ratio, rounds))
+
+
 def weight_offset(given: dict, own: dict, rounds: int = 4) -> float:
     """The offset (canvas units) that gives ``own``'s glyphs the weight of ``given``'s, from the
     letters both have (the module text): per letter the offset after which the own letter, moved
@@ -111,11 +132,5 @@ def weight_offset(given: dict, own: dict, rounds: int = 4) -> float:
         if not g or not o:
             continue
         area_g, _, box = _measures(g)
-        d = 0.0
-        for _ in range(rounds):
-            area_o, perim, _ = _measures(_onto(offset(o, d), box))
-            if perim <= EPS:
-                break
-            d += (area_g - area_o) / perim
-        ds.append(d)
+        ds.append(_solve(lambda d: _onto(offset(o, d), box), area_g, rounds))
     return float(np.median(ds)) if ds else 0.0

@@ -18,11 +18,8 @@ glyph's parts or holes (``letter_check.topology`` at ``check_size``) is halved, 
 from __future__ import annotations
 
 import numpy as np
-from fontTools.pens.areaPen import AreaPen
-from fontTools.pens.perimeterPen import PerimeterPen
-
-from model.outline.glyph import draw_outline, path_data, render, render_outlines
-from model.outline.offset import offset
+from model.outline.glyph import path_data, render, render_outlines
+from model.outline.offset import to_area
 from model.synthesis.letter_check import topology
 
 
@@ -59,26 +56,6 @@ def predicted(brief, library, chars: list) -> np.ndarray | None:
     return np.median(np.stack(preds), 0) if preds else None
 
 
-def _area_perimeter(outline) -> tuple:
-    a, p = AreaPen(), PerimeterPen()
-    draw_outline(outline, a)
-    draw_outline(outline, p)
-    return abs(a.value), p.value
-
-
-def toward(outline, ratio: float, rounds: int):
-    """``outline`` offset so that its ink area is ``ratio`` times what it was (Newton's steps
-    on area ≈ perimeter × offset)."""
-    area, _ = _area_perimeter(outline)
-    want, d = area * ratio, 0.0
-    for _ in range(rounds):
-        got, perim = _area_perimeter(offset(outline, d))
-        if perim <= 0:
-            break
-        d += (want - got) / perim
-    return offset(outline, d)
-
-
 def matched(brief, library, final: dict, skip) -> dict:
     """{char: outline} for the glyphs of ``final`` moved toward their predicted ink (the
     module text); the characters of ``skip`` and empty glyphs are left out."""
@@ -99,7 +76,7 @@ def matched(brief, library, final: dict, skip) -> dict:
             continue
         before = topology(render([path_data(final[c])], s.check_size)[0], s.speck)
         for share in (1.0, 0.5):
-            moved = toward(final[c], float(np.exp(share * step)), s.ink_rounds)
+            moved = to_area(final[c], float(np.exp(share * step)), s.ink_rounds)
             if topology(render([path_data(moved)], s.check_size)[0], s.speck) == before:
                 out[c] = moved
                 break
