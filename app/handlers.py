@@ -209,9 +209,11 @@ class Generate:
         def run():
             settings, naming = checks.settings(refine, seed, samples, text), _naming(family, licences)
             z0, amounts, short = _styled_code(self.studio, self.fonts, base, (weight, width, slant, contrast, x_height, serif), state)
-            z = self.studio.styles.move(z0, amounts)
-            said = ", ".join(f"{k} {v:+.1f}" for k, v in amounts.items()) or "as it is"
-            d = Design(z, None, f"{short} Styled DVF", {"styled": short, "sliders": amounts})
+            styled = self.studio.styler.styled(z0, amounts)
+            said = ", ".join(f"{k} {v:+.1f}" + (f" (stopped at {styled.moved[k]:+.1f})" if k in styled.held else "")
+                             for k, v in amounts.items()) or "as it is"
+            d = Design(styled.z, None, f"{short} Styled DVF", {"styled": short, "sliders": amounts,
+                                                                "moved": styled.moved})
             yield from self._generate(state, d, f"{short} ({said})", f"{short}, style sliders", settings, progress,
                                       naming=naming, who=private.owner(request))
 
@@ -357,14 +359,14 @@ class Views:
         try:
             word = checks.limited(word, checks.MAX_WORD, "the preview word")
             z0, amounts, short = _styled_code(self.studio, self.fonts, base, (weight, width, slant, contrast, x_height, serif), state)
-            z, moved = self.studio.styles.move(z0, amounts), self.studio.styles.moved(z0, amounts)
+            styled = self.studio.styler.styled(z0, amounts)
             text = "".join(c for c in word if c in self.studio.chars or c == " ").strip() or STYLE_TEXT
             chars = _word_chars(text, self.studio.chars)
-            images, outlines = P.quick_glyphs(self.studio, z, chars)
-            advances = self.studio.advances(z, outlines, None)
+            images, outlines = P.quick_glyphs(self.studio, styled.z, chars)
+            advances = self.studio.advances(styled.z, outlines, None)
             sheet = P.preview_sheet(images, outlines, chars, columns=min(13, len(chars)))
             line = P.typeset(outlines, advances, text, em=56, max_width_em=20).svg
-            return html.style_preview(short, amounts, moved, sheet, line)
+            return html.style_preview(short, amounts, styled.moved, sheet, line, styled.held)
         except Exception as e:  # noqa: BLE001
             return html.problem(checks.message(e))
 

@@ -150,10 +150,21 @@ def live_preview(t: float, sheet: str, line_svg: str | None = None) -> str:
             f'synthesized image | raw vector glyph (greedy, unrefined)</div>{line}{sheet}</div>')
 
 
-def style_preview(base: str, amounts: dict, moved: dict, sheet: str, line_svg: str | None = None) -> str:
+def _stopped(why: str) -> str:
+    """Why a style slider stopped short (``model.synthesis.styling``), in plain words."""
+    if why.startswith("couples:"):
+        return f"beyond, it changes the {why.split(':', 1)[1].replace('_', '-')} too"
+    return {"edge": "the library's edge", "breaks": "beyond, the letters break",
+            "stalls": "beyond, the letters stop changing"}.get(why, why)
+
+
+def style_preview(base: str, amounts: dict, moved: dict, sheet: str, line_svg: str | None = None,
+                  held: dict | None = None) -> str:
     """The style sliders' view: what the sliders ask and how far each went (a slider stops at
-    the edge of the library's range), the word set in the traced glyphs, the sheet."""
-    asked = ", ".join(f"{k} {v:+.1f}" + (f" (stopped at {moved[k]:+.1f}: the library's edge)"
+    the edge of the library's range, or where the font's letters break: ``held``), the word set
+    in the traced glyphs, the sheet."""
+    held = held or {}
+    asked = ", ".join(f"{k} {v:+.1f}" + (f" (stopped at {moved[k]:+.1f}: {_stopped(held.get(k, 'edge'))})"
                                        if abs(moved.get(k, 0.0) - v) > 0.05 else "") for k, v in amounts.items())
     line = f'<div class="dvf-tester">{line_svg}</div>' if line_svg is not None else ""
     return (f'<div class="dvf-live dvf-style" data-moved="{html.escape(json.dumps(moved), quote=True)}">'

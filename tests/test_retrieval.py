@@ -214,6 +214,34 @@ def test_the_untrained_net_in_the_product_returns_the_blend(studio, tmp_path):
     assert via_net.weights[-1][0] == "retrieval-conditioned synthesis"
 
 
+@pytest.mark.slow
+def test_a_net_of_fewer_characters_than_the_checkpoint_serves_those_and_the_blend_the_rest(studio, tmp_path):
+    """A checkpoint widened after the net was trained (the net draws the letters, the
+    checkpoint also digits and punctuation): the studio keeps the net; the letters' target is
+    the net's (an untrained one: its blend with its τ over its k fonts), every other glyph's the
+    plain blend with the settings' τ — and the synthesized images are left as they were."""
+    path = str(tmp_path / "analogy.pt")
+    save(path, AnalogyNet(AnalogyConfig(chars=LETTERS, k=4)))
+    net, _ = load(path)
+    assert Studio(analogy_net=path).analogy is not None
+    refs = _font_refs(studio, 2200)
+    rank = retrieval.by_references(studio.library, refs, studio.encode(refs))
+    img64, img256 = studio.images(studio.encode(refs))
+    kept = img64.copy()
+    got = target.synthesize(net, studio.library, rank, refs, studio.chars, img64, img256, 0.02,
+                            retrieval.reference_images(refs))
+    assert np.array_equal(img64, kept)
+    tau = float(net.log_tau.detach().exp())
+    letters = target.blend(studio.library, rank, studio.chars, img64, img256, 0.02, replace(DEFAULTS, tau=tau, blend_fonts=4))
+    rest = target.blend(studio.library, rank, studio.chars, img64, img256, 0.02, DEFAULTS)
+    n = len(LETTERS)
+    assert len(studio.chars) > n and studio.chars.startswith(LETTERS)
+    assert np.abs(got.images64[:n] - letters.images64[:n]).max() < 1e-3
+    assert np.abs(got.images256[:n] - letters.images256[:n]).max() < 1e-3
+    assert np.array_equal(got.images64[n:], rest.images64[n:]) and np.array_equal(got.images256[n:], rest.images256[n:])
+    assert got.weights[-1][0] == "retrieval-conditioned synthesis"
+
+
 def test_a_damaged_net_file_is_named_and_left_out(tmp_path):
     bad = tmp_path / "analogy.pt"
     bad.write_bytes(b"not a checkpoint at all")

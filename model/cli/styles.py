@@ -1,10 +1,15 @@
 """`python -m model.cli.styles`: the named style sliders (``model.data.style_directions``, ``model.report.styles``).
 
     python -m model.cli.styles build [--measure decoded|outlines] [--style-map M] [--nearest N]
-                                     [--traits-cache F] [--out assets/style_directions.npz]
+                                     [--traits-cache F] [--edge 5] [--out assets/style_directions.npz]
         measures every style-map font's traits (on the letters the model draws from its code, or
         on its own outlines), fits the directions, prints each trait's cross-validated R²
-    python -m model.cli.styles check [--fonts 10] [--steps 7] [--tolerance 0.5] [--seed 0] [--json F]
+    python -m model.cli.styles calibrate [--fonts 40] [--amount 1.0] [--seed 1] [--rounds 1]
+                                         [--directions assets/style_directions.npz] [--out F]
+        measures how the letters the model draws follow each direction on fonts of the style map
+        (none of ``check``'s fonts at its seed 0) and makes the directions move what they name
+        (``StyleDirections.calibrated``); prints the response before and after
+    python -m model.cli.styles check [--fonts 10] [--steps 7] [--tolerance 0.5] [--share 0] [--seed 0] [--json F]
         sweeps each slider over its range on fonts of the style map and prints, per slider, how
         many fonts' trait rose monotonically, its mean change and the largest change of another trait
 """
@@ -39,6 +44,19 @@ def parser() -> argparse.ArgumentParser:
                         "the fonts' own outlines")
     b.add_argument("--traits-cache", help="keep the library's measured traits here (.npy) and reuse them")
     b.add_argument("--out", default=S.DEFAULT_PATH)
+    b.add_argument("--edge", type=float, default=S.EDGE, help="a move stops at the library's EDGE-th / "
+                                                                "(100 − EDGE)-th percentile of the trait")
+    k = sub.add_parser("calibrate")
+    k.add_argument("--checkpoint", default=DEFAULT_CHECKPOINT)
+    k.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
+    k.add_argument("--directions", default=S.DEFAULT_PATH)
+    k.add_argument("--out", help="where to write the calibrated directions (default: over --directions)")
+    k.add_argument("--fonts", type=int, default=40)
+    k.add_argument("--amount", type=float, default=1.0, help="the move measured either way, in spreads")
+    k.add_argument("--seed", type=int, default=1)
+    k.add_argument("--rounds", type=int, default=1, help="measure and invert this many times")
+    k.add_argument("--floor", type=float, default=S.GAIN_FLOOR, help="a direction's own response taken as at least this")
+    k.add_argument("--check-fonts", type=int, default=10, help="check's font count at its seed 0: left out")
     c = sub.add_parser("check")
     c.add_argument("--checkpoint", default=DEFAULT_CHECKPOINT)
     c.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
@@ -46,6 +64,7 @@ def parser() -> argparse.ArgumentParser:
     c.add_argument("--fonts", type=int, default=10)
     c.add_argument("--steps", type=int, default=7)
     c.add_argument("--tolerance", type=float, default=0.5, help="the other traits' largest change, in spreads")
+    c.add_argument("--share", type=float, default=0.0, help="… or this share of the named trait's own change")
     c.add_argument("--seed", type=int, default=0)
     c.add_argument("--json")
     return p
@@ -68,7 +87,7 @@ def build(a) -> int:
         bar.close()
         if a.traits_cache:
             np.save(a.traits_cache, values)
-    sd = S.fit(lib.style_map.latents.astype(np.float32), values)
+    sd = S.fit(lib.style_map.latents.astype(np.float32), values, edge=a.edge)
     sd.save(a.out)
     print(f"{sd.fonts} of {len(values)} fonts with every trait measured → {a.out}")
     print("| trait | R² from the code (5-fold) | spread |\n|---|---|---|")
@@ -77,22 +96,48 @@ def build(a) -> int:
     return 0
 
 
+def picked(n_fonts: int, count: int, seed: int) -> list:
+    """The style-map fonts ``check`` sweeps at ``seed``: ``count`` of ``n_fonts``, sorted."""
+    return sorted(np.random.default_rng(seed).choice(n_fonts, size=count, replace=False).tolist())
+
+
+def calibrate(a) -> int:
+    torch.set_num_threads(cpu_threads())
+    studio = Studio(a.checkpoint, a.style_map)
+    sd = S.StyleDirections.load(a.directions)
+    n = len(studio.library.style_map)
+    held_out = set(picked(n, a.check_fonts, 0))
+    order = [i for i in np.random.default_rng(a.seed).permutation(n).tolist() if i not in held_out][:a.fonts]
+    latents = studio.library.style_map.latents[order].astype(np.float32)
+    for r in range(a.rounds):
+        bar = tqdm(total=len(order), desc=f"round {r + 1}: the decoder's response", unit="font")
+        up, down = R.response(studio, sd, latents, a.amount, lambda i: bar.update(1))
+        bar.close()
+        print(f"round {r + 1}: response before (rows: traits moved; columns: directions; up / down)")
+        for t, ru, rd in zip(sd.traits, up, down):
+            print(f"  {t:>10}: " + "  ".join(f"{u:+.2f}/{d:+.2f}" for u, d in zip(ru, rd)))
+        sd = sd.calibrated(up, down, a.floor)
+    out = a.out or a.directions
+    sd.save(out)
+    print(f"calibrated on {len(order)} fonts (±{a.amount:g} spreads, {a.rounds} round(s)) → {out}")
+    return 0
+
+
 def check(a) -> int:
     torch.set_num_threads(cpu_threads())
     studio = Studio(a.checkpoint, a.style_map)
     sd = S.StyleDirections.load(a.directions)
     lib = studio.library
-    rng = np.random.default_rng(a.seed)
-    picks = sorted(rng.choice(len(lib.style_map), size=a.fonts, replace=False).tolist())
+    picks = picked(len(lib.style_map), a.fonts, a.seed)
     rows = []
     for i in tqdm(picks, desc="fonts", unit="font"):
         z = lib.style_map.latents[i].astype(np.float32)
         for name in sd.names:
             amounts, values = R.sweep(studio, sd, z, name, a.steps)
-            rows.append({"font": lib.name(i), "slider": name, **R.judged(sd, name, values, a.tolerance),
+            rows.append({"font": lib.name(i), "slider": name, **R.judged(sd, name, values, a.tolerance, a.share),
                          "values": values.round(3).tolist(), "amounts": amounts.tolist()})
     print(f"| slider | monotonic | its trait's change over ±{LIMITS.style_reach:g} (spreads) | others' largest change "
-          f"(mean / worst) | others ≤ {a.tolerance:g} |\n|---|---|---|---|---|")
+          f"(mean / worst) | others ≤ {a.tolerance:g}{f' or {a.share:g} of its own' if a.share else ''} |\n|---|---|---|---|---|")
     for name in sd.names:
         mine = [r for r in rows if r["slider"] == name]
         worst = max(mine, key=lambda r: r["others_max"])
@@ -107,7 +152,7 @@ def check(a) -> int:
 
 def main(argv=None) -> int:
     a = parser().parse_args(argv)
-    return build(a) if a.cmd == "build" else check(a)
+    return {"build": build, "calibrate": calibrate, "check": check}[a.cmd](a)
 
 
 if __name__ == "__main__":

@@ -203,7 +203,7 @@ def _bench(repeats: int) -> dict:
 def bench_style(checkpoint: str, style_map: str, updates: int = 30, word: str = "Hamburgefonstiv",
                 threads: int = 1, font: int = 0) -> dict:
     """Milliseconds per style-slider update, the app's preview path on the server: move the
-    code (``StyleDirections.move``), synthesize the word's letters at 256² and trace them
+    code (``Studio.styler``: stopped at the library's range and where the letters break), synthesize the word's letters at 256² and trace them
     (``quick_glyphs``), set the word and draw the sheet. The weight slider sweeps back and forth."""
     torch.set_num_threads(threads)
     studio = Studio(checkpoint, style_map)
@@ -213,7 +213,7 @@ def bench_style(checkpoint: str, style_map: str, updates: int = 30, word: str = 
 
     def update(s):
         t0 = time.perf_counter()
-        z = studio.styles.move(z0, {"weight": s})
+        z = studio.styler.styled(z0, {"weight": s}).z
         images, outlines = quick_glyphs(studio, z, chars)
         advances = studio.advances(z, outlines, None)
         typeset(outlines, advances, word, em=56)

@@ -90,7 +90,7 @@ def prepare(library, z: np.ndarray, refs, chars: str, synthesized: tuple, mu=Non
     if refs and s.blend:
         if analogy is not None:
             tgt = target.synthesize(analogy, library, lenders, refs, chars, img64, img256, far,
-                                    retrieval.reference_images(refs))
+                                    retrieval.reference_images(refs), s)
         else:
             tgt = target.blend(library, lenders, chars, img64, img256, far, s)
         if not twins:  # a twin's glyphs are the design itself: the blend holds them

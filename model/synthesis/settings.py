@@ -116,6 +116,11 @@ class Settings:
     max_empty: float = 0.02  # share of empty glyphs a draw may have
     max_parts: float = 2.0  # mean ink parts per glyph above which a draw is noise
     min_part_px: int = 4  # ink parts smaller than this are not counted
+    # --- the named style sliders -------------------------------------------------------
+    style_probe_step: float = 0.5  # spreads between the points a slider's reach is walked at [Named style sliders]
+    style_break_letters: int = 2  # a slider stops before more of the probe letters gain ink parts or lose holes [Named style sliders]
+    style_drift: float = 0.4  # … or before another controlled trait moves more than this (spreads) [Named style sliders]
+    style_share: float = 1.0  # … and more than this share of the named trait's own move [Named style sliders]
     # --- spacing and SVG placement -----------------------------------------------------
     margin_em: float = 0.08  # side bearings of a glyph spaced by its ink alone
     empty_em: float = 0.5  # an empty glyph's advance without a style map

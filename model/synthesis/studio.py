@@ -37,10 +37,11 @@ from model.data.style_directions import StyleDirections
 from model.nets import analogy
 from model.nets.deepvecfont import load_checkpoint
 from model.outline import fontinfo
+from model.outline.charset import LETTERS
 from model.outline.files import regular_file
 from model.outline.glyph import (GlyphError, GlyphTensor, OutlinePen, canonicalize, draw, path_data, render,
                                  render_outlines)
-from model.synthesis import brief as B, ends as E, fitting, fontmeta, neighbours, output, pipeline, references, spacing
+from model.synthesis import brief as B, ends as E, fitting, fontmeta, neighbours, output, pipeline, references, spacing, styling
 from model.synthesis.draws import checked_random_latent
 from model.synthesis.latent import interpolate
 from model.synthesis.limits import check_int, check_range, check_settings, check_temperature
@@ -116,14 +117,15 @@ class Studio:
         self._between = {}  # (a, b, policy) → Ends or None (``between``)
         # without the retrieval-conditioned synthesis net the target is the blend (``model.synthesis.target``)
         self.analogy, self.analogy_problem = load_optional(analogy_net, "synthesis net", lambda p: analogy.load(p)[0])
-        if self.analogy is not None and self.analogy.cfg.chars != self.chars:
-            self.analogy, self.analogy_problem = None, f"{analogy_net} was trained for other characters than " \
-                                                       f"this checkpoint's"
+        if self.analogy is not None and not set(LETTERS) <= set(self.analogy.cfg.chars):  # the rest: the blend
+            self.analogy, self.analogy_problem = None, f"{analogy_net} was not trained for this checkpoint's letters"
         if analogy_net and self.analogy_problem and "is missing" not in self.analogy_problem:
             self.library.problems["synthesis net"] = self.analogy_problem
             self.library.named.add("synthesis net")
         self.styles, self.styles_problem = load_optional(style_directions, "style directions",
                                                          lambda p: StyleDirections.load(p, self.cfg.latent))
+        # the sliders applied, stopped where the letters break (``model.synthesis.styling``)
+        self.styler = self.styles and styling.Styler(self.styles, lambda z: self.images(z, chars=styling.PROBE)[1])
 
     @property
     def chars(self) -> str:
@@ -328,9 +330,8 @@ class Studio:
 
     def between(self, a: str, b: str, policy: str = DEFAULTS.licences):
         """The two fonts of an interpolation as their outlines blend (``model.synthesis.ends``),
-        read once per pair and kept (the live slider asks at every step), or None where they
-        cannot lend their outlines (the licence ``policy``, ``Settings.morph`` off, a font whose
-        outlines the library lacks)."""
+        kept per pair (the live slider asks at every step); None where they cannot lend them
+        (the licence ``policy``, ``Settings.morph`` off, outlines the library lacks)."""
         key = (a, b, policy)
         if key not in self._between:
             ea, eb = E.read(self.library, a, self.chars), E.read(self.library, b, self.chars)

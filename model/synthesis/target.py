@@ -98,15 +98,31 @@ def with_own(tgt: Target, img64: np.ndarray, img256: np.ndarray, share: float) -
                   [(n, w * (1.0 - share)) for n, w in tgt.weights] + [("synthesized, own share", share)])
 
 
-@torch.no_grad()
 def synthesize(net, library, ranking, refs, chars: str, img64: np.ndarray, img256: np.ndarray,
-               synth_distance: float, ref_images: np.ndarray) -> Target:
+               synth_distance: float, ref_images: np.ndarray, s: Settings = DEFAULTS) -> Target:
     """The retrieval-conditioned synthesis net's images (``model.nets.analogy``) as the
     target: its 64² output, and at 256² the blend of the same sources drawn at 256² plus the
     net's edit of it (its output less its blend, upsampled), so retrieved edges stay crisp.
-    ``ref_images``: the references at 64² in ``refs.chars`` order."""
+    ``ref_images``: the references at 64² in ``refs.chars`` order. The characters the net was
+    not trained for (a checkpoint widened after it) take ``blend``'s target."""
     if ranking is None or ranking.by != "references" or library.outlines is None:
         return Target(img64, img256, [("synthesized", 1.0)])
+    known = [j for j, c in enumerate(chars) if c in net.cfg.chars]
+    if len(known) == len(chars):
+        return _synthesized(net, library, ranking, refs, chars, img64, img256, synth_distance, ref_images)
+    tgt = blend(library, ranking, chars, img64, img256, synth_distance, s)
+    if not known or any(c not in net.cfg.chars for c in refs.chars):
+        return tgt
+    sub = _synthesized(net, library, ranking, refs, "".join(chars[j] for j in known), img64[known],
+                       img256[known], synth_distance, ref_images)
+    images64, images256 = tgt.images64.copy(), tgt.images256.copy()  # never the synthesized images themselves
+    images64[known], images256[known] = sub.images64, sub.images256
+    return Target(images64, images256, sub.weights)
+
+
+@torch.no_grad()
+def _synthesized(net, library, ranking, refs, chars: str, img64: np.ndarray, img256: np.ndarray,
+                 synth_distance: float, ref_images: np.ndarray) -> Target:
     k, tau = net.cfg.k, float(net.log_tau.detach().exp())
     idx, dist = ranking.nearest(k)
     drawn, have = _retrieved(library, idx, chars)
@@ -124,7 +140,7 @@ def synthesize(net, library, ranking, refs, chars: str, img64: np.ndarray, img25
     slots = [chars.index(c) for c in refs.chars]
     pairs = torch.from_numpy(np.stack([ref_images, small[0][slots], img64[slots]], 1).astype(np.float32))[None]
     style = net.style(pairs, torch.ones(1, len(slots), dtype=torch.bool)).expand(n, -1)
-    out = net(S, R, hv, d, style, torch.arange(n))
+    out = net(S, R, hv, d, style, torch.tensor([net.cfg.chars.index(c) for c in chars], dtype=torch.long))
     edit = torch.nn.functional.interpolate((out - net.blend(S, R, hv, d))[:, None], scale_factor=4,
                                            mode="bilinear")[:, 0].numpy()
     w = weights(synth_distance, dist[:len(idx)], tau)
