@@ -199,6 +199,12 @@ def test_glyphs_beyond_the_letters_are_judged_against_the_fonts_that_draw_them(d
     assert t["DejaVu Sans"]["digits"]["l1"] < beyond.table()["DejaVu Sans"]["digits"]["l1"]  # half its fonts are itself
     md = "\n".join(nonletters.markdown(t, []))
     assert "| digits |" in md and "DejaVu Sans" in md
+    # a character few training fonts draw is reported alone: "1" (drawn wrong once, right once) is
+    rare = again.rare({"1": 0.2, "7": 0.9})
+    assert list(rare) == ["1"] and rare["1"]["fonts"] == 2 and rare["1"]["share"] == 0.2
+    assert rare["1"]["l1"] == pytest.approx(np.mean(again.by_char["1"])) and rare["1"]["l1"] > 0.001
+    assert "1 0.0" in "\n".join(nonletters.markdown(t, [], rare)) and "20% of the training fonts" in \
+        "\n".join(nonletters.markdown(t, [], rare))
 
 
 def test_what_a_character_set_can_set_is_what_its_fonts_map(core_font, dejavu_sans, tmp_path):

@@ -388,7 +388,17 @@ def evaluate(data: str, split_name: str, n: int, checkpoint: str, style_map: str
             "k_nearest": k_nearest, "sources": sources,
             "fine_per_glyph": float(np.mean(tally.fine_counts)) / len(OTHERS), "quality": quality_table(quality),
             "identity": ident, "settings": changed, "nonletters": beyond.table(),
+            "rare": beyond.rare(_shares(studio)),
             "coverage": [q["coverage"] for q in quality]}
+
+
+def _shares(studio) -> dict:
+    """char → the share of the training fonts (the outline asset's) that draw it; {} without it."""
+    out = studio.nearest
+    if out is None:
+        return {}
+    present = np.asarray(out.present)
+    return {c: float(present[:, i].mean()) for i, c in enumerate(out.chars)}
 
 
 class LetterReader:
@@ -579,7 +589,7 @@ def to_markdown(r: dict, checkpoint: str, data: str, split: str) -> str:
         lines.append(f"| {k} | {REF_SETS[int(k)]} | {v['l1']:.4f} | {v['mdn']:.4f} | {v['ce']:.4f} |")
     if r.get("quality"):
         lines += quality_markdown(r["quality"])
-    lines += nonletters.markdown(r.get("nonletters") or {}, r.get("coverage") or [])
+    lines += nonletters.markdown(r.get("nonletters") or {}, r.get("coverage") or [], r.get("rare"))
     if "prior" in r:
         lines += [""] + prior_markdown(r["prior"], r.get("spread"))
     return "\n".join(lines) + "\n"

@@ -24,6 +24,7 @@ from model.outline.glyph import GlyphTensor, decode, path_data, render
 from model.report import coverage
 
 FLOOR_FONT = "DejaVuSans.ttf"
+RARE = 0.5  # a character fewer than this share of the training fonts draw is reported alone
 FLOOR_DIRS = ("/usr/share/fonts/truetype/dejavu", "/usr/share/fonts/dejavu", "/usr/share/fonts/TTF")
 
 
@@ -44,6 +45,7 @@ class NonLetters:
         self.split = load_split(data, split_name, chars=chars) if self.chars else None
         self.face = floor_face()
         self.l1 = {"pool": {}, "DejaVu Sans": {}}
+        self.by_char = {}  # char → the pool's L1 on every evaluated font that draws it
 
     def truth(self, row: int) -> dict:
         """The test font's own glyphs beyond the letters (those it has)."""
@@ -75,6 +77,7 @@ class NonLetters:
         for k, c in enumerate(chars):
             group = charset.group_of(c)
             self.l1["pool"].setdefault(group, []).append(float(np.abs(ours[k] - gt[k]).mean()))
+            self.by_char.setdefault(c, []).append(self.l1["pool"][group][-1])
             if c in floor:
                 self.l1["DejaVu Sans"].setdefault(group, []).append(
                     float(np.abs(theirs[floor.index(c)] - gt[k]).mean()))
@@ -83,6 +86,14 @@ class NonLetters:
         """{method: {group: {"l1": mean, "glyphs": n}}}."""
         return {m: {g: {"l1": float(np.mean(v)), "glyphs": len(v)} for g, v in sorted(groups.items())}
                 for m, groups in self.l1.items() if groups}
+
+    def rare(self, share: dict, below: float = RARE) -> dict:
+        """{char: {"l1": the pool's mean, "fonts": n, "share": its share of the training fonts}}
+        for the characters fewer than ``below`` of the training fonts draw (``share``: char →
+        share, the library's ``present`` mask)."""
+        return {c: {"l1": float(np.mean(v)), "fonts": len(v), "share": float(share[c])}
+                for c, v in sorted(self.by_char.items(), key=lambda kv: share.get(kv[0], 1.0))
+                if share.get(c, 1.0) < below}
 
 
 def covered(font_path: str) -> dict:
@@ -93,8 +104,9 @@ def covered(font_path: str) -> dict:
             "notdef_languages": sorted(notdef), "misplaced": sorted(coverage.placement(font_path))}
 
 
-def markdown(table: dict, cover: list) -> list:
-    """The report's lines: L1 per group beside the floor, and the coverage of the written fonts."""
+def markdown(table: dict, cover: list, rare: dict | None = None) -> list:
+    """The report's lines: L1 per group beside the floor, the rare characters one by one, and
+    the coverage of the written fonts."""
     lines = []
     if table:
         groups = sorted({g for t in table.values() for g in t})
@@ -104,6 +116,10 @@ def markdown(table: dict, cover: list) -> list:
         for g in groups:
             cells = [f"{t[g]['l1']:.4f} ({t[g]['glyphs']})" if g in t else "" for t in table.values()]
             lines.append(f"| {g} | " + " | ".join(cells) + " |")
+    if rare:
+        lines += ["", "Characters fewer than half the training fonts draw, refined, against the test fonts that "
+                      "draw them: " + ", ".join(f"{c} {v['l1']:.4f} ({v['fonts']} fonts; {v['share']:.0%} of the "
+                                                 f"training fonts)" for c, v in rare.items()) + "."]
     if cover:
         n = np.mean([c["covered"] for c in cover])
         full = sum(c["covered"] == c["of"] for c in cover)
