@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from model.outline.charset import FULL
 from model.outline.fonts import open_font
-from model.outline.glyph import (CHARS, CURVE, END, LINE, MOVE, GlyphError, GlyphTensor, OutlinePen,
+from model.outline.glyph import (render_outlines, CHARS, CURVE, END, LINE, MOVE, GlyphError, GlyphTensor, OutlinePen,
                          canonicalize, command_count, decode, draw, encode, path_data, render,
                          signed_area, svg_filename, tensor_from_svg_path)
 from tests.conftest import type1_font
@@ -182,6 +182,20 @@ def test_render_sheet_equals_single_renders(dejavu_sans):
     for i, p in enumerate(paths):
         assert np.abs(render([p], 64)[0] - sheet[i]).max() < 1e-6
     assert sheet.min() >= 0 and sheet.max() <= 1 and sheet.max() > 0.99
+
+
+
+def test_more_glyphs_than_one_cairo_surface_holds_render_in_sheets(dejavu_sans):
+    """A wide character set's pool at 256² (158 glyphs × 20 candidates) is more than one cairo
+    surface holds (32,767 px a side: 2,032 glyphs of 256² in 16 columns): rendered sheet by
+    sheet, every glyph is as it renders alone."""
+    face = open_font(dejavu_sans)[0]
+    outlines = [face.outline(c) for c in "AgW&"] * 520
+    images = render_outlines(outlines, 256)
+    assert images.shape == (2080, 256, 256)
+    alone = render_outlines(outlines[:4], 256)
+    for i in (0, 1, 2, 3, 2031, 2032, 2033, 2079):
+        assert np.abs(images[i] - alone[i % 4]).max() < 1e-6, i
 
 
 # ----------------------------------------------------------------------- bad input

@@ -361,6 +361,8 @@ def tensor_from_svg_path(d: str, max_commands: int = DEFAULT_MAX_COMMANDS) -> Gl
 
 # ----------------------------------------------------------------------------- images
 
+CAIRO_SIDE = 32767  # the longest side of a cairo image surface
+
 
 def render(paths: Sequence[str], size: int = 64, columns: int = 16) -> np.ndarray:
     """Render SVG path data strings (canvas units) with cairosvg; returns float32 coverage
@@ -370,6 +372,9 @@ def render(paths: Sequence[str], size: int = 64, columns: int = 16) -> np.ndarra
     n = len(paths)
     if n == 0:
         return np.zeros((0, size, size), np.float32)
+    most = columns * max(1, CAIRO_SIDE // size)  # a sheet's glyphs (``render_outlines``)
+    if n > most:
+        return np.concatenate([render(paths[i:i + most], size, columns) for i in range(0, n, most)])
     cols = min(columns, n)
     rows = math.ceil(n / cols)
     parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{cols * size}" height="{rows * size}">']
@@ -397,6 +402,9 @@ def render_outlines(outlines: Sequence, size: int = 64, columns: int = 16) -> np
     n = len(outlines)
     if n == 0:
         return np.zeros((0, size, size), np.float32)
+    most = columns * max(1, CAIRO_SIDE // size)  # glyphs one sheet holds: cairo's surfaces end at 32,767 px a side
+    if n > most:
+        return np.concatenate([render_outlines(outlines[i:i + most], size, columns) for i in range(0, n, most)])
     cols = min(columns, n)
     rows = math.ceil(n / cols)
     surface = cairocffi.ImageSurface(cairocffi.FORMAT_A8, cols * size, rows * size)

@@ -8,7 +8,8 @@ the others is a trait of a design that the fonts nearest to it share: for each o
 letter's ink at 64² over that font's mean ink of the reference letters of its case (A B for a
 capital, a b for a lowercase letter, all of them for the rest), times the references' own mean
 ink of the same, predicts the letter's ink; the median over the fonts is the prediction
-(``predicted``). On 30 fonts of the test split the prediction's drift against the truth is
+(``predicted``; each glyph from the nearest ``ink_lenders`` that draw it, as few fonts draw
+every symbol of a wide character set). On 30 fonts of the test split the prediction's drift against the truth is
 0.057 (the output's own: 0.092; all four references for every letter: 0.063). Each glyph of the result (not the references, not an interpolation's kept
 blends) is then offset along its normals (``model.outline.offset``) so that its ink area moves
 ``Settings.ink_match`` of the way (in log ratio) to the prediction; a move that changes the
@@ -34,8 +35,9 @@ def _alike(char: str, given: list) -> list:
 
 
 def predicted(brief, library, chars: list) -> np.ndarray | None:
-    """The predicted ink at 64² of each of ``chars`` (the module text), or None where there
-    are no references, no fonts' outlines or no lending font has every glyph asked."""
+    """The predicted ink at 64² of each of ``chars`` (the module text; NaN for a character
+    none of the lenders draws), or None where there are no references, no fonts' outlines or
+    no lender at all."""
     s, refs = brief.settings, brief.refs
     if not refs or brief.ranking is None or not library.ready:
         return None
@@ -43,17 +45,20 @@ def predicted(brief, library, chars: list) -> np.ndarray | None:
     own = dict(zip(given, _ink([refs.outlines[c] for c in given])))
     alike = [_alike(c, given) for c in chars]
     idx, _ = brief.ranking.nearest(s.ink_lenders * s.ink_lender_search)
-    preds = []
+    preds = [[] for _ in chars]  # per character, the lenders' predictions, nearest first
     for i in idx:
         row = library.row(int(i))
-        if not all(library.has(row, c) for c in given + chars):
+        todo = [k for k, c in enumerate(chars) if len(preds[k]) < s.ink_lenders and library.has(row, c)]
+        if not todo or not all(library.has(row, g) for g in given):
             continue
-        theirs = dict(zip(given, _ink([library.glyph(row, c) for c in given])))
-        scale = np.array([np.mean([own[g] for g in a]) / max(np.mean([theirs[g] for g in a]), 1e-6) for a in alike])
-        preds.append(_ink([library.glyph(row, c) for c in chars]) * scale)
-        if len(preds) >= s.ink_lenders:
-            break
-    return np.median(np.stack(preds), 0) if preds else None
+        theirs = dict(zip(given, _ink([library.glyph(row, g) for g in given])))
+        drawn = _ink([library.glyph(row, chars[k]) for k in todo])
+        for k, ink in zip(todo, drawn):
+            a = alike[k]
+            preds[k].append(ink * np.mean([own[g] for g in a]) / max(np.mean([theirs[g] for g in a]), 1e-6))
+    if not any(preds):
+        return None
+    return np.array([np.median(p) if p else np.nan for p in preds])
 
 
 def matched(brief, library, final: dict, skip) -> dict:
@@ -69,7 +74,7 @@ def matched(brief, library, final: dict, skip) -> dict:
     have = _ink([final[c] for c in chars])
     out = {}
     for c, w, h in zip(chars, want, have):
-        if h <= 0 or w <= 0:
+        if not h > 0 or not w > 0:  # NaN too: no lender draws it
             continue
         step = s.ink_match * float(np.log(w / h))
         if abs(step) < s.ink_min_log:
