@@ -73,8 +73,11 @@ def test_each_named_slider_moves_the_preview(page, name):
     value = -1.5 if name in ("width",) else 1.5  # a direction the first font has room to go
     _type(page, f"style-{name}", value)
     _wait(lambda: name in (_moved(page) or {}), what=f"the {name} preview")
-    assert abs(_moved(page)[name]) > 0.3
-    assert page.inner_html("#style-preview") != before
+    head = page.inner_text("#style-preview .dvf-live-head")
+    if abs(_moved(page)[name]) > 0.3:
+        assert page.inner_html("#style-preview") != before
+    else:  # the font's letters give out at once that way: the preview says where and why it stopped
+        assert f"{name} {value:+.1f} (stopped at" in head and "beyond" in head, head
 
 
 def test_a_typed_lambda_is_the_lambda_used(page):

@@ -361,8 +361,8 @@ def test_outline_asset_packs_the_datasets_whole_set_with_its_mask(dejavu_dataset
     shipped = NearestOutlines.load(os.path.join(ROOT, "assets", "nearest_outlines.npz"))
     if shipped.chars == LETTERS:  # packed before the wider set: every letter present
         assert shipped.present.all() and not shipped.holds("0")
-    else:
-        assert shipped.chars == FULL and all(shipped.holds(c) for c in FULL)
+    else:  # the drawn set the shipped checkpoint was widened to, its first 75 FULL's
+        assert shipped.chars.startswith(FULL) and all(shipped.holds(c) for c in shipped.chars)
 
 
 @pytest.mark.slow
