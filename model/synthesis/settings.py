@@ -119,6 +119,7 @@ class Settings:
     # --- the named style sliders -------------------------------------------------------
     style_probe_step: float = 0.5  # spreads between the points a slider's reach is walked at [Named style sliders]
     style_break_letters: int = 2  # a slider stops before more of the probe letters gain ink parts or lose holes [Named style sliders]
+    style_min_gain: float = 0.05  # … or before a step that moves the named trait less than this (spreads) [Named style sliders]
     style_drift: float = 0.4  # … or before another controlled trait moves more than this (spreads) [Named style sliders]
     style_share: float = 1.0  # … and more than this share of the named trait's own move [Named style sliders]
     # --- spacing and SVG placement -----------------------------------------------------

@@ -12,8 +12,9 @@ probe letters (``model.outline.traits.ALL_LETTERS``) are synthesized at 256² ev
 ``Limits.style_reach``), and the reach ends at the last step before one where more than
 ``Settings.style_break_letters`` letters fall apart or fill in — more ink parts or fewer
 holes than the font's own (``letter_check.topology``: "breaks"; a Black face's closed
-counters opening as it lightens is no break), the named trait measured on them stops rising
-("stalls"), or another controlled trait has moved from the font's own by more than
+counters opening as it lightens is no break), the named trait measured on them rises by less
+than ``Settings.style_min_gain`` spreads over the step ("stalls": where it flattens, the
+measure's jitter between the steps would make the slider go back and forth), or another controlled trait has moved from the font's own by more than
 ``Settings.style_drift`` spreads and more than ``Settings.style_share`` of the named trait's
 own move ("couples:TRAIT": a slider that moved another trait more than its own would not be doing
 what it names; below that the measures of contrast and serifs on drawn letters jitter by
@@ -72,7 +73,7 @@ class Styler:
         if sum(p1 > p0 or h1 < h0 for (p0, h0), (p1, h1) in zip(start[0], here[0])) > self.s.style_break_letters:
             return "breaks"
         own, others = here[1][k], np.delete(here[1] - start[1], k)
-        if not np.isfinite(own) or sign * (own - last) < 0:
+        if not np.isfinite(own) or sign * (own - last) < self.s.style_min_gain:
             return "stalls"
         drift = np.where(np.isfinite(others), np.abs(others), 0.0)
         if drift.max(initial=0.0) > max(self.s.style_drift, self.s.style_share * abs(own - start[1][k])):
