@@ -110,13 +110,15 @@ def synthesize(net, library, ranking, refs, chars: str, img64: np.ndarray, img25
     known = [j for j, c in enumerate(chars) if c in net.cfg.chars]
     if len(known) == len(chars):
         return _synthesized(net, library, ranking, refs, chars, img64, img256, synth_distance, ref_images)
-    tgt = blend(library, ranking, chars, img64, img256, synth_distance, s)
     if not known or any(c not in net.cfg.chars for c in refs.chars):
-        return tgt
+        return blend(library, ranking, chars, img64, img256, synth_distance, s)
+    rest = [j for j in range(len(chars)) if j not in set(known)]
     sub = _synthesized(net, library, ranking, refs, "".join(chars[j] for j in known), img64[known],
                        img256[known], synth_distance, ref_images)
-    images64, images256 = tgt.images64.copy(), tgt.images256.copy()  # never the synthesized images themselves
+    other = blend(library, ranking, "".join(chars[j] for j in rest), img64[rest], img256[rest], synth_distance, s)
+    images64, images256 = np.empty_like(img64), np.empty_like(img256)  # each glyph drawn by one of the two, once
     images64[known], images256[known] = sub.images64, sub.images256
+    images64[rest], images256[rest] = other.images64, other.images256
     return Target(images64, images256, sub.weights)
 
 
