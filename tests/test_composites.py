@@ -20,7 +20,7 @@ from model.outline import charset
 from model.outline.composites import buildable
 from model.outline.fontfiles import FILES, write_fonts
 from model.outline.fonts import open_font
-from model.outline.glyph import canonicalize, outline_from_drawable, render_outlines
+from model.outline.glyph import LINE, canonicalize, outline_from_drawable, render_outlines
 from model.report import coverage, nonletters
 from model.report.preview import sample_text
 from model.report.outline_quality import fontforge_counts
@@ -163,9 +163,37 @@ def test_fontforge_validates_the_composites_and_a_monospace_font_keeps_its_cell(
     tt = TTFont(str(tmp_path / FILES["ttf"]))
     undrawn = [c for c in charset.LATIN_CORE if c not in chars and not charset.is_composite(c)
                and c not in charset.COMBINING and c not in " \xa0"]
-    # ď's apostrophe has no room in the cell (and Ď goes with it: the case mapping holds both or neither)
-    assert coverage.covered(str(tmp_path / FILES["ttf"]))[1] == sorted(undrawn + ["Ď", "ď"])
+    # ď's apostrophe fits the cell once the d moves into its side bearing, hanging over its edge
+    # as little as DejaVu Sans Mono's own ď does: every composite made, every accent on its base
+    assert coverage.covered(str(tmp_path / FILES["ttf"]))[1] == sorted(undrawn)
+    assert coverage.placement(str(tmp_path / FILES["ttf"])) == {}
     assert len({tt["hmtx"][g][0] for g in tt.getGlyphOrder()}) == 1
+    cmap, glyf, upm = tt.getBestCmap(), tt["glyf"], tt["head"].unitsPerEm
+    for c in "ďľť":
+        g = glyf[cmap[ord(c)]]
+        g.recalcBounds(glyf)
+        (base, dx, _), (mark, _, _) = [(k.glyphName, k.x, k.y) for k in g.components]
+        assert mark == "caroncomb.alt" and dx <= 0, (c, base, dx, mark)
+        assert g.xMax <= tt["hmtx"][cmap[ord(c)]][0] + 0.08 * upm, (c, g.xMax)
+
+
+def test_a_monospace_cell_with_no_room_for_the_apostrophe_takes_the_caron_above(tmp_path):
+    """A monospace font whose apostrophe is too wide to stand beside the d's stem in the cell
+    gets ď ľ ť Ľ with the caron above (Ď with them), rather than neither."""
+    mono = open_font(find_font("DejaVuSansMono.ttf"))[0]
+    chars = [c for c in charset.DRAWN if mono.has(c)]
+    outlines = {c: mono.outline(c) for c in chars}
+    wide = [(((x - 0.5) * 4 + 0.5, y), [(k, *[None if p is None else ((p[0] - 0.5) * 4 + 0.5, p[1]) for p in pts])
+                                      for k, *pts in segs]) for (x, y), segs in outlines["\u2019"]]
+    outlines["\u2019"] = outlines[","] = outlines["'"] = wide  # four times as wide about the cell's middle
+    write_fonts(str(tmp_path), outlines, {c: mono.advance(c) for c in chars}, "Wide Mono", mono.info())
+    path = str(tmp_path / FILES["ttf"])
+    tt = TTFont(path)
+    cmap, glyf = tt.getBestCmap(), tt["glyf"]
+    for c in "ďľťĽĎ":
+        marks = [k.glyphName for k in glyf[cmap[ord(c)]].components][1:]
+        assert marks == ["uni030C.case" if c.isupper() else "uni030C"], (c, marks)
+    assert "ď" not in coverage.covered(path)[1] and coverage.placement(path) == {}
 
 
 @pytest.mark.slow
@@ -248,3 +276,20 @@ def test_a_small_cedilla_and_ogonek_still_hang_below_the_baseline(dejavu_sans, t
                          for seg in segs]) for start, segs in outlines[c]]
     write_fonts(str(tmp_path), outlines, {c: face.advance(c) for c in charset.DRAWN}, "Small Marks")
     assert coverage.placement(str(tmp_path / FILES["ttf"])) == {}
+
+
+def test_an_ogonek_hangs_from_its_head_not_from_the_middle_of_its_ink(tmp_path, dejavu_sans):
+    """A small ogonek drawn as a tick (its joint the top of a long stroke at the right, its
+    tail low at the left, the whole mark within the em band an anchor is read from) is placed
+    by its head: the head's middle under the base, as the evaluation's placement check asks."""
+    face = open_font(dejavu_sans)[0]
+    chars = [c for c in charset.DRAWN if face.has(c)]
+    outlines = {c: face.outline(c) for c in chars}
+    x0, x1, top, low = 0.42, 0.58, 0.75, 0.84  # canvas units, y down: a mark under the baseline (0.75)
+    w, h = x1 - x0, low - top
+    tick = [(x0, top + 0.45 * h), (x0 + 0.3 * w, low), (x1, top), (x1 - 0.15 * w, top),
+            (x0 + 0.3 * w, low - 0.35 * h), (x0 + 0.12 * w, top + 0.4 * h)]
+    outlines["\u02db"] = canonicalize([(tick[0], [(LINE, None, None, p) for p in tick[1:] + tick[:1]])])
+    write_fonts(str(tmp_path), outlines, {c: face.advance(c) for c in chars}, "Tick Sans", face.info())
+    wrong = coverage.placement(str(tmp_path / FILES["ttf"]))
+    assert not any(c in wrong for c in "ĄąĘęĮįŲų"), wrong

@@ -78,7 +78,8 @@ def test_an_o_offered_as_q_loses_to_a_q(setup):
 
 def test_checking_only_what_can_be_kept_keeps_what_checking_all_keeps(setup):
     """``selection.check_raw`` checks a glyph's lower model samples only where one of its best ``keep``
-    fails: the kept samples and the raw winner are those of checking every candidate."""
+    fails, and only until ``keep`` pass: the kept samples and the raw winner are those of checking
+    every candidate."""
     studio, face, check = setup
     o, q = face.outline("O"), face.outline("Q")
 
@@ -97,7 +98,9 @@ def test_checking_only_what_can_be_kept_keeps_what_checking_all_keeps(setup):
         selection.check_raw(SimpleNamespace(settings=replace(DEFAULTS, keep=2), check=check), lazy)
     finally:
         del check.broken
-    assert sum(calls) == 2 + 1 + 2 + 3  # Q's best two and its nearest glyph, B's best two; then Q's other three
+    # Q's best two and its nearest glyph, B's best two; then Q's next samples, only until two pass
+    # (samples 2 and 3: sample 4 could not be kept, so it is never checked)
+    assert calls == [2 + 1 + 2, 2]
     want, got = selection.keep_best(every, 2), selection.keep_best(lazy, 2)
     assert [x.detail for x in every["Q"]] == [x.detail for x in lazy["Q"]] == ["sample 2", "sample 3", "an O"]
     assert want[1] == got[1] and lazy["Q"][got[1]["Q"]].detail == "sample 2"

@@ -21,13 +21,15 @@ mark, placed by the GPOS ``mark`` feature; ``mkmk`` stacks a second top mark ove
 - *cedilla* and *ogonek* (Ç ş / Ą ę į ų): the cedilla under the middle of the bottom band, the
   ogonek's joint under the bottom band's last stroke (its right edge less half a stem), both
   tucked ``TUCK_STEMS`` of a stem into the base's bottom stroke (at most ``TUCK_MAX`` of their own height);
-- a mark's own anchor (``_top`` …) is the middle of its ink at the side that faces the base.
+- a mark's own anchor (``_top`` …) is the middle of its ink at the side that faces the base (a
+  mark below: of its head, the top ``HEAD_SHARE`` of its height, at most ``BAND_EM``).
 
 **As fonts do it**: í ì î ï ī take the dotless ı (drawn, or made from i by dropping the
 contours above the x-height) and ``ccmp`` swaps i for ı before a top mark; the cedilla of
 Ģ Ķ Ļ Ņ Ŗ and their lowercase is drawn as a comma below, ģ's as a turned comma above (‘, or
 the comma turned); the caron of ď ľ ť Ľ is an apostrophe beside the stem (’, else the comma or
-the straight quote), the advance widened to hold it.
+the straight quote), the advance widened to hold it (a monospace font's cell is not widened: the
+base moves into its side bearing, and where the apostrophe still does not fit, the caron goes above).
 
 A composite's advance is its base's (ď ľ ť Ľ: widened to hold the apostrophe and a gap, but
 for a monospace font's one cell). Only composites whose base and mark the font has are made; ``plan`` says which.
@@ -54,7 +56,10 @@ CASE_FLATTEN = 0.8  # a capital's top mark, of the mark's height
 BELOW_GAP = 0.6  # the comma below's gap under the base, of the accent gap
 TUCK_STEMS = 0.5  # how far a cedilla's and an ogonek's top reach into the base's bottom stroke
 TUCK_MAX = 0.5  # … but at most this share of the mark's own height
+HEAD_SHARE = 0.3  # a mark below hangs from the middle of its top part: this share of its height (at most BAND_EM)
 APOSTROPHE_GAP_STEMS = 0.3  # ď ľ ť Ľ: the apostrophe's gap right of the stem, in stems
+MONO_GAP = 0.5  # … that gap in a monospace font, whose cell has no room to spare
+MONO_OVERHANG_EM = 0.08  # … how far the apostrophe may hang over a monospace cell (DejaVu Sans Mono's ď: 0.04 em)
 RAISE_EM, RAISE_STEPS = 0.01, 30  # … raised by this, up to so many times, until it clears the base's ink
 TOP_MARKS = "\u0300\u0301\u0302\u0303\u0304\u0306\u0307\u0308\u030a\u030b\u030c"
 COMMA_BELOW, CEDILLA, OGONEK, CARON = "\u0326", "\u0327", "\u0328", "\u030c"
@@ -184,7 +189,8 @@ def _add_mark(comp: Composition, font: _Font, mark_name: str, rec: RecordingPen,
     if attach == "top":
         comp.anchors[mark_name] = {"_top": (round(xmid), round(b[1])), "top": (round(xmid), round(b[3] + font.gap))}
     else:
-        lo, hi = _band(rec, font.upm, b[3] - BAND_EM * font.upm, b[3])
+        # it hangs from its head: the top of its own height (a small ogonek is all within BAND_EM)
+        lo, hi = _band(rec, font.upm, b[3] - min(BAND_EM * font.upm, HEAD_SHARE * (b[3] - b[1])), b[3])
         comp.anchors[mark_name] = {f"_{attach}": (round((lo + hi) / 2 + dx), round(b[3]))}
 
 
@@ -265,40 +271,50 @@ def _choose(font: _Font, char: str):
     return (base, mark_name, attach), None
 
 
-def _beside(font: _Font, comp: Composition, char: str, base: str) -> None:
+def _beside(font: _Font, comp: Composition, char: str, base: str) -> bool:
     """ď ľ ť Ľ: the apostrophe right of the stem's top, its top at the base's ink top, raised
-    where the base's ink reaches under it (t's crossbar); the advance widened to hold it."""
+    where the base's ink reaches under it (t's crossbar); the advance widened to hold it. A
+    monospace font keeps its one cell: the gap narrows (``MONO_GAP``), the base moves left into half
+    its side bearing and the apostrophe may hang over the cell's edge by ``MONO_OVERHANG_EM``
+    (DejaVu Sans Mono's own ď by 0.04 em); False where even so it does not fit (``plan`` then
+    puts the caron above)."""
     rec = font.glyphs[name(base)]
     b = _bounds(rec)
     _, stem_right = _band(rec, font.upm, b[3] - BAND_EM * font.upm, b[3])
     a = _bounds(comp.glyphs[APOSTROPHE])
-    gap = APOSTROPHE_GAP_STEMS * font.stem
+    gap = APOSTROPHE_GAP_STEMS * font.stem * (MONO_GAP if font.fixed else 1.0)
     dx, dy = round(stem_right + gap - a[0]), round(b[3] - a[3])
+    adv, shift = font.advances[name(base)], 0
+    if font.fixed and a[2] + dx > adv:
+        shift = min(a[2] + dx - adv, max(0, round(b[0] / 2)))
+        dx -= shift
+        if a[2] + dx - adv > MONO_OVERHANG_EM * font.upm:
+            return False
     left, right = _profile(rec, font.upm)
     rows = kerning.ROWS * font.upm
     for _ in range(RAISE_STEPS):
         under = (rows >= a[1] + dy - gap) & (rows <= a[3] + dy) & ~np.isnan(right)
-        if not under.any() or np.nanmax(right[under]) * font.upm < a[0] + dx:
+        if not under.any() or np.nanmax(right[under]) * font.upm - shift < a[0] + dx:
             break
         dy += round(font.upm * RAISE_EM)
-    adv = font.advances[name(base)]
-    if font.fixed and a[2] + dx > adv:  # a monospace font keeps its one cell: no room beside the stem
-        comp.skipped[char] = "the apostrophe does not fit the monospace cell"
-        return
-    _compose(font, comp, char, base, APOSTROPHE, dx, dy)
+    _compose(font, comp, char, base, APOSTROPHE, dx, dy, shift)
     comp.advances[name(char)] = adv if font.fixed else max(adv, round(a[2] + dx + gap))
+    return True
 
 
-def _compose(font: _Font, comp: Composition, char: str, base: str, mark_name: str, dx: int, dy: int) -> None:
+def _compose(font: _Font, comp: Composition, char: str, base: str, mark_name: str, dx: int, dy: int,
+             shift: int = 0) -> None:
+    """The composite of ``base`` (moved left by ``shift``: a monospace ď's d) and the mark moved by (dx, dy)."""
     n = name(char)
-    if font.fixed:  # a monospace font's mark stays inside the one cell where it can
+    if font.fixed and not shift and mark_name != APOSTROPHE:  # a monospace font's mark stays inside the one cell where it can
         m, adv = _bounds(comp.glyphs[mark_name]), font.advances[name(base)]
         dx = int(min(max(dx, -m[0]), adv - m[2])) if m[2] - m[0] <= adv else dx
     rec = RecordingPen()
-    rec.value = list(font.glyphs[name(base)].value) + _moved(comp.glyphs[mark_name], (1, 0, 0, 1, dx, dy)).value
+    rec.value = _moved(font.glyphs[name(base)], (1, 0, 0, 1, -shift, 0)).value + \
+        _moved(comp.glyphs[mark_name], (1, 0, 0, 1, dx, dy)).value
     comp.glyphs[n] = rec
     comp.advances[n] = font.advances[name(base)]
-    comp.components[n] = [(name(base), 0, 0), (mark_name, dx, dy)]
+    comp.components[n] = [(name(base), -shift, 0), (mark_name, dx, dy)]
     comp.bases[char] = base
     comp.chars.append(char)
 
@@ -353,8 +369,12 @@ def plan(glyphs: dict, advances: dict, chars, upm: int, stem: int = 0, fixed: bo
             comp.skipped[char] = f"no {base if not font.has(base) else mark_name} to build it from"
             continue
         if attach == "beside":
-            _beside(font, comp, char, base)
-            continue
+            if _beside(font, comp, char, base):
+                continue
+            mark_name, attach = name(CARON) + (".case" if base.isupper() else ""), "top"  # no room beside
+            if mark_name not in comp.glyphs:
+                comp.skipped[char] = "the apostrophe does not fit the monospace cell and there is no caron"
+                continue
         bx, by = _base_anchor(font, base, attach, base.isupper())
         mx, my = comp.anchors[mark_name][f"_{attach}"]
         if attach in ("cedilla", "ogonek"):  # a small mark tucks in at most half its height: it still hangs below

@@ -362,6 +362,7 @@ def tensor_from_svg_path(d: str, max_commands: int = DEFAULT_MAX_COMMANDS) -> Gl
 # ----------------------------------------------------------------------------- images
 
 CAIRO_SIDE = 32767  # the longest side of a cairo image surface
+_COVERAGE = np.arange(256).astype(np.float32) / 255.0  # an A8 pixel's byte → its ink
 
 
 def render(paths: Sequence[str], size: int = 64, columns: int = 16) -> np.ndarray:
@@ -424,9 +425,13 @@ def render_outlines(outlines: Sequence, size: int = 64, columns: int = 16) -> np
         ctx.restore()
     surface.flush()
     sheet = np.frombuffer(surface.get_data(), np.uint8).reshape(rows * size, surface.get_stride())
-    ink = sheet[:, :cols * size].astype(np.float32) / 255.0
-    return np.stack([ink[(i // cols) * size:(i // cols + 1) * size, (i % cols) * size:(i % cols + 1) * size]
-                     for i in range(n)])
+    # cell by cell through a table of the 256 coverages (the whole sheet converted at once,
+    # 1,600 glyphs at 256², streamed 0.9 GB through memory: 2.2 s; this 0.25 s, the same floats)
+    out = np.empty((n, size, size), np.float32)
+    for i in range(n):
+        r, c = divmod(i, cols)
+        np.take(_COVERAGE, sheet[r * size:(r + 1) * size, c * size:(c + 1) * size], out=out[i])
+    return out
 
 
 def render_glyphs(glyphs: Iterable, size: int = 64) -> np.ndarray:

@@ -19,7 +19,7 @@ glyph's parts or holes (``letter_check.topology`` at ``check_size``) is halved, 
 from __future__ import annotations
 
 import numpy as np
-from model.outline.glyph import path_data, render, render_outlines
+from model.outline.glyph import render_outlines
 from model.outline.offset import to_area
 from model.synthesis.letter_check import topology
 
@@ -72,17 +72,20 @@ def matched(brief, library, final: dict, skip) -> dict:
     if want is None:
         return {}
     have = _ink([final[c] for c in chars])
+    steps = [(c, s.ink_match * float(np.log(w / h))) for c, w, h in zip(chars, want, have)
+             if h > 0 and w > 0]  # NaN fails both: no lender draws it
+    steps = [(c, step) for c, step in steps if abs(step) >= s.ink_min_log]
+    before = _structures([final[c] for c, _ in steps], s)
     out = {}
-    for c, w, h in zip(chars, want, have):
-        if not h > 0 or not w > 0:  # NaN too: no lender draws it
-            continue
-        step = s.ink_match * float(np.log(w / h))
-        if abs(step) < s.ink_min_log:
-            continue
-        before = topology(render([path_data(final[c])], s.check_size)[0], s.speck)
-        for share in (1.0, 0.5):
-            moved = to_area(final[c], float(np.exp(share * step)), s.ink_rounds)
-            if topology(render([path_data(moved)], s.check_size)[0], s.speck) == before:
+    for share in (1.0, 0.5):  # all the glyphs of a share on one sheet
+        tried = [(c, to_area(final[c], float(np.exp(share * step)), s.ink_rounds), was)
+                 for (c, step), was in zip(steps, before) if c not in out]
+        for (c, moved, was), now in zip(tried, _structures([m for _, m, _ in tried], s)):
+            if now == was:
                 out[c] = moved
-                break
-    return out
+    return {c: out[c] for c, _ in steps if c in out}
+
+
+def _structures(outlines: list, s) -> list:
+    """The parts and holes of each outline at ``check_size``."""
+    return [topology(img, s.speck) for img in render_outlines(outlines, s.check_size)]

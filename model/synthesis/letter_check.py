@@ -247,12 +247,14 @@ class LetterCheck:
         if not todo:
             return out
         s = self.settings
-        for i, img in zip(todo, render_outlines([outlines[i] for i in todo], s.check_size)):
-            c = chars[i]
-            wrong = c in self.expected and topology(img, s.speck) not in self.expected[c]
-            if c in self.gaps and not wrong:
-                wrong = extra_ink(img, self.partners[c]) < s.pair_share * self.gaps[c]
-            out[i] = bool(wrong)
+        for at in range(0, len(todo), s.check_sheet):  # a sheet at a time: its images stay in the cache
+            part = todo[at:at + s.check_sheet]
+            for i, img in zip(part, render_outlines([outlines[i] for i in part], s.check_size)):
+                c = chars[i]
+                wrong = c in self.expected and topology(img, s.speck) not in self.expected[c]
+                if c in self.gaps and not wrong:
+                    wrong = extra_ink(img, self.partners[c]) < s.pair_share * self.gaps[c]
+                out[i] = bool(wrong)
         return out
 
     def mark(self, items: list, stage: str = "raw") -> None:

@@ -4,7 +4,9 @@ Before refinement (``keep_best``): per glyph the ``Settings.keep`` best model sa
 pool (``sample_rank``: those that pass the letter check first, then by raw score) and the raw
 winner is the best raw score, a candidate that fails the letter check after every one that
 passes. ``check_raw`` letter-checks the raw candidates ``keep_best`` can keep, as if every one
-were checked (checking all 20 samples of each of 75 glyphs made the score stage 4.9 s, this 3.5 s).
+were checked (checking all 20 samples of each of 75 glyphs made the score stage 4.9 s, this 3.5 s):
+the best ``keep`` samples of each glyph, and where some of them fail, the next ones in raw-score
+order until ``keep`` pass (a 158-glyph font: 1,130 checked instead of 1,836).
 
 Refinement, coarse to fine (``refine``): every candidate but the model samples after the best
 ``Settings.refined_samples`` (``to_refine``) is refined at 64²; per glyph each source's best goes on
@@ -45,9 +47,18 @@ def check_raw(brief, pool: dict) -> None:
         ranked[c] = sorted((x for x in cands if x.source == "model"), key=lambda x: x.raw_score)
         first += [(c, x) for x in cands if x.source != "model"] + [(c, x) for x in ranked[c][:keep]]
     judge.check(brief, first)
-    rest = [(c, x) for c, xs in ranked.items() if any(x.broken for x in xs[:keep]) for x in xs[keep:]]
-    if rest:
-        judge.check(brief, rest)
+    # the later samples of a glyph whose first ones fail, in raw-score order, only as many as
+    # may still be kept: past the ``keep``-th that passes, none can be (all are kept unchecked)
+    short = {c: keep - sum(not x.broken for x in xs[:keep]) for c, xs in ranked.items()}
+    seen = dict.fromkeys(ranked, keep)
+    while True:
+        ask = {c: ranked[c][seen[c]:seen[c] + n] for c, n in short.items() if n > 0 and seen[c] < len(ranked[c])}
+        if not ask:
+            return
+        judge.check(brief, [(c, x) for c, xs in ask.items() for x in xs])
+        for c, xs in ask.items():
+            seen[c] += len(xs)
+            short[c] -= sum(not x.broken for x in xs)
 
 
 def keep_best(pool: dict, keep: int) -> tuple[dict, dict]:

@@ -88,6 +88,7 @@ class Settings:
     same_design: float = 0.02  # references' 64² L1 to the first retrieved font under which its structures count
     check_size: int = 256  # side of the renderings structures are read from (the evaluation's)
     speck: int = 20  # pixels at check_size²: smaller ink parts and holes are noise
+    check_sheet: int = 64  # outlines rendered at once for the check (their images stay in the cache) [A font in 15 s]
     pairs: MappingProxyType = _frozen(_PAIRS)  # letter: itself less a stroke
     pair_share: float = 0.3  # less ink beyond its partner than this share of the fonts' is the partner
     reach: int = 6  # pixels the partner is grown by before the extra ink is counted
