@@ -293,3 +293,16 @@ def test_an_ogonek_hangs_from_its_head_not_from_the_middle_of_its_ink(tmp_path, 
     write_fonts(str(tmp_path), outlines, {c: face.advance(c) for c in chars}, "Tick Sans", face.info())
     wrong = coverage.placement(str(tmp_path / FILES["ttf"]))
     assert not any(c in wrong for c in "ĄąĘęĮįŲų"), wrong
+
+
+def test_a_cedilla_hangs_below_the_baseline_under_a_letter_that_floats_above_it(tmp_path, dejavu_sans):
+    """A drawn s whose bottom sits above the baseline (a generated glyph drawn small and high)
+    still gets its cedilla under the baseline, where the text line puts it."""
+    face = open_font(dejavu_sans)[0]
+    chars = [c for c in charset.DRAWN if face.has(c)]
+    outlines = {c: face.outline(c) for c in chars}
+    outlines["s"] = [((x, y - 0.2), [(k, *[None if p is None else (p[0], p[1] - 0.2) for p in pts])
+                                       for k, *pts in segs]) for (x, y), segs in outlines["s"]]  # 0.2 em up
+    write_fonts(str(tmp_path), outlines, {c: face.advance(c) for c in chars}, "Float Sans", face.info())
+    wrong = coverage.placement(str(tmp_path / FILES["ttf"]))
+    assert "ş" not in wrong and "Ş" not in wrong, wrong

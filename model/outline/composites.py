@@ -377,9 +377,10 @@ def plan(glyphs: dict, advances: dict, chars, upm: int, stem: int = 0, fixed: bo
                 continue
         bx, by = _base_anchor(font, base, attach, base.isupper())
         mx, my = comp.anchors[mark_name][f"_{attach}"]
-        if attach in ("cedilla", "ogonek"):  # a small mark tucks in at most half its height: it still hangs below
+        if attach in ("cedilla", "ogonek"):  # a small mark tucks in at most half its height: it still hangs
+            # below the base, and below the baseline where the base's bottom sits above it (a drawn s that floats)
             m, low = _bounds(comp.glyphs[mark_name]), _bounds(font.glyphs[name(base)])[1]
-            by = min(by, round(low + TUCK_MAX * (m[3] - m[1])))
+            by = min(by, round(min(low, 0) + TUCK_MAX * (m[3] - m[1])))
         _compose(font, comp, char, base, mark_name, bx - mx, by - my)
     _pairs_only(font, comp, wanted)
     _base_anchors(font, comp)

@@ -115,8 +115,10 @@ def merge_ends(outline, tol: float = DEFAULTS.merge_tol):
 
 def _samples(size: int) -> int:
     """Polyline points per cubic for the rasterizer at a size: 8 at 64² gives the same fits as
-    16 (mean L1 0.01832 vs 0.01827 on 364 candidates) at 2.5× the speed; finer sizes keep 16."""
-    return 8 if size <= 64 else 16
+    16 (mean L1 0.01832 vs 0.01827 on 364 candidates) at 2.5× the speed, and at the fine stage's
+    128² the same fonts (6 test fonts of corpus158, 158 glyphs: the letters' L1 to the truth
+    0.03428 either way; ``docs/measurements.md``, "A 158-glyph font in 15 s"); the 256² measure keeps 16."""
+    return 8 if size <= 128 else 16
 
 
 def disorder(seg: torch.Tensor) -> torch.Tensor:

@@ -35,6 +35,7 @@ class Settings:
     seq_temperature: float = 0.6  # the decoder's sampling temperature for candidates [Generation]
     seed: int = 0  # seeds the samples (and a random font's code)
     keep: int = 3  # model samples per glyph kept in the pool after the raw scores [Generation]
+    image_batch: int = 32  # glyphs the image decoder and super-resolution draw at once (the same images as all at once) [A 158-glyph font in 15 s]
     k_nearest: int = 1  # training fonts whose glyphs are candidates [Generation]
     neighbours: int = 5  # the training fonts nearest the design: budgets, spacing, metrics, checks, SVG placement
     check_letters: bool = True  # candidates that break their letter's structure rank last [The letter check of the selection]
@@ -64,9 +65,9 @@ class Settings:
     identity_weight: float = 1.0  # score per unit of a borrowed glyph's closeness to its own font beyond the image's [A selection that prefers identity]
     # --- refinement --------------------------------------------------------------------
     refined_samples: int = 1  # model samples per glyph that refinement takes [A font in 15 s]
-    coarse_steps: tuple = (12,)  # steps of the 64² stage [A font in 15 s]
+    coarse_steps: tuple = (10,)  # steps of the 64² stage (12 before the 158 glyphs) [A 158-glyph font in 15 s]
     coarse_sizes: tuple = (64,)  # the image sides of those steps
-    fine_steps: tuple = (15,)  # steps of the fine stage, judged at fine_measure² [A font in 15 s]
+    fine_steps: tuple = (11,)  # steps of the fine stage, judged at fine_measure² (15 before) [A 158-glyph font in 15 s]
     fine_sizes: tuple = (128,)  # the image sides of those steps
     fine_measure: int = 256  # the side its L1 is judged at (the evaluation's)
     refine_lr: float = 0.002  # Adam's first step size on the outline's points [Refinement that keeps a drawing's structure]

@@ -31,7 +31,7 @@ import numpy as np
 import torch
 
 from model import (DEFAULT_ANALOGY, DEFAULT_CHECKPOINT, DEFAULT_LETTER_BANK, DEFAULT_LETTER_TURNING, DEFAULT_NEAREST,
-                   DEFAULT_STYLE_DIRECTIONS, DEFAULT_STYLE_MAP)
+                   DEFAULT_STYLE_DIRECTIONS, DEFAULT_STYLE_MAP, keep_freed_memory)
 from model.data.library import Library, load_optional
 from model.data.style_directions import StyleDirections
 from model.nets import analogy
@@ -108,6 +108,7 @@ class Studio:
                  style_directions: str | None = DEFAULT_STYLE_DIRECTIONS):
         if not os.path.exists(checkpoint):
             raise FileNotFoundError(f"no checkpoint at {checkpoint}")
+        keep_freed_memory()  # a studio makes font after font: freed blocks are asked for again
         self.checkpoint = checkpoint
         self.cfg, mods, self.extra = _load_model(checkpoint, device)
         self.model = mods["main"]
@@ -239,14 +240,15 @@ class Studio:
     def images(self, z: np.ndarray, decoder=None, chars: str | None = None):
         """The synthesized images of a code, one per character of ``chars`` (default: all the
         checkpoint draws): (64² (n, 64, 64), 256² (n, 256, 256)); ``decoder``: an adapted image
-        decoder (``adapted``)."""
+        decoder (``adapted``). Decoded ``Settings.image_batch`` glyphs at a time: the same images,
+        the networks' layers small enough for memory the process keeps (``model.keep_freed_memory``)."""
         chars = self.chars if chars is None else chars
-        n = len(chars)
+        n, k = len(chars), DEFAULTS.image_batch
         codes, slots = _codes(z, n), torch.tensor([self.chars.index(c) for c in chars], dtype=torch.long)
-        img64 = decoder(self.model.condition(codes, slots)) if decoder is not None else \
-            self.model.decode_image(codes, slots)
-        img256 = self.sr(img64) if self.sr is not None else torch.nn.functional.interpolate(
-            img64[:, None], scale_factor=4, mode="bilinear")[:, 0]
+        img64 = torch.cat([decoder(self.model.condition(codes[i:i + k], slots[i:i + k])) if decoder is not None
+                           else self.model.decode_image(codes[i:i + k], slots[i:i + k]) for i in range(0, n, k)])
+        img256 = torch.cat([self.sr(img64[i:i + k]) for i in range(0, n, k)]) if self.sr is not None else \
+            torch.nn.functional.interpolate(img64[:, None], scale_factor=4, mode="bilinear")[:, 0]
         return img64.numpy(), img256.numpy()
 
     @torch.no_grad()
