@@ -306,7 +306,7 @@ def _compose(font: _Font, comp: Composition, char: str, base: str, mark_name: st
              shift: int = 0) -> None:
     """The composite of ``base`` (moved left by ``shift``: a monospace ď's d) and the mark moved by (dx, dy)."""
     n = name(char)
-    if font.fixed and not shift and mark_name != APOSTROPHE:  # a monospace font's mark stays inside the one cell where it can
+    if font.fixed and mark_name != APOSTROPHE:  # a monospace font's mark stays inside the one cell where it can (``_beside`` placed the apostrophe)
         m, adv = _bounds(comp.glyphs[mark_name]), font.advances[name(base)]
         dx = int(min(max(dx, -m[0]), adv - m[2])) if m[2] - m[0] <= adv else dx
     rec = RecordingPen()
