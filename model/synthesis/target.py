@@ -112,7 +112,8 @@ def synthesize(net, library, ranking, refs, chars: str, img64: np.ndarray, img25
         return _synthesized(net, library, ranking, refs, chars, img64, img256, synth_distance, ref_images)
     if not known or any(c not in net.cfg.chars for c in refs.chars):
         return blend(library, ranking, chars, img64, img256, synth_distance, s)
-    rest = [j for j in range(len(chars)) if j not in set(known)]
+    drawn_by_net = set(known)
+    rest = [j for j in range(len(chars)) if j not in drawn_by_net]
     sub = _synthesized(net, library, ranking, refs, "".join(chars[j] for j in known), img64[known],
                        img256[known], synth_distance, ref_images)
     other = blend(library, ranking, "".join(chars[j] for j in rest), img64[rest], img256[rest], synth_distance, s)
