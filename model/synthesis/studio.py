@@ -240,8 +240,7 @@ class Studio:
     def images(self, z: np.ndarray, decoder=None, chars: str | None = None):
         """The synthesized images of a code, one per character of ``chars`` (default: all the
         checkpoint draws): (64² (n, 64, 64), 256² (n, 256, 256)); ``decoder``: an adapted image
-        decoder (``adapted``). Decoded ``Settings.image_batch`` glyphs at a time: the same images,
-        the networks' layers small enough for memory the process keeps (``model.keep_freed_memory``)."""
+        decoder (``adapted``). Decoded ``Settings.image_batch`` glyphs at a time (the same images, in less memory)."""
         chars = self.chars if chars is None else chars
         n, k = len(chars), DEFAULTS.image_batch
         codes, slots = _codes(z, n), torch.tensor([self.chars.index(c) for c in chars], dtype=torch.long)
