@@ -140,6 +140,60 @@ def test_structures_two_of_the_nearest_fonts_share_are_allowed_once_three_agree(
     assert _expected(renders, DEFAULTS.agree, DEFAULTS.also, DEFAULTS.speck) == {"Q": {(1, 2), (1, 1)}, "g": {(1, 1)}}
 
 
+def test_where_the_nearest_fonts_allow_two_structures_the_designs_image_picks_one(setup):
+    """Q allowed with one counter and with two (its tail closing a second): a design whose own Q
+    image has one counter checks its Q candidates for one — a two-counter Q is then broken; an
+    image with a structure none of the fonts has leaves both allowed."""
+    from model.synthesis.letter_check import _as_drawn
+
+    studio, face, _ = setup
+    look = dict(zip("OBi", render([path_data(face.outline(c)) for c in "OBi"], 256)))
+    both = {"Q": {(1, 1), (1, 2)}, "O": {(1, 1)}}
+    for drawn, want in (("O", {(1, 1)}), ("B", {(1, 2)}), ("i", {(1, 1), (1, 2)})):
+        images = np.zeros((len(studio.chars), 256, 256), np.float32)
+        images[studio.chars.index("Q")] = look[drawn]
+        narrowed = _as_drawn(both, images, studio.chars, DEFAULTS)
+        assert narrowed == {"Q": want, "O": {(1, 1)}}, drawn
+    images[studio.chars.index("Q")] = look["O"]
+    check = LetterCheck(_as_drawn(both, images, studio.chars, DEFAULTS))
+    assert check.broken(["Q", "Q"], [face.outline("B"), face.outline("O")]) == [True, False]
+    assert LetterCheck(both).broken(["Q"], [face.outline("B")]) == [False]
+
+
+def test_a_candidate_thicker_than_any_stroke_of_the_references_is_a_blob(setup):
+    """DejaVu Sans's A B a b as references: a P with a solid square at the foot of its stem
+    (the wedge a twisted contour leaves; its parts and counter as the P's) holds a square far
+    thicker than any of their strokes and is broken; the P itself passes; a check without
+    references measures nothing and passes both."""
+    import pathops
+
+    from model.outline.glyph import OutlinePen, canonicalize, draw_outline, render_outlines
+    from model.synthesis.letter_check import thickness
+
+    studio, face, _ = setup
+    refs = studio.references_from_font(SANS, "ABab")
+    z = studio.encode(refs)
+    check = LetterCheck.build(studio.library, z, studio.chars, studio.images(z)[1], refs=refs)
+    p = face.outline("P")
+    ys, xs = np.nonzero(render_outlines([p], 256)[0] > 0.5)
+    cx, cy, h = xs.min() / 256 + 0.05, ys.max() / 256 - 0.11, 0.11
+    shape, square = pathops.Path(), pathops.Path()
+    draw_outline(p, shape.getPen())
+    pen = square.getPen()
+    pen.moveTo((cx - h, cy - h)), pen.lineTo((cx + h, cy - h)), pen.lineTo((cx + h, cy + h)), pen.lineTo((cx - h, cy + h))
+    pen.closePath()
+    drawn = OutlinePen()
+    pathops.op(shape, square, pathops.PathOp.UNION).draw(drawn)
+    wedge = canonicalize(drawn.outline())
+    own, blob = (render_outlines([g], DEFAULTS.check_size)[0] for g in (p, wedge))
+    assert topology(blob) == topology(own) == (1, 1)
+    assert thickness(own) <= check.thickest < thickness(blob) / DEFAULTS.blob_ratio, \
+        (thickness(own), check.thickest, thickness(blob))
+    assert check.broken(["P", "P"], [p, wedge]) == [False, True]
+    assert LetterCheck(expected=check.expected, gaps=check.gaps, partners=check.partners).broken(
+        ["P", "P"], [p, wedge]) == [False, False]
+
+
 def test_a_glyph_whose_refined_candidates_all_broke_takes_the_intact_one(setup):
     """A real result whose J candidates are replaced by: a split J that scores best, and a whole
     J that refinement then splits. The pick takes the whole J as it was before refinement."""

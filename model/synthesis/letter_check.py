@@ -12,7 +12,8 @@ when they are not near, ``Settings.near``: a random draw's nearest fonts are oth
   holes, specks ignored): where at least ``agree`` of them share one, each shared by at least
   ``also``; none where they disagree (a double-storey g beside single-storey ones says
   nothing). An i or j has two parts, a J
-  one, an O one hole, a B two;
+  one, an O one hole, a B two. Where they allow several, the one the design's own image
+  (``images256``, the target) has is kept, if it is one of them (``_as_drawn``);
 - for each letter of ``Settings.pairs`` (Q and O, G and C, R and P, E and F, h and n, j and i, y and
   v), how much ink the stroke that tells it from its partner has: ``extra_ink``, the ink
   outside the partner grown by ``reach`` pixels, median over those fonts. A candidate with
@@ -172,6 +173,34 @@ def expectation(library, turns: dict, rows: list, refs, s: Settings = DEFAULTS) 
             for c, t in mine.items()}
 
 
+def _as_drawn(expected: dict, images256: np.ndarray, chars: str, s: Settings) -> dict:
+    """``expected`` with each letter the nearest fonts allow several structures for (a Q whose
+    tail closes a second counter and one whose tail does not) narrowed to the one the design's
+    own image has, where that is one of them."""
+    some = [c for c, shapes in expected.items() if len(shapes) > 1 and c in chars]
+    if not some:
+        return expected
+    drawn = _small(images256[[chars.index(c) for c in some]], s.check_size)
+    out = dict(expected)
+    for c, img in zip(some, drawn):
+        shape = topology(img, s.speck)
+        if shape in expected[c]:
+            out[c] = {shape}
+    return out
+
+
+def thickness(image: np.ndarray) -> int:
+    """The thickest stroke of a coverage image: how many pixels (chessboard steps) its deepest
+    ink pixel lies from the background — a square of side 2 × that − 1 fits in its ink."""
+    return int(ndimage.distance_transform_cdt(image > 0.5, metric="chessboard").max())
+
+
+def _references_thickest(refs, s: Settings) -> int:
+    """The thickest stroke of the references' glyphs at ``check_size`` (0 without any)."""
+    drawn = [refs.outlines[c] for c in refs.chars if refs.outlines.get(c)] if refs else []
+    return max((thickness(img) for img in render_outlines(drawn, s.check_size)), default=0) if drawn else 0
+
+
 def _small(images256: np.ndarray, size: int) -> np.ndarray:
     x = torch.from_numpy(np.asarray(images256, np.float32))[:, None]
     return torch.nn.functional.avg_pool2d(x, x.shape[-1] // size)[:, 0].numpy()
@@ -187,6 +216,7 @@ class LetterCheck:
     near: object = field(default=None, repr=False, compare=False)  # the library their outlines came from
 
     settings: Settings = field(default=DEFAULTS, repr=False, compare=False)
+    thickest: int = 0  # the references' thickest stroke (``thickness``); 0: no references, no blob check
 
     @classmethod
     def build(cls, library, z, chars: str, images256: np.ndarray, ranking=None, refs=None,
@@ -210,12 +240,12 @@ class LetterCheck:
             # letters turn, the one whose A B a b turn like the references still says
             k = s.neighbours
             return cls(_expected(renders, k, k, s.speck), turning=expectation(library, turns, rows, refs, s),
-                       fonts=fonts, near=library, settings=s)
+                       fonts=fonts, near=library, settings=s, thickest=_references_thickest(refs, s))
         gaps = _pair_gaps(renders, rows, chars, s)
         partners = {c: grow(img, s.reach) for c, img in
                     zip(gaps, _small(images256[[chars.index(s.pairs[c]) for c in gaps]], s.check_size))} \
             if gaps else {}
-        expected = _expected(renders, s.agree, s.also, s.speck)
+        expected = _as_drawn(_expected(renders, s.agree, s.also, s.speck), images256, chars, s)
         if ranking is not None and ranking.by == "references" and len(ranking.distance) and \
                 float(ranking.distance[0]) < s.same_design:
             # the first font draws the references nearly as given: its own structures are this
@@ -223,7 +253,8 @@ class LetterCheck:
             for c in expected:
                 if (c, rows[0]) in renders:
                     expected[c].add(topology(renders[c, rows[0]], s.speck))
-        return cls(expected, gaps, partners, expectation(library, turns, rows, refs, s), fonts, library, s)
+        return cls(expected, gaps, partners, expectation(library, turns, rows, refs, s), fonts, library, s,
+                   _references_thickest(refs, s))
 
     def designs(self, char: str, may_lend=None) -> list:
         """(font name, licence, outline) of ``char`` in the fonts the check asked (those
@@ -242,7 +273,7 @@ class LetterCheck:
 
     def broken(self, chars: list, outlines: list) -> list:
         """For each (char, outline): whether it fails the structure or is its partner."""
-        todo = [i for i, c in enumerate(chars) if c in self.expected or c in self.gaps]
+        todo = [i for i, c in enumerate(chars) if c in self.expected or c in self.gaps or self.thickest]
         out = [False] * len(chars)
         if not todo:
             return out
@@ -254,6 +285,8 @@ class LetterCheck:
                 wrong = c in self.expected and topology(img, s.speck) not in self.expected[c]
                 if c in self.gaps and not wrong:
                     wrong = extra_ink(img, self.partners[c]) < s.pair_share * self.gaps[c]
+                if self.thickest and not wrong:
+                    wrong = thickness(img) > s.blob_ratio * self.thickest
                 out[i] = bool(wrong)
         return out
 

@@ -92,6 +92,7 @@ class Settings:
     check_sheet: int = 64  # outlines rendered at once for the check (their images stay in the cache) [A font in 15 s]
     pairs: MappingProxyType = _frozen(_PAIRS)  # letter: itself less a stroke
     pair_share: float = 0.3  # less ink beyond its partner than this share of the fonts' is the partner
+    blob_ratio: float = 1.6  # a stroke thicker than this many times the references' thickest is a blob (a filled counter, a wedge) [A stroke no thicker than the design draws]
     reach: int = 6  # pixels the partner is grown by before the extra ink is counted
     style_range: tuple = (0.6, 1.7)  # the references' turning over the nearest font's, clipped
     turn_neighbours: int = 20  # corpus fonts whose letters turn like the references [Outlines that turn like the design]
