@@ -163,8 +163,8 @@ def test_where_the_nearest_fonts_allow_two_structures_the_designs_image_picks_on
 def test_a_candidate_thicker_than_any_stroke_of_the_references_is_a_blob(setup):
     """DejaVu Sans's A B a b as references: a P with a solid square at the foot of its stem
     (the wedge a twisted contour leaves; its parts and counter as the P's) holds a square far
-    thicker than any of their strokes and is broken; the P itself passes; a check without
-    references measures nothing and passes both."""
+    thicker than any of their strokes and is broken; the P itself passes, and so do a bullet and
+    a pilcrow, solid by design; a check without references measures nothing and passes both P's."""
     import pathops
 
     from model.outline.glyph import OutlinePen, canonicalize, draw_outline, render_outlines
@@ -190,6 +190,11 @@ def test_a_candidate_thicker_than_any_stroke_of_the_references_is_a_blob(setup):
     assert thickness(own) <= check.thickest < thickness(blob) / DEFAULTS.blob_ratio, \
         (thickness(own), check.thickest, thickness(blob))
     assert check.broken(["P", "P"], [p, wedge]) == [False, True]
+    # a bullet and a pilcrow are solid by design: only letters are asked
+    solid = [face.outline(c) for c in "•¶"]
+    assert min(thickness(img) for img in render_outlines(solid, DEFAULTS.check_size)) > \
+        DEFAULTS.blob_ratio * check.thickest
+    assert check.broken(list("•¶"), solid) == [False, False]
     assert LetterCheck(expected=check.expected, gaps=check.gaps, partners=check.partners).broken(
         ["P", "P"], [p, wedge]) == [False, False]
 

@@ -272,8 +272,10 @@ class LetterCheck:
         return abs(float(np.log(have / want))) if want and have > 0 else 0.0
 
     def broken(self, chars: list, outlines: list) -> list:
-        """For each (char, outline): whether it fails the structure or is its partner."""
-        todo = [i for i, c in enumerate(chars) if c in self.expected or c in self.gaps or self.thickest]
+        """For each (char, outline): whether it fails the structure, is its partner or, a letter,
+        holds a blob (a bullet or a pilcrow's bowl is solid by design)."""
+        todo = [i for i, c in enumerate(chars) if c in self.expected or c in self.gaps or
+                (self.thickest and c.isalpha())]
         out = [False] * len(chars)
         if not todo:
             return out
@@ -285,7 +287,7 @@ class LetterCheck:
                 wrong = c in self.expected and topology(img, s.speck) not in self.expected[c]
                 if c in self.gaps and not wrong:
                     wrong = extra_ink(img, self.partners[c]) < s.pair_share * self.gaps[c]
-                if self.thickest and not wrong:
+                if self.thickest and c.isalpha() and not wrong:
                     wrong = thickness(img) > s.blob_ratio * self.thickest
                 out[i] = bool(wrong)
         return out
