@@ -13,8 +13,8 @@ every symbol of a wide character set). On 30 fonts of the test split the predict
 0.057 (the output's own: 0.092; all four references for every letter: 0.063). Each glyph of the result (not the references, not an interpolation's kept
 blends) is then offset along its normals (``model.outline.offset``) so that its ink area moves
 ``Settings.ink_match`` of the way (in log ratio) to the prediction; a move that changes the
-glyph's parts or holes (``letter_check.topology`` at ``check_size``) is halved, then given up
-(``matched``).
+glyph's parts or holes (``letter_check.topology`` at ``check_size``) is tried at the smaller shares of
+``Settings.ink_shares`` (half of it), then given up (``matched``).
 """
 from __future__ import annotations
 
@@ -77,7 +77,7 @@ def matched(brief, library, final: dict, skip) -> dict:
     steps = [(c, step) for c, step in steps if abs(step) >= s.ink_min_log]
     before = _structures([final[c] for c, _ in steps], s)
     out = {}
-    for share in (1.0, 0.5):  # all the glyphs of a share on one sheet
+    for share in s.ink_shares:  # all the glyphs of a share on one sheet
         tried = [(c, to_area(final[c], float(np.exp(share * step)), s.ink_rounds), was)
                  for (c, step), was in zip(steps, before) if c not in out]
         for (c, moved, was), now in zip(tried, _structures([m for _, m, _ in tried], s)):
