@@ -67,3 +67,23 @@ def test_without_the_fonts_outlines_the_refined_font_is_made_and_nothing_moves(m
     res = bare.make_font(Design(z, refs, "", {}), replace(DEFAULTS, samples=2, ink_match=1.0))
     assert res.refined and all(res.final[c] for c in res.final if c not in refs.chars)
     assert ink.matched(res.brief, bare.library, res.final, set(res.kept)) == {}
+
+
+def test_each_move_takes_the_first_share_of_the_ladder_that_keeps_the_glyph(made):
+    """``ink_shares``: a share of 0.25 alone moves every glyph a quarter of the way (in log ink)
+    that a share of 1.0 would; no share at all moves nothing; a ladder moves at least the
+    glyphs its first rung does."""
+    studio, refs, z, res = made
+    skip = set(res.kept)
+
+    def moved(shares):
+        s = replace(res.brief.settings, ink_match=1.0, ink_shares=shares)
+        return ink.matched(replace(res.brief, settings=s), studio.library, res.final, skip)
+
+    full, quarter, ladder = moved((1.0,)), moved((0.25,)), moved((1.0, 0.5, 0.25))
+    assert moved(()) == {} and len(full) > 10 and set(full) <= set(ladder)
+    both = [c for c in full if c in quarter]
+    assert len(both) > 10
+    ratio = [np.log(_ink(quarter[c]) / _ink(res.final[c])) / np.log(_ink(full[c]) / _ink(res.final[c]))
+             for c in both if abs(np.log(_ink(full[c]) / _ink(res.final[c]))) > 0.05]
+    assert len(ratio) > 5 and abs(np.median(ratio) - 0.25) < 0.08, ratio
