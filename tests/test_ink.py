@@ -87,3 +87,22 @@ def test_each_move_takes_the_first_share_of_the_ladder_that_keeps_the_glyph(made
     ratio = [np.log(_ink(quarter[c]) / _ink(res.final[c])) / np.log(_ink(full[c]) / _ink(res.final[c]))
              for c in both if abs(np.log(_ink(full[c]) / _ink(res.final[c]))) > 0.05]
     assert len(ratio) > 5 and abs(np.median(ratio) - 0.25) < 0.08, ratio
+
+
+def test_a_move_that_folds_a_contour_over_is_refused(made, dejavu_sans):
+    """``ink._folded``: the share of a glyph's ink its windings miscount — none in a font's own
+    glyphs, all of a figure eight, some in a thin k made half as heavy (the offset turns its
+    crotch over); with ``ink_fold`` 0 no accepted move adds any."""
+    from model.outline.glyph import LINE
+    eight = [((0.0, 0.0), [(LINE, None, None, p) for p in ((10.0, 10.0), (10.0, 0.0), (0.0, 10.0), (0.0, 0.0))])]
+    assert ink._folded(eight) == pytest.approx(1.0)
+    sans = open_font(dejavu_sans)[0]
+    assert all(ink._folded(sans.outline(c)) < 1e-6 for c in "aegkBR&")
+    thin = open_font(dejavu_sans.replace("DejaVuSans.ttf", "DejaVuSans-ExtraLight.ttf"))[0].outline("k")
+    assert ink._folded(to_area(thin, 0.5, 3)) > 0.003
+    studio, refs, z, res = made
+    s = replace(res.brief.settings, ink_match=1.0)
+    free = ink.matched(replace(res.brief, settings=s), studio.library, res.final, set(res.kept))
+    kept = ink.matched(replace(res.brief, settings=replace(s, ink_fold=0.0)), studio.library, res.final, set(res.kept))
+    assert len(kept) > 10 and set(kept) <= set(free)
+    assert all(ink._folded(g) <= ink._folded(res.final[c]) + 1e-9 for c, g in kept.items())

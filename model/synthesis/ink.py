@@ -14,12 +14,13 @@ every symbol of a wide character set). On 30 fonts of the test split the predict
 blends) is then offset along its normals (``model.outline.offset``) so that its ink area moves
 ``Settings.ink_match`` of the way (in log ratio) to the prediction; a move that changes the
 glyph's parts or holes (``letter_check.topology`` at ``check_size``) is tried at the smaller shares of
-``Settings.ink_shares`` (half of it), then given up (``matched``).
+``Settings.ink_shares`` (half of it), then given up (``matched``); so is one that folds a contour over (``Settings.ink_fold``).
 """
 from __future__ import annotations
 
 import numpy as np
-from model.outline.glyph import render_outlines
+import pathops
+from model.outline.glyph import draw_outline, render_outlines
 from model.outline.offset import to_area
 from model.synthesis.letter_check import topology
 
@@ -81,7 +82,7 @@ def matched(brief, library, final: dict, skip) -> dict:
         tried = [(c, to_area(final[c], float(np.exp(share * step)), s.ink_rounds), was)
                  for (c, step), was in zip(steps, before) if c not in out]
         for (c, moved, was), now in zip(tried, _structures([m for _, m, _ in tried], s)):
-            if now == was:
+            if now == was and (s.ink_fold >= 1 or _folded(moved) <= _folded(final[c]) + s.ink_fold):
                 out[c] = moved
     return {c: out[c] for c, _ in steps if c in out}
 
@@ -89,3 +90,13 @@ def matched(brief, library, final: dict, skip) -> dict:
 def _structures(outlines: list, s) -> list:
     """The parts and holes of each outline at ``check_size``."""
     return [topology(img, s.speck) for img in render_outlines(outlines, s.check_size)]
+
+
+def _folded(outline) -> float:
+    """The share of an outline's ink that its contours' windings miscount: a loop an offset
+    turned over counts against the ink in the contours' signed areas, yet is filled."""
+    path = pathops.Path()
+    draw_outline(outline, path.getPen())
+    signed = path.area
+    path.simplify()
+    return max(0.0, path.area - signed) / max(path.area, 1e-9)

@@ -45,6 +45,7 @@ class Settings:
     ink_lenders: int = 5  # the nearest fonts whose letter-to-reference ink ratios predict each letter's ink [Each letter's weight from the fonts that lent it]
     ink_lender_search: int = 2  # … found among this many times as many nearest fonts (those with every glyph) [Each letter's weight from the fonts that lent it]
     ink_min_log: float = 0.01  # a smaller move (log ink ratio) is left undone [Each letter's weight from the fonts that lent it]
+    ink_fold: float = 1.0  # a move may add at most this share of the glyph's ink as folded contour (a loop the offset turned over; 1: unchecked) [Each letter's weight from the fonts that lent it]
     ink_shares: tuple = (1.0, 0.5)  # the shares of each move tried in turn, the first that keeps its parts and holes taken [Each letter's weight from the fonts that lent it]
     ink_rounds: int = 3  # Newton's steps of the offset that gives a glyph its ink [Each letter's weight from the fonts that lent it]
     keep_references: bool = True  # the user's reference glyphs come back as given
