@@ -94,9 +94,13 @@ def _structures(outlines: list, s) -> list:
 
 def _folded(outline) -> float:
     """The share of an outline's ink that its contours' windings miscount: a loop an offset
-    turned over counts against the ink in the contours' signed areas, yet is filled."""
+    turned over counts against the ink in the contours' signed areas, yet is filled (1 where
+    skia-pathops cannot untangle the outline at all)."""
     path = pathops.Path()
     draw_outline(outline, path.getPen())
     signed = path.area
-    path.simplify()
+    try:
+        path.simplify()
+    except pathops.PathOpsError:  # skia gives up on some degenerate curves: counted as all folded
+        return 1.0
     return max(0.0, path.area - signed) / max(path.area, 1e-9)
