@@ -79,7 +79,7 @@ def test_settings_are_frozen_and_every_field_says_why():
     for f in dataclasses.fields(Settings) + dataclasses.fields(type(LIMITS)):
         line = next(s for s in src if s.strip().startswith(f"{f.name}:"))
         assert "#" in line, f"{f.name}: no line of why"
-    assert dataclasses.replace(DEFAULTS, turn_weight=0.3).turn_weight == 0.3 and DEFAULTS.turn_weight == 0.2
+    assert dataclasses.replace(DEFAULTS, turn_weight=0.4).turn_weight == 0.4 and DEFAULTS.turn_weight == 0.3
 
 
 def test_the_app_imports_only_public_model_entry_points():

@@ -61,10 +61,10 @@ class Settings:
     typical_commands: MappingProxyType = _frozen(_TYPICAL_COMMANDS)  # budgets the outline asset cannot measure
     typical_letter: float = 20.7  # the corpus' mean commands of a letter
     min_budget: int = 5  # no glyph's budget is below this
-    turn_weight: float = 0.2  # score per unit of |log| turning off the expected [Outlines that turn like the design]
+    turn_weight: float = 0.3  # score per unit of |log| turning off the expected [Outlines that turn like the design]
     weight_transfer: bool = False  # with references, each nearest font also lends its glyphs offset to the references' weight [Trait transfer]
     min_weight_offset: float = 0.002  # canvas units: a smaller offset is no change of weight
-    identity_weight: float = 1.0  # score per unit of a borrowed glyph's closeness to its own font beyond the image's [A selection that prefers identity]
+    identity_weight: float = 2.0  # score per unit of a borrowed glyph's closeness to its own font beyond the image's [A selection that prefers identity]
     # --- refinement --------------------------------------------------------------------
     refined_samples: int = 1  # model samples per glyph that refinement takes [A font in 15 s]
     coarse_steps: tuple = (10,)  # steps of the 64² stage (12 before the 158 glyphs) [A 158-glyph font in 15 s]
