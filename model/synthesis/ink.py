@@ -13,8 +13,8 @@ every symbol of a wide character set). On 30 fonts of the test split the predict
 0.057 (the output's own: 0.092; all four references for every letter: 0.063). Each glyph of the result (not the references, not an interpolation's kept
 blends) is then offset along its normals (``model.outline.offset``) so that its ink area moves
 ``Settings.ink_match`` of the way (in log ratio) to the prediction; a move that changes the
-glyph's parts or holes (``letter_check.topology`` at ``check_size``) is tried at the smaller shares of
-``Settings.ink_shares`` (half of it), then given up (``matched``); so is one that folds a contour over (``Settings.ink_fold``).
+glyph's parts or holes (``letter_check.topology`` at ``check_size``) is tried at the next share of
+``Settings.ink_shares`` (1, then ½), then given up (``matched``); so is one that folds a contour over (``Settings.ink_fold``).
 """
 from __future__ import annotations
 
@@ -77,12 +77,13 @@ def matched(brief, library, final: dict, skip) -> dict:
              if h > 0 and w > 0]  # NaN fails both: no lender draws it
     steps = [(c, step) for c, step in steps if abs(step) >= s.ink_min_log]
     before = _structures([final[c] for c, _ in steps], s)
+    allowed = {c: _folded(final[c]) + s.ink_fold for c, _ in steps} if s.ink_fold < 1 else None
     out = {}
     for share in s.ink_shares:  # all the glyphs of a share on one sheet
         tried = [(c, to_area(final[c], float(np.exp(share * step)), s.ink_rounds), was)
                  for (c, step), was in zip(steps, before) if c not in out]
         for (c, moved, was), now in zip(tried, _structures([m for _, m, _ in tried], s)):
-            if now == was and (s.ink_fold >= 1 or _folded(moved) <= _folded(final[c]) + s.ink_fold):
+            if now == was and (allowed is None or _folded(moved) <= allowed[c]):
                 out[c] = moved
     return {c: out[c] for c, _ in steps if c in out}
 
