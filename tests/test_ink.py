@@ -39,7 +39,7 @@ def test_an_offset_gives_a_glyph_the_ink_asked(dejavu_sans):
 def test_letters_move_toward_the_ink_their_lenders_predict(made):
     studio, refs, z, res = made
     assert ink.matched(res.brief, studio.library, res.final, set(res.kept)) == {}  # off in this brief
-    brief = replace(res.brief, settings=replace(res.brief.settings, ink_match=1.0))
+    brief = replace(res.brief, settings=replace(res.brief.settings, ink_match=1.0, ink_match_beyond=1.0))
     chars = [c for c in res.final if res.final[c] and c not in res.kept]
     want = dict(zip(chars, ink.predicted(brief, studio.library, chars)))
     moved = ink.matched(brief, studio.library, res.final, set(res.kept))
@@ -77,7 +77,7 @@ def test_each_move_takes_the_first_share_of_the_ladder_that_keeps_the_glyph(made
     skip = set(res.kept)
 
     def moved(shares):
-        s = replace(res.brief.settings, ink_match=1.0, ink_shares=shares)
+        s = replace(res.brief.settings, ink_match=1.0, ink_shares=shares, ink_fold=1.0)
         return ink.matched(replace(res.brief, settings=s), studio.library, res.final, skip)
 
     full, quarter, ladder = moved((1.0,)), moved((0.25,)), moved((1.0, 0.5, 0.25))
@@ -101,8 +101,82 @@ def test_a_move_that_folds_a_contour_over_is_refused(made, dejavu_sans):
     thin = open_font(dejavu_sans.replace("DejaVuSans.ttf", "DejaVuSans-ExtraLight.ttf"))[0].outline("k")
     assert ink._folded(to_area(thin, 0.5, 3)) > 0.003
     studio, refs, z, res = made
-    s = replace(res.brief.settings, ink_match=1.0)
+    s = replace(res.brief.settings, ink_match=1.0, ink_fold=1.0)
     free = ink.matched(replace(res.brief, settings=s), studio.library, res.final, set(res.kept))
     kept = ink.matched(replace(res.brief, settings=replace(s, ink_fold=0.0)), studio.library, res.final, set(res.kept))
     assert len(kept) > 10 and set(kept) <= set(free)
     assert all(ink._folded(g) <= ink._folded(res.final[c]) + 1e-9 for c, g in kept.items())
+
+
+def test_the_library_draws_every_fonts_glyph_of_a_character_once(made):
+    """``Library.images``: row i is style-map font i's own glyph at the size asked (blank where
+    the font lacks it), the same array on the second ask."""
+    studio = made[0]
+    lib = studio.library
+    img = lib.images("g", 64)
+    assert img.shape == (len(lib.style_map.meta), 64, 64) and img.dtype == np.uint8
+    assert lib.images("g", 64) is img
+    for i in (0, 17, len(img) - 1):
+        row = lib.row(i)
+        own = render_outlines([lib.glyph(row, "g")], 64)[0] if lib.has(row, "g") else np.zeros((64, 64))
+        assert np.abs(img[i] / 255.0 - own).max() <= 0.5 / 255 + 1e-6
+    lacking = [i for i in range(len(img)) if not lib.has(lib.row(i), "g")]
+    assert all(not img[i].any() for i in lacking)
+
+
+def test_lenders_are_the_fonts_whose_references_look_most_alike(made):
+    """``ink_lenders_from``: "library" looks over every font by its own A B a b against the
+    references (DejaVu Sans's: a Vera of the library comes first, nearer than the retrieval's
+    first), in rising distance, no other font nearer; "ranking" is the retrieval's order, the one
+    the glyphs beyond the letters are predicted from either way."""
+    studio, refs, z, res = made
+    lib = studio.library
+    k = DEFAULTS.ink_lenders * DEFAULTS.ink_lender_search
+    near = ink.lenders(replace(res.brief, settings=replace(res.brief.settings, ink_lenders_from="library")), lib)
+    assert len(near) == k
+    mine = render_outlines([refs.outlines[c] for c in "ABab"], 64)
+
+    def far(i):
+        return float(np.abs(render_outlines([lib.glyph(lib.row(i), c) for c in "ABab"], 64) - mine).mean())
+
+    apart = [far(i) for i in near]
+    assert apart[0] < 0.005 and all(a <= b + 1e-4 for a, b in zip(apart, apart[1:])), apart
+    ranked = ink.lenders(replace(res.brief, settings=replace(res.brief.settings, ink_lenders_from="ranking")), lib)
+    assert list(ranked) == list(res.brief.ranking.nearest(k)[0])
+    assert apart[0] <= far(ranked[0]) + 1e-4
+    others = np.setdiff1d(np.arange(len(lib.style_map.meta)), near)
+    every = [i for i in np.random.default_rng(0).choice(others, 300, replace=False)
+             if all(lib.has(lib.row(i), c) for c in "ABab")]
+    assert len(every) > 250 and min(far(i) for i in every) >= apart[-1] - 1e-4  # none of the others nearer
+    # the letters' predictions come from these lenders, the rest's from the ranking either way
+    chars = [c for c in res.final if res.final[c] and c not in res.kept]
+    look = ink.predicted(replace(res.brief, settings=replace(res.brief.settings, ink_lenders_from="library")), lib, chars)
+    rank = ink.predicted(replace(res.brief, settings=replace(res.brief.settings, ink_lenders_from="ranking")), lib, chars)
+    letters = np.array([c.isalpha() for c in chars])
+    assert np.array_equal(look[~letters], rank[~letters], equal_nan=True) and (~letters).sum() > 20
+    assert np.mean(look[letters] != rank[letters]) > 0.2  # (the two agree on many of a Vera clone's)
+
+
+def test_a_letter_far_off_its_prediction_moves_nearly_all_the_way():
+    """``ink_leave``: at most that much of a gap is left undone; within it, ``ink_match`` of
+    the gap is moved (``ink_match_beyond`` for a glyph that is not a letter); the default
+    leaves the share alone."""
+    s = replace(DEFAULTS, ink_match=0.5, ink_leave=0.02)
+    assert ink._step(0.3, s) == pytest.approx(0.28) and ink._step(-0.3, s) == pytest.approx(-0.28)
+    assert ink._step(0.02, s) == pytest.approx(0.01)
+    assert ink._step(0.3, replace(DEFAULTS, ink_match=0.5)) == 0.15
+    apart = replace(DEFAULTS, ink_match=0.8, ink_match_beyond=0.25)
+    assert ink._step(0.2, apart) == pytest.approx(0.16) and ink._step(0.2, apart, letter=False) == pytest.approx(0.05)
+
+
+def test_digits_and_symbols_move_by_their_own_share(made):
+    """In ``matched``: with ``ink_match_beyond`` 0 only letters move; the digits and symbols a
+    share of 1 moves are left as they were."""
+    studio, refs, z, res = made
+    skip = set(res.kept)
+    s = replace(res.brief.settings, ink_match=1.0)
+    every = ink.matched(replace(res.brief, settings=replace(s, ink_match_beyond=1.0)), studio.library, res.final, skip)
+    letters = ink.matched(replace(res.brief, settings=replace(s, ink_match_beyond=0.0)), studio.library, res.final, skip)
+    beyond = [c for c in every if not c.isalpha()]
+    assert len(beyond) > 5 and not any(not c.isalpha() for c in letters)
+    assert {c for c in every if c.isalpha()} == set(letters)

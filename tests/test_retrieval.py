@@ -58,6 +58,27 @@ def test_a_training_font_given_its_own_references_ranks_first(studio, i):
     assert other[0] > 0.005
 
 
+def test_the_whole_library_ranked_by_the_references_is_never_farther_than_the_shortlist(studio):
+    """``retrieval_among`` "library": every font is ranked by its own glyphs of the reference
+    characters (``Library.images``), so the j-th font is at most as far as the shortlist's j-th
+    (a superset's j-th smallest; its images are uint8, hence the tolerance), the font itself is
+    still first, and for most designs some font the code's shortlist missed comes nearer."""
+    wide = replace(DEFAULTS, retrieval_among="library")
+    nearer = 0
+    for i in (3, 1000, 2500, 4000):
+        refs = _font_refs(studio, i)
+        z = studio.encode(refs)
+        short = retrieval.by_references(studio.library, refs, z)
+        every = retrieval.by_references(studio.library, refs, z, wide)
+        assert every.by == "references" and len(every.order) == DEFAULTS.shortlist
+        assert every.distance[0] < 2e-3 and np.all(np.diff(every.distance) >= 0)
+        assert np.all(every.distance <= short.distance + 2e-3)
+        again = retrieval.reference_distances(studio.library, every.order[:5], list("ABab"), retrieval.reference_images(refs))
+        assert np.abs(again - every.distance[:5]).max() < 2e-3  # the distances the shortlist would give
+        nearer += bool(np.any(every.distance < short.distance - 2e-3))
+    assert nearer >= 3
+
+
 def _named(studio, name: str) -> int:
     return next(i for i, m in enumerate(studio.style_map.meta) if m["full_name"] == name)
 
@@ -74,6 +95,8 @@ def test_a_monospace_design_is_ranked_among_monospace_fonts(studio, dejavu_sans)
     assert mono.monospaced
     rank = retrieval.by_references(studio.library, mono, studio.encode(mono))
     assert mono_flags[rank.order].all() and len(rank.order) == DEFAULTS.shortlist
+    every = retrieval.by_references(studio.library, mono, studio.encode(mono), replace(DEFAULTS, retrieval_among="library"))
+    assert mono_flags[every.order].all() and len(every.order) == DEFAULTS.shortlist
     sans = _font_refs(studio, _named(studio, "DejaVu Sans"))
     assert not sans.monospaced
     rank = retrieval.by_references(studio.library, sans, studio.encode(sans))

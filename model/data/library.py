@@ -5,7 +5,8 @@
 letters turns (``model.data.letter_turning``) and the letter bank that reads synthesized
 letters (``model.data.letter_bank``). Everything below the studio asks it, not the files:
 ``nearest(z, k, among)`` for the fonts closest in code, ``glyph(row, char)`` for a font's own
-outline, ``row``/``name``/``licence`` for a style-map index, ``entry(i)`` for its licence entry
+outline, ``row``/``name``/``licence`` for a style-map index, ``images(char, size)`` for every font's glyph of a
+character as an image (drawn once), ``entry(i)`` for its licence entry
 (``model.data.licences``: the shipped licence asset's where it knows the font, else classified
 from the style map's own licence text) and ``may_lend(i, policy)`` for whether the licence
 policy lets that font's glyphs into a generated font; ``text_pair(policy)`` names two readable
@@ -32,7 +33,7 @@ from model.data.letter_turning import LetterTurning
 from model.data.nearest import NearestOutlines
 from model.data.style_map import StyleMap
 from model.outline.files import regular_file
-from model.outline.glyph import GlyphError
+from model.outline.glyph import GlyphError, render_outlines
 
 
 def load_optional(path: str | None, what: str, load) -> tuple:
@@ -69,6 +70,7 @@ class Library:
     named: set = field(default_factory=set)  # the assets a path was given for
     warnings: list = field(default_factory=list)
     _entries: dict = field(default_factory=dict, repr=False)
+    _images: dict = field(default_factory=dict, repr=False)  # (char, size) → every font's glyph image
 
     @classmethod
     def load(cls, style_map: str | None, nearest: str | None, letter_turning: str | None = None,
@@ -161,6 +163,21 @@ class Library:
     def glyph(self, row: int, char: str):
         """The font of dataset row ``row``'s own outline of ``char`` on the canvas."""
         return self.outlines.outline(row, char)
+
+    def images(self, char: str, size: int) -> np.ndarray:
+        """Every style-map font's own glyph of ``char`` at ``size``² as uint8 coverage, in style-map
+        order (blank where a font lacks it), drawn once and kept (4,403 fonts at 64²: ~1 s and
+        18 MB a character)."""
+        key = (char, int(size))
+        if key not in self._images:
+            rows = [self.row(i) for i in range(len(self.style_map.meta))]
+            have = [k for k, row in enumerate(rows) if self.has(row, char)]
+            out = np.zeros((len(rows), size, size), np.uint8)
+            if have:
+                drawn = render_outlines([self.glyph(rows[k], char) for k in have], size)
+                out[have] = np.round(np.clip(drawn, 0, 1) * 255).astype(np.uint8)
+            self._images[key] = out
+        return self._images[key]
 
     def glyphs(self, i: int, chars) -> list:
         """Style-map font ``i``'s own outlines of ``chars`` ([] for a glyph it lacks)."""

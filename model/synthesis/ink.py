@@ -4,15 +4,20 @@ their design should have.
 The synthesized images' weight drifts letter to letter (an e lighter than its font, a g
 heavier), and the glyphs refined toward them carry the drift. How heavy one letter is beside
 the others is a trait of a design that the fonts nearest to it share: for each of the
-``Settings.ink_lenders`` nearest fonts of the retrieval (those that have every glyph asked), a
-letter's ink at 64² over that font's mean ink of the reference letters of its case (A B for a
-capital, a b for a lowercase letter, all of them for the rest), times the references' own mean
-ink of the same, predicts the letter's ink; the median over the fonts is the prediction
-(``predicted``; each glyph from the nearest ``ink_lenders`` that draw it, as few fonts draw
-every symbol of a wide character set). On 30 fonts of the test split the prediction's drift against the truth is
-0.057 (the output's own: 0.092; all four references for every letter: 0.063). Each glyph of the result (not the references, not an interpolation's kept
+``Settings.ink_lenders`` fonts nearest to the references (``lenders``: with
+``Settings.ink_lenders_from`` "library", those whose own glyphs of the reference characters look
+most like them over the whole library; "ranking", the retrieval's order, which the glyphs beyond
+the letters always take), a letter's ink at 64²
+over that font's mean ink of the reference letters of its case (A B for a capital, a b for a
+lowercase letter, all of them for the rest), times the references' own mean ink of the same,
+predicts the letter's ink; the median over the fonts is the prediction (``predicted``; each glyph
+from the nearest ``ink_lenders`` that draw it, as few fonts draw every symbol of a wide character
+set). On 30 fonts of the test split the prediction's drift against the truth is 0.051 with the
+library's lenders, 0.059 with the ranking's (the output's own: 0.092; all four references for
+every letter: 0.063). Each glyph of the result (not the references, not an interpolation's kept
 blends) is then offset along its normals (``model.outline.offset``) so that its ink area moves
-``Settings.ink_match`` of the way (in log ratio) to the prediction; a move that changes the
+``Settings.ink_match`` of the way (in log ratio) to the prediction (``ink_match_beyond`` for the
+glyphs that are not letters; at most ``ink_leave`` left undone); a move that changes the
 glyph's parts or holes (``letter_check.topology`` at ``check_size``) is tried at the next share of
 ``Settings.ink_shares`` (1, then ½), then given up (``matched``); so is one that folds a contour over (``Settings.ink_fold``).
 """
@@ -23,6 +28,7 @@ import pathops
 from model.outline.glyph import draw_outline, render_outlines
 from model.outline.offset import to_area
 from model.synthesis.letter_check import topology
+from model.synthesis.retrieval import reference_images
 
 
 def _ink(outlines: list) -> np.ndarray:
@@ -35,6 +41,30 @@ def _alike(char: str, given: list) -> list:
     return same or given
 
 
+def lenders(brief, library) -> np.ndarray:
+    """The style-map indices of the fonts a prediction looks among, nearest first
+    (``Settings.ink_lenders`` × ``Settings.ink_lender_search`` of them): with ``ink_lenders_from``
+    "library", the fonts whose own glyphs of the reference characters look most like the
+    references (mean L1 at ``retrieval_size``², over the whole library, by the first
+    ``search_chars`` of them; a font that lacks one is left out), with "ranking" the retrieval's order (the shortlist nearest in code, ranked so).
+    On the test split the first predicts each letter's ink with drift 0.051, the second 0.059:
+    the shortlist by code misses many of the fonts that look most like the design."""
+    s, refs = brief.settings, brief.refs
+    k = s.ink_lenders * s.ink_lender_search
+    given = [c for c in refs.chars if library.holds(c)][:s.search_chars]
+    if s.ink_lenders_from == "ranking" or not given:
+        return brief.ranking.nearest(k)[0]
+    images = reference_images(refs, s.retrieval_size)
+    far = np.zeros(len(library.style_map.meta))
+    for c in given:
+        theirs = library.images(c, s.retrieval_size).reshape(len(far), -1)
+        mine = images[refs.chars.index(c)].reshape(-1)
+        far += np.abs(theirs.astype(np.float32) / 255.0 - mine[None]).mean(1)
+        far[~theirs.any(1)] = np.inf  # lacks the glyph
+    order = np.argsort(far, kind="stable")[:k]
+    return order[np.isfinite(far[order])]
+
+
 def predicted(brief, library, chars: list) -> np.ndarray | None:
     """The predicted ink at 64² of each of ``chars`` (the module text; NaN for a character
     none of the lenders draws), or None where there are no references, no fonts' outlines or
@@ -45,18 +75,23 @@ def predicted(brief, library, chars: list) -> np.ndarray | None:
     given = list(refs.chars)
     own = dict(zip(given, _ink([refs.outlines[c] for c in given])))
     alike = [_alike(c, given) for c in chars]
-    idx, _ = brief.ranking.nearest(s.ink_lenders * s.ink_lender_search)
     preds = [[] for _ in chars]  # per character, the lenders' predictions, nearest first
-    for i in idx:
-        row = library.row(int(i))
-        todo = [k for k, c in enumerate(chars) if len(preds[k]) < s.ink_lenders and library.has(row, c)]
-        if not todo or not all(library.has(row, g) for g in given):
-            continue
-        theirs = dict(zip(given, _ink([library.glyph(row, g) for g in given])))
-        drawn = _ink([library.glyph(row, chars[k]) for k in todo])
-        for k, ink in zip(todo, drawn):
-            a = alike[k]
-            preds[k].append(ink * np.mean([own[g] for g in a]) / max(np.mean([theirs[g] for g in a]), 1e-6))
+    # the letters' lenders by how the references look; the rest's by the ranking (fonts whose
+    # letters look alike need not draw digits or symbols alike: symbols 0.0401 against 0.0400)
+    by_look = [k for k, c in enumerate(chars) if c.isalpha()]
+    rest = [k for k, c in enumerate(chars) if not c.isalpha()]
+    for idx, mine in ((lenders(brief, library), by_look),
+                      (brief.ranking.nearest(s.ink_lenders * s.ink_lender_search)[0], rest)):
+        for i in idx if mine else ():
+            row = library.row(int(i))
+            todo = [k for k in mine if len(preds[k]) < s.ink_lenders and library.has(row, chars[k])]
+            if not todo or not all(library.has(row, g) for g in given):
+                continue
+            theirs = dict(zip(given, _ink([library.glyph(row, g) for g in given])))
+            drawn = _ink([library.glyph(row, chars[k]) for k in todo])
+            for k, ink in zip(todo, drawn):
+                a = alike[k]
+                preds[k].append(ink * np.mean([own[g] for g in a]) / max(np.mean([theirs[g] for g in a]), 1e-6))
     if not any(preds):
         return None
     return np.array([np.median(p) if p else np.nan for p in preds])
@@ -73,7 +108,7 @@ def matched(brief, library, final: dict, skip) -> dict:
     if want is None:
         return {}
     have = _ink([final[c] for c in chars])
-    steps = [(c, s.ink_match * float(np.log(w / h))) for c, w, h in zip(chars, want, have)
+    steps = [(c, _step(float(np.log(w / h)), s, c.isalpha())) for c, w, h in zip(chars, want, have)
              if h > 0 and w > 0]  # NaN fails both: no lender draws it
     steps = [(c, step) for c, step in steps if abs(step) >= s.ink_min_log]
     before = _structures([final[c] for c, _ in steps], s)
@@ -86,6 +121,18 @@ def matched(brief, library, final: dict, skip) -> dict:
             if now == was and (allowed is None or _folded(moved) <= allowed[c]):
                 out[c] = moved
     return {c: out[c] for c, _ in steps if c in out}
+
+
+def _step(gap: float, s, letter: bool = True) -> float:
+    """The move (log ink) of a glyph ``gap`` away from its prediction: ``ink_match`` of the way
+    for a letter (``ink_match_beyond`` for the rest: fonts draw digits, punctuation and symbols
+    less alike than letters, so their lenders predict them less well), but never leaving more
+    than ``ink_leave`` of it undone — a glyph far off its prediction is off by more than the
+    prediction's own error, a near one within it."""
+    share = s.ink_match if letter else s.ink_match_beyond
+    if (1.0 - share) * abs(gap) <= s.ink_leave:
+        return share * gap
+    return gap - float(np.sign(gap)) * s.ink_leave
 
 
 def _structures(outlines: list, s) -> list:

@@ -16,6 +16,10 @@ encoder's μ of the same references) are rendered and ranked; a font that lacks 
 reference characters counts that glyph as drawn empty. A font whose own A B a b are the
 references ranks first with distance 0 (its code is the references' code).
 
+With ``Settings.retrieval_among`` "library" every font is ranked by its references
+(``library_distances``: each font's glyphs of a character are drawn once per process,
+``Library.images``, ~1 s a character; after that a ranking costs ~0.1 s).
+
 ``by_code``: the style map's latent distance (interpolation and random fonts).
 """
 from __future__ import annotations
@@ -81,6 +85,24 @@ def shortlist_of(library, z: np.ndarray, k: int, monospaced: bool = False,
     return library.nearest(z, k)[0]
 
 
+def library_distances(library, chars: list, images: np.ndarray, monospaced: bool = False,
+                      s: Settings = DEFAULTS) -> tuple:
+    """The ``s.shortlist`` fonts of the whole library (of its monospace fonts for a monospace
+    design, as ``shortlist_of``) nearest to ``images`` by their own glyphs of ``chars`` (mean L1,
+    a lacking glyph drawn empty; ``Library.images``, drawn once) → (style-map indices, distances)."""
+    size = images.shape[-1]
+    far = np.zeros(len(library.style_map.meta))
+    for c, mine in zip(chars, images):
+        theirs = library.images(c, size).reshape(len(far), -1)
+        far += np.abs(theirs.astype(np.float32) / 255.0 - mine.reshape(-1)[None]).mean(1)
+    far /= len(chars)
+    mono = library.monospaced() if monospaced else None
+    if mono is not None and mono.sum() >= s.min_monospaced:
+        far[~mono] = np.inf
+    idx = np.argsort(far, kind="stable")[:s.shortlist]
+    return idx, far[idx]
+
+
 def by_references(library, refs, z: np.ndarray, s: Settings = DEFAULTS) -> Retrieval:
     """The ``s.shortlist`` fonts nearest in code (of the monospace ones for references of a
     monospace design), ranked by their references (module text); by code alone where the
@@ -88,9 +110,12 @@ def by_references(library, refs, z: np.ndarray, s: Settings = DEFAULTS) -> Retri
     chars = [c for c in refs.chars if library.holds(c)]
     if not chars:
         return by_code(library, z, s.shortlist)
-    idx = shortlist_of(library, z, s.shortlist, refs.monospaced, s.min_monospaced)
     images = reference_images(refs, s.retrieval_size)[[refs.chars.index(c) for c in chars]]
-    d = reference_distances(library, idx, chars, images)
+    if s.retrieval_among == "library":
+        idx, d = library_distances(library, chars[:s.search_chars], images[:s.search_chars], refs.monospaced, s)
+    else:
+        idx = shortlist_of(library, z, s.shortlist, refs.monospaced, s.min_monospaced)
+        d = reference_distances(library, idx, chars, images)
     order = np.argsort(d, kind="stable")
     return Retrieval(np.asarray(idx, int)[order], d[order].astype(np.float64), "references")
 

@@ -41,11 +41,14 @@ class Settings:
     check_letters: bool = True  # candidates that break their letter's structure rank last [The letter check of the selection]
     blend: bool = True  # with references, judge against the synthesized images blended with retrieved fonts
     own_share: float = 0.65  # the synthesized images' own share of that target beside the blend (1: them alone) [A target that keeps the design: the synthesized images' own share]
-    ink_match: float = 0.5  # how far each refined letter's ink moves toward its lenders' prediction (log ratio; 0: off) [Each letter's weight from the fonts that lent it]
+    ink_match: float = 0.6  # how far each refined letter's ink moves toward its lenders' prediction (log ratio; 0: off) [Each letter's weight from the fonts that lent it]
+    ink_match_beyond: float = 0.5  # the same for the glyphs beyond the letters (digits, punctuation, symbols) [Each letter's weight from the fonts that lent it]
     ink_lenders: int = 5  # the nearest fonts whose letter-to-reference ink ratios predict each letter's ink [Each letter's weight from the fonts that lent it]
     ink_lender_search: int = 2  # … found among this many times as many nearest fonts (those with every glyph) [Each letter's weight from the fonts that lent it]
     ink_min_log: float = 0.01  # a smaller move (log ink ratio) is left undone [Each letter's weight from the fonts that lent it]
-    ink_fold: float = 1.0  # a move may add at most this share of the glyph's ink as folded contour (a loop the offset turned over; 1: unchecked) [Each letter's weight from the fonts that lent it]
+    ink_lenders_from: str = "library"  # where those fonts are looked for: "library" (all fonts, by how their references look) or "ranking" (the retrieval's shortlist) [Each letter's weight from the fonts that lent it]
+    ink_leave: float = 1e9  # at most this much of a letter's gap to its prediction (log ink) is left undone [Each letter's weight from the fonts that lent it]
+    ink_fold: float = 0.0  # a move may add at most this share of the glyph's ink as folded contour (a loop the offset turned over; 1: unchecked) [Each letter's weight from the fonts that lent it]
     ink_shares: tuple = (1.0, 0.5)  # the shares of each move tried in turn, the first that keeps its parts and holes taken [Each letter's weight from the fonts that lent it]
     ink_rounds: int = 3  # Newton's steps of the offset that gives a glyph its ink [Each letter's weight from the fonts that lent it]
     keep_references: bool = True  # the user's reference glyphs come back as given
@@ -102,6 +105,8 @@ class Settings:
     # --- retrieval and the target ------------------------------------------------------
     retrieval_size: int = 64  # references are compared with training fonts' glyphs at this side [Retrieval by the references]
     shortlist: int = 128  # fonts nearest in code that are ranked by their references
+    retrieval_among: str = "shortlist"  # "shortlist": the fonts nearest in code, ranked by their references; "library": every font ranked so [Retrieval by the references]
+    search_chars: int = 6  # a search of the whole library compares at most this many reference characters (each drawn for every font once, ~1 s and 18 MB) [Retrieval by the references]
     min_monospaced: int = 5  # monospace fonts a map needs before a monospace design is ranked among them
     twin: float = 0.01  # references this close to a training font's are that font's design
     tau: float = 0.003  # softmax temperature of the blend over references' L1 at 64² [Retrieval by the references]
