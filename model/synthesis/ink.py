@@ -46,7 +46,8 @@ def lenders(brief, library) -> np.ndarray:
     (``Settings.ink_lenders`` × ``Settings.ink_lender_search`` of them): with ``ink_lenders_from``
     "library", the fonts whose own glyphs of the reference characters look most like the
     references (mean L1 at ``retrieval_size``², over the whole library, by the first
-    ``search_chars`` of them; a font that lacks one is left out), with "ranking" the retrieval's order (the shortlist nearest in code, ranked so).
+    ``search_chars`` of them; a font that lacks one is left out), with "ranking" the
+    retrieval's order (the shortlist nearest in code, ranked so).
     On the test split the first predicts each letter's ink with drift 0.051, the second 0.059:
     the shortlist by code misses many of the fonts that look most like the design."""
     s, refs = brief.settings, brief.refs
