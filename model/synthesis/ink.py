@@ -28,7 +28,7 @@ import pathops
 from model.outline.glyph import draw_outline, render_outlines
 from model.outline.offset import to_area
 from model.synthesis.letter_check import topology
-from model.synthesis.retrieval import reference_images
+from model.synthesis.retrieval import every_distance, reference_images
 
 
 def _ink(outlines: list) -> np.ndarray:
@@ -55,13 +55,9 @@ def lenders(brief, library) -> np.ndarray:
     given = [c for c in refs.chars if library.holds(c)][:s.search_chars]
     if s.ink_lenders_from == "ranking" or not given:
         return brief.ranking.nearest(k)[0]
-    images = reference_images(refs, s.retrieval_size)
-    far = np.zeros(len(library.style_map.meta))
-    for c in given:
-        theirs = library.images(c, s.retrieval_size).reshape(len(far), -1)
-        mine = images[refs.chars.index(c)].reshape(-1)
-        far += np.abs(theirs.astype(np.float32) / 255.0 - mine[None]).mean(1)
-        far[~theirs.any(1)] = np.inf  # lacks the glyph
+    images = reference_images(refs, s.retrieval_size)[[refs.chars.index(c) for c in given]]
+    far, lacking = every_distance(library, given, images)
+    far[lacking] = np.inf
     order = np.argsort(far, kind="stable")[:k]
     return order[np.isfinite(far[order])]
 

@@ -85,17 +85,25 @@ def shortlist_of(library, z: np.ndarray, k: int, monospaced: bool = False,
     return library.nearest(z, k)[0]
 
 
-def library_distances(library, chars: list, images: np.ndarray, monospaced: bool = False,
-                      s: Settings = DEFAULTS) -> tuple:
-    """The ``s.shortlist`` fonts of the whole library (of its monospace fonts for a monospace
-    design, as ``shortlist_of``) nearest to ``images`` by their own glyphs of ``chars`` (mean L1,
-    a lacking glyph drawn empty; ``Library.images``, drawn once) → (style-map indices, distances)."""
+def every_distance(library, chars: list, images: np.ndarray) -> tuple:
+    """Every style-map font's mean L1 of its own glyphs of ``chars`` to ``images`` (a lacking
+    glyph drawn empty; ``Library.images``, drawn once) → (distances, whether it lacks one)."""
     size = images.shape[-1]
     far = np.zeros(len(library.style_map.meta))
+    lacking = np.zeros(len(far), bool)
     for c, mine in zip(chars, images):
         theirs = library.images(c, size).reshape(len(far), -1)
         far += np.abs(theirs.astype(np.float32) / 255.0 - mine.reshape(-1)[None]).mean(1)
-    far /= len(chars)
+        lacking |= ~theirs.any(1)
+    return far / len(chars), lacking
+
+
+def library_distances(library, chars: list, images: np.ndarray, monospaced: bool = False,
+                      s: Settings = DEFAULTS) -> tuple:
+    """The ``s.shortlist`` fonts of the whole library (of its monospace fonts for a monospace
+    design, as ``shortlist_of``) nearest to ``images`` (``every_distance``) → (style-map
+    indices, distances)."""
+    far, _ = every_distance(library, chars, images)
     mono = library.monospaced() if monospaced else None
     if mono is not None and mono.sum() >= s.min_monospaced:
         far[~mono] = np.inf
