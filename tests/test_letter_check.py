@@ -160,21 +160,12 @@ def test_where_the_nearest_fonts_allow_two_structures_the_designs_image_picks_on
     assert LetterCheck(both).broken(["Q"], [face.outline("B")]) == [False]
 
 
-def test_a_candidate_thicker_than_any_stroke_of_the_references_is_a_blob(setup):
-    """DejaVu Sans's A B a b as references: a P with a solid square at the foot of its stem
-    (the wedge a twisted contour leaves; its parts and counter as the P's) holds a square far
-    thicker than any of their strokes and is broken; the P itself passes, and so do a bullet and
-    a pilcrow, solid by design; a check without references measures nothing and passes both P's."""
+def _wedged(p):
+    """The P with a solid square at the foot of its stem (the wedge a twisted contour leaves)."""
     import pathops
 
     from model.outline.glyph import OutlinePen, canonicalize, draw_outline, render_outlines
-    from model.synthesis.letter_check import thickness
 
-    studio, face, _ = setup
-    refs = studio.references_from_font(SANS, "ABab")
-    z = studio.encode(refs)
-    check = LetterCheck.build(studio.library, z, studio.chars, studio.images(z)[1], refs=refs)
-    p = face.outline("P")
     ys, xs = np.nonzero(render_outlines([p], 256)[0] > 0.5)
     cx, cy, h = xs.min() / 256 + 0.05, ys.max() / 256 - 0.11, 0.11
     shape, square = pathops.Path(), pathops.Path()
@@ -184,7 +175,23 @@ def test_a_candidate_thicker_than_any_stroke_of_the_references_is_a_blob(setup):
     pen.closePath()
     drawn = OutlinePen()
     pathops.op(shape, square, pathops.PathOp.UNION).draw(drawn)
-    wedge = canonicalize(drawn.outline())
+    return canonicalize(drawn.outline())
+
+
+def test_a_candidate_thicker_than_any_stroke_of_the_references_is_a_blob(setup):
+    """DejaVu Sans's A B a b as references: a P with a solid square at the foot of its stem
+    (the wedge a twisted contour leaves; its parts and counter as the P's) holds a square far
+    thicker than any of their strokes and is broken; the P itself passes, and so do a bullet and
+    a pilcrow, solid by design; a check without references measures nothing and passes both P's."""
+    from model.outline.glyph import render_outlines
+    from model.synthesis.letter_check import thickness
+
+    studio, face, _ = setup
+    refs = studio.references_from_font(SANS, "ABab")
+    z = studio.encode(refs)
+    check = LetterCheck.build(studio.library, z, studio.chars, studio.images(z)[1], refs=refs)
+    p = face.outline("P")
+    wedge = _wedged(p)
     own, blob = (render_outlines([g], DEFAULTS.check_size)[0] for g in (p, wedge))
     assert topology(blob) == topology(own) == (1, 1)
     assert thickness(own) <= check.thickest < thickness(blob) / DEFAULTS.blob_ratio, \
@@ -197,6 +204,36 @@ def test_a_candidate_thicker_than_any_stroke_of_the_references_is_a_blob(setup):
     assert check.broken(list("•¶"), solid) == [False, False]
     assert LetterCheck(expected=check.expected, gaps=check.gaps, partners=check.partners).broken(
         ["P", "P"], [p, wedge]) == [False, False]
+
+
+def test_without_references_the_synthesized_images_say_how_thick_a_stroke_may_be(setup):
+    """A random draw (far from every training font) and a code with no references (an
+    interpolation's) have no references to measure: the thickest stroke of their own synthesized
+    A B a b stands in (``blob_letters``), so a wedged P is still a blob there and the P passes;
+    with ``blob_letters`` empty nothing is measured and both pass."""
+    from model.outline.glyph import render_outlines
+    from model.synthesis.letter_check import thickness
+
+    studio, face, _ = setup
+    p = face.outline("P")
+    wedge = _wedged(p)
+    ab = [studio.chars.index(c) for c in "ABab"]
+    thick = {g: thickness(render_outlines([o], 256)[0]) for g, o in (("P", p), ("wedge", wedge))}
+    draw = studio.random_code(5, 0.8)[0]
+    sans = studio.encode(studio.references_from_font(SANS, "ABab"))
+    for z, alone in ((draw, True), (sans, False)):
+        img = studio.images(z)[1]
+        check = LetterCheck.build(studio.library, z, studio.chars, img)
+        limit = DEFAULTS.blob_ratio * check.thickest
+        assert check.thickest == max(thickness(x) for x in img[ab]) > 0
+        assert thick["wedge"] > limit
+        assert check.broken(["P", "P"], [p, wedge]) == [thick["P"] > limit, True]
+        assert (check.expected == {}) == alone  # the draw's check holds nothing else
+        off = LetterCheck.build(studio.library, z, studio.chars, img, s=replace(DEFAULTS, blob_letters=""))
+        assert off.thickest == 0
+        if alone:  # nothing else checks a draw: the wedge passes
+            assert off.broken(["P"], [wedge]) == [False]
+    assert thick["P"] <= limit  # DejaVu Sans's own P is no blob at its own code
 
 
 def test_a_glyph_whose_refined_candidates_all_broke_takes_the_intact_one(setup):

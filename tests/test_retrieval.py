@@ -291,3 +291,37 @@ def test_a_damaged_or_foreign_letter_turning_table_is_named_and_left_out(tmp_pat
     foreign = Studio(ckpt, smap, nearest=None)  # the shipped table, the tiny map's fonts
     assert foreign.letter_turning is None and "other fonts" in foreign.letter_turning_problem
     assert Studio(letter_turning=str(tmp_path / "none.npz")).letter_turning is None
+
+
+def test_the_nearest_font_candidates_come_from_where_nearest_among_says(studio, dejavu_serif):
+    """``nearest_among``: "shortlist" borrows the lenders' first font; "library" the font of the
+    whole library (of those that may lend) whose reference glyphs look most like the references,
+    which no other lending font beats; "both" the two. The target, the ranking and the checks
+    keep the shortlist's either way, and the pool's nearest-font candidates are those fonts'.
+    (DejaVu Serif is not OFL and lends nothing: the shortlist's first is a sans, Gothic A1, the
+    library's a serif.)"""
+    from model.synthesis import brief as B
+    from model.synthesis.sources import Nearest
+
+    refs = studio.references_from_font(dejavu_serif, "ABab")
+    z = studio.encode(refs)
+    synthesized = studio.images(z)
+    made = {among: B.prepare(studio.library, z, refs, studio.chars, synthesized, z, 0.03, None,
+                             replace(DEFAULTS, nearest_among=among))
+            for among in ("shortlist", "library", "both")}
+    short, wide, both = made["shortlist"], made["library"], made["both"]
+    first = int(short.lenders.order[0])
+    assert short.borrowing is None and list(short.borrowed(1)) == [first]
+    far, lacking = retrieval.every_distance(studio.library, list("ABab"), retrieval.reference_images(refs))
+    may = np.array([studio.library.may_lend(i, DEFAULTS.licences) for i in range(len(far))]) & ~lacking
+    theirs = int(wide.borrowed(1)[0])
+    assert may[theirs] and far[theirs] <= far[may].min() + 1e-9
+    assert far[theirs] < far[first] - 1e-3  # nearer than the shortlist's first
+    assert list(both.borrowed(1)) == [first, theirs]
+    for b in (wide, both):  # the rest of the brief is the shortlist's
+        assert np.array_equal(b.lenders.order, short.lenders.order)
+        assert np.array_equal(b.images256, short.images256)
+    for b in (short, wide, both):
+        pool = {c: [] for c in "Rg"}
+        Nearest().offer(b, studio.library, pool)
+        assert {x.detail for c in pool for x in pool[c]} == {studio.library.name(int(i)) for i in b.borrowed(1)}

@@ -11,6 +11,10 @@ references' code μ and how well the decoder redraws them) and the library into 
   (``retrieval.lenders``), the only fonts whose glyphs enter the target, the pool or the
   letter check's fall-back; ``twins``: the lenders whose own letters draw the references (within
   ``Settings.twin``): their glyphs are the design, and the identity charge spares them;
+  ``borrowing``: with ``Settings.nearest_among`` "library" or "both", the whole library ranked
+  by the references (licences as the lenders'), whose first fonts lend the nearest-font
+  candidates instead of or beside the lenders' (``borrowed``), the target and the checks
+  keeping the shortlist's;
 - ``target``: the images candidates are judged against (``model.synthesis.target``): with
   references the retrieval-conditioned synthesis net's where the studio has one, else the
   blend of the synthesized images with the retrieved fonts' glyphs; without, the synthesized
@@ -51,6 +55,19 @@ class Brief:
     twins: frozenset = frozenset()  # the lenders whose own letters draw the references (``Settings.twin``)
     notes: list = field(default_factory=list)
     ends: object = None  # an interpolation's two fonts (``model.synthesis.ends.Ends``), or None
+    borrowing: retrieval.Retrieval | None = None  # where the nearest-font candidates come from, if not the lenders
+
+    def borrowed(self, k: int) -> np.ndarray:
+        """The style-map indices of the fonts the nearest-font and as-is candidates come from:
+        the lenders' first ``k``; with ``Settings.nearest_among`` "library" the whole library's
+        (``borrowing``) instead, with "both" those beside them."""
+        mine = self.lenders.nearest(k)[0]
+        if self.borrowing is None:
+            return mine
+        theirs = self.borrowing.nearest(k)[0]
+        if self.settings.nearest_among == "library":
+            return theirs
+        return np.concatenate([mine, [i for i in theirs if i not in set(mine.tolist())]]).astype(int)
 
     @property
     def between(self) -> bool:
@@ -85,6 +102,7 @@ def prepare(library, z: np.ndarray, refs, chars: str, synthesized: tuple, mu=Non
     img64, img256 = synthesized
     ranking = retrieval.retrieve(library, mu if refs else z, refs, s)
     lenders = retrieval.lenders(library, ranking, z, s.licences, s)
+    borrowing = retrieval.borrowing(library, ranking, refs, mu if refs else z, s)
     twins = frozenset(library.name(i) for i, d in zip(lenders.order, lenders.distance) if d < s.twin) \
         if lenders is not None and lenders.by == "references" else frozenset()
     if refs and s.blend:
@@ -102,4 +120,4 @@ def prepare(library, z: np.ndarray, refs, chars: str, synthesized: tuple, mu=Non
         else LetterCheck(settings=s)
     lending = frozenset(library.name(i) for i in lenders.order) if lenders is not None else frozenset()
     return Brief(np.asarray(z), refs, chars, synthesized, tgt, ranking, lenders, plan, check, s, lending, twins,
-                 ends=ends)
+                 ends=ends, borrowing=borrowing)

@@ -201,6 +201,16 @@ def _references_thickest(refs, s: Settings) -> int:
     return max((thickness(img) for img in render_outlines(drawn, s.check_size)), default=0) if drawn else 0
 
 
+def _images_thickest(images256: np.ndarray, chars: str, s: Settings) -> int:
+    """Without references, the thickest stroke of the synthesized images of
+    ``Settings.blob_letters`` (those of ``chars``) at ``check_size``: on 30 test fonts the
+    thickest stroke of any other letter of the truth is 0.8–1.3 × it, under ``blob_ratio``."""
+    have = [chars.index(c) for c in s.blob_letters if c in chars]
+    if not have or images256 is None:
+        return 0
+    return max(thickness(img) for img in _small(np.asarray(images256)[have], s.check_size))
+
+
 def _small(images256: np.ndarray, size: int) -> np.ndarray:
     x = torch.from_numpy(np.asarray(images256, np.float32))[:, None]
     return torch.nn.functional.avg_pool2d(x, x.shape[-1] // size)[:, 0].numpy()
@@ -216,7 +226,7 @@ class LetterCheck:
     near: object = field(default=None, repr=False, compare=False)  # the library their outlines came from
 
     settings: Settings = field(default=DEFAULTS, repr=False, compare=False)
-    thickest: int = 0  # the references' thickest stroke (``thickness``); 0: no references, no blob check
+    thickest: int = 0  # the references' thickest stroke (``thickness``; without any, the synthesized images'); 0: no blob check
 
     @classmethod
     def build(cls, library, z, chars: str, images256: np.ndarray, ranking=None, refs=None,
@@ -230,8 +240,8 @@ class LetterCheck:
         # only where they are near: a random draw's nearest fonts are other designs (few-shot
         # codes of unseen fonts lie 1.0–3.2 from theirs, random draws at T = 0.8 8–9.3)
         far = float(np.median(dist)) > s.near
-        if far and not refs:
-            return cls(settings=s)
+        if far and not refs:  # a random draw: only the blob check, by its own images
+            return cls(settings=s, thickest=_images_thickest(images256, chars, s))
         renders, turns = _renders(library, rows, chars, s.check_size)
         fonts = [(r, library.name(i), library.licence(i)) for r, i in zip(rows, idx)]
         if far:
@@ -241,6 +251,7 @@ class LetterCheck:
             k = s.neighbours
             return cls(_expected(renders, k, k, s.speck), turning=expectation(library, turns, rows, refs, s),
                        fonts=fonts, near=library, settings=s, thickest=_references_thickest(refs, s))
+        thick = _references_thickest(refs, s) if refs else _images_thickest(images256, chars, s)
         gaps = _pair_gaps(renders, rows, chars, s)
         partners = {c: grow(img, s.reach) for c, img in
                     zip(gaps, _small(images256[[chars.index(s.pairs[c]) for c in gaps]], s.check_size))} \
@@ -253,8 +264,7 @@ class LetterCheck:
             for c in expected:
                 if (c, rows[0]) in renders:
                     expected[c].add(topology(renders[c, rows[0]], s.speck))
-        return cls(expected, gaps, partners, expectation(library, turns, rows, refs, s), fonts, library, s,
-                   _references_thickest(refs, s))
+        return cls(expected, gaps, partners, expectation(library, turns, rows, refs, s), fonts, library, s, thick)
 
     def designs(self, char: str, may_lend=None) -> list:
         """(font name, licence, outline) of ``char`` in the fonts the check asked (those

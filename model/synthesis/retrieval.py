@@ -24,7 +24,7 @@ With ``Settings.retrieval_among`` "library" every font is ranked by its referenc
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -150,6 +150,18 @@ def lenders(library, ranking: Retrieval | None, z: np.ndarray, policy: str, s: S
         return ranking
     keep = np.array([library.may_lend(i, policy) for i in ranking.order], bool)
     return Retrieval(ranking.order[keep], ranking.distance[keep], ranking.by)
+
+
+def borrowing(library, ranking: Retrieval | None, refs, z: np.ndarray, s: Settings = DEFAULTS) -> Retrieval | None:
+    """With ``Settings.nearest_among`` "library" or "both" and a ranking by the references over the
+    shortlist, the whole library ranked by the references (``by_references`` over every font),
+    of the fonts that may lend under ``Settings.licences``: where the nearest-font candidates
+    come from (instead of or beside the lenders: ``Brief.borrowed``). None otherwise."""
+    if s.nearest_among not in ("library", "both") or ranking is None or ranking.by != "references" or \
+            s.retrieval_among == "library":
+        return None
+    whole = by_references(library, refs, z, replace(s, retrieval_among="library"))
+    return lenders(library, whole, z, s.licences, s)
 
 
 def nearest(library, z: np.ndarray, k: int, ranking: Retrieval | None = None) -> tuple[np.ndarray, np.ndarray]:

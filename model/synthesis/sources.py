@@ -109,7 +109,7 @@ class Nearest:
 
     def offer(self, brief, library, pool: dict) -> list:
         s = brief.settings
-        idx, _ = brief.lenders.nearest(s.k_nearest)
+        idx = brief.borrowed(s.k_nearest)
         offered = set()
         for i in idx:
             row, name = library.row(i), library.name(i)
@@ -141,7 +141,7 @@ class AsIs:
     def offer(self, brief, library, pool: dict) -> list:
         if brief.lenders is None or brief.lenders.by != "references":
             return []
-        idx, _ = brief.lenders.nearest(brief.settings.k_nearest)
+        idx = brief.borrowed(brief.settings.k_nearest)
         for i in idx:
             row, name = library.row(i), library.name(i)
             for c in pool:
