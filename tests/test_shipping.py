@@ -538,7 +538,10 @@ def test_by_default_no_font_outside_the_policy_lends_a_glyph(font):
     anyone = studio.make_font(d, replace(DEFAULTS, samples=4, licences="any"), refine=False)
     first = anyone.closest[0][0]
     assert not studio.library.may_lend(studio.style_map.find(first), "ofl") and first not in lenders
-    assert {x.detail for cands in anyone.pool.values() for x in cands if x.source == "nearest"} == {first}
+    # the closest font's candidates, and the whole library's look-alike's beside them (``nearest_among``)
+    borrowed = [studio.library.name(int(i)) for i in anyone.brief.borrowed(1)]
+    assert borrowed[0] == first
+    assert {x.detail for cands in anyone.pool.values() for x in cands if x.source == "nearest"} == set(borrowed)
 
 
 _STUDIO = []
