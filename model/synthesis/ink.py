@@ -19,7 +19,8 @@ blends) is then offset along its normals (``model.outline.offset``) so that its 
 ``Settings.ink_match`` of the way (in log ratio) to the prediction (``ink_match_beyond`` for the
 glyphs that are not letters; at most ``ink_leave`` left undone); a move that changes the
 glyph's parts or holes (``letter_check.topology`` at ``check_size``) is tried at the next share of
-``Settings.ink_shares`` (1, then ½), then given up (``matched``); so is one that folds a contour over (``Settings.ink_fold``).
+``Settings.ink_shares`` (1, then ½), then given up (``matched``); so is one that folds a contour over
+where ``Settings.ink_fold`` asks (unchecked by default: the second nearest font brought the turning back).
 """
 from __future__ import annotations
 

@@ -98,7 +98,7 @@ class Settings:
     pairs: MappingProxyType = _frozen(_PAIRS)  # letter: itself less a stroke
     pair_share: float = 0.3  # less ink beyond its partner than this share of the fonts' is the partner
     blob_ratio: float = 1.6  # a stroke thicker than this many times the references' thickest is a blob (a filled counter, a wedge) [A stroke no thicker than the design draws]
-    blob_letters: str = "ABab"  # without references, the synthesized images of these letters say the thickest stroke instead [A stroke no thicker than the design draws]
+    blob_letters: str = "ABab"  # without references, the synthesized images of these letters say the thickest stroke instead [The blob check without references]
     reach: int = 6  # pixels the partner is grown by before the extra ink is counted
     style_range: tuple = (0.6, 1.7)  # the references' turning over the nearest font's, clipped
     turn_neighbours: int = 20  # corpus fonts whose letters turn like the references [Outlines that turn like the design]
@@ -107,7 +107,7 @@ class Settings:
     retrieval_size: int = 64  # references are compared with training fonts' glyphs at this side [Retrieval by the references]
     shortlist: int = 128  # fonts nearest in code that are ranked by their references
     retrieval_among: str = "shortlist"  # "shortlist": the fonts nearest in code, ranked by their references; "library": every font ranked so [Retrieval by the references]
-    nearest_among: str = "both"  # where the nearest-font candidates come from: "shortlist" (the ranking's), "library" (every font ranked by the references; the target and checks keep the shortlist) or "both" [Retrieval by the references]
+    nearest_among: str = "both"  # where the nearest-font candidates come from: "shortlist" (the ranking's), "library" (every font ranked by the references; the target and checks keep the shortlist) or "both" [Nearest-font candidates from the whole library]
     search_chars: int = 6  # a search of the whole library compares at most this many reference characters (each drawn for every font once, ~1 s and 18 MB) [Retrieval by the references]
     min_monospaced: int = 5  # monospace fonts a map needs before a monospace design is ranked among them
     twin: float = 0.01  # references this close to a training font's are that font's design
