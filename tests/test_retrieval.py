@@ -325,3 +325,11 @@ def test_the_nearest_font_candidates_come_from_where_nearest_among_says(studio, 
         pool = {c: [] for c in "Rg"}
         Nearest().offer(b, studio.library, pool)
         assert {x.detail for c in pool for x in pool[c]} == {studio.library.name(int(i)) for i in b.borrowed(1)}
+    # ``borrow_beyond`` off: the look-alike beside the shortlist's font lends the letters only
+    letters = B.prepare(studio.library, z, refs, studio.chars, synthesized, z, 0.03, None,
+                        replace(DEFAULTS, nearest_among="both", borrow_beyond=False))
+    pool = {c: [] for c in "Rg1&"}
+    Nearest().offer(letters, studio.library, pool)
+    names = [studio.library.name(i) for i in (first, theirs)]
+    assert {c: {x.detail for x in pool[c]} for c in pool} == {"R": set(names), "g": set(names),
+                                                             "1": {names[0]}, "&": {names[0]}}

@@ -69,6 +69,11 @@ class Brief:
             return theirs
         return np.concatenate([mine, [i for i in theirs if i not in set(mine.tolist())]]).astype(int)
 
+    def lends(self, i: int, char: str, k: int) -> bool:
+        """Whether the borrowed font ``i`` lends ``char``: the lenders' first ``k`` every glyph, the
+        library's look-alike beside them the letters only unless ``Settings.borrow_beyond``."""
+        return self.settings.borrow_beyond or char.isalpha() or int(i) in set(self.lenders.nearest(k)[0].tolist())
+
     @property
     def between(self) -> bool:
         """Whether this is an interpolation whose glyphs come from its two fonts or the model

@@ -108,6 +108,7 @@ class Settings:
     shortlist: int = 128  # fonts nearest in code that are ranked by their references
     retrieval_among: str = "shortlist"  # "shortlist": the fonts nearest in code, ranked by their references; "library": every font ranked so [Retrieval by the references]
     nearest_among: str = "both"  # where the nearest-font candidates come from: "shortlist" (the ranking's), "library" (every font ranked by the references; the target and checks keep the shortlist) or "both" [Nearest-font candidates from the whole library]
+    borrow_beyond: bool = False  # the whole library's look-alike (``nearest_among`` "both") lends the glyphs beyond the letters too [Nearest-font candidates from the whole library]
     search_chars: int = 6  # a search of the whole library compares at most this many reference characters (each drawn for every font once, ~1 s and 18 MB) [Retrieval by the references]
     min_monospaced: int = 5  # monospace fonts a map needs before a monospace design is ranked among them
     twin: float = 0.01  # references this close to a training font's are that font's design

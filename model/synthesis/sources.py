@@ -115,7 +115,7 @@ class Nearest:
             row, name = library.row(i), library.name(i)
             d = weight_of(brief, library, row) if s.weight_transfer and brief.refs else 0.0
             for j, c in enumerate(pool):
-                if library.has(row, c):
+                if library.has(row, c) and brief.lends(i, c, s.k_nearest):
                     own = library.glyph(row, c)
                     pool[c].append(Candidate("nearest", name, align(own, brief.images256[j])))
                     if abs(d) >= s.min_weight_offset:
@@ -145,7 +145,7 @@ class AsIs:
         for i in idx:
             row, name = library.row(i), library.name(i)
             for c in pool:
-                if library.has(row, c):
+                if library.has(row, c) and brief.lends(i, c, brief.settings.k_nearest):
                     pool[c].append(Candidate("nearest", name, library.glyph(row, c), frozen=True))
         return []
 
