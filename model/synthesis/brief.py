@@ -67,12 +67,13 @@ class Brief:
         theirs = self.borrowing.nearest(k)[0]
         if self.settings.nearest_among == "library":
             return theirs
-        return np.concatenate([mine, [i for i in theirs if i not in set(mine.tolist())]]).astype(int)
+        have = set(mine.tolist())
+        return np.concatenate([mine, [i for i in theirs if i not in have]]).astype(int)
 
     def lends(self, i: int, char: str, k: int) -> bool:
         """Whether the borrowed font ``i`` lends ``char``: the lenders' first ``k`` every glyph, the
         library's look-alike beside them the letters only unless ``Settings.borrow_beyond``."""
-        return self.settings.borrow_beyond or char.isalpha() or int(i) in set(self.lenders.nearest(k)[0].tolist())
+        return self.settings.borrow_beyond or char.isalpha() or int(i) in self.lenders.nearest(k)[0]
 
     @property
     def between(self) -> bool:
