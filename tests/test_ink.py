@@ -159,14 +159,18 @@ def test_lenders_are_the_fonts_whose_references_look_most_alike(made):
 
 def test_a_letter_far_off_its_prediction_moves_nearly_all_the_way():
     """``ink_leave``: at most that much of a gap is left undone; within it, ``ink_match`` of
-    the gap is moved (``ink_match_beyond`` for a glyph that is not a letter); the default
-    leaves the share alone."""
-    s = replace(DEFAULTS, ink_match=0.5, ink_leave=0.02)
+    the gap is moved for a letter lighter than its prediction, ``ink_thin`` for one heavier
+    (``ink_match_beyond`` either way for a glyph that is not a letter); the default leaves the
+    share alone."""
+    s = replace(DEFAULTS, ink_match=0.5, ink_thin=0.5, ink_leave=0.02)
     assert ink._step(0.3, s) == pytest.approx(0.28) and ink._step(-0.3, s) == pytest.approx(-0.28)
     assert ink._step(0.02, s) == pytest.approx(0.01)
     assert ink._step(0.3, replace(DEFAULTS, ink_match=0.5)) == 0.15
     apart = replace(DEFAULTS, ink_match=0.8, ink_match_beyond=0.25)
     assert ink._step(0.2, apart) == pytest.approx(0.16) and ink._step(0.2, apart, letter=False) == pytest.approx(0.05)
+    thin = replace(DEFAULTS, ink_match=0.6, ink_thin=1.0, ink_match_beyond=0.5)
+    assert ink._step(0.2, thin) == pytest.approx(0.12) and ink._step(-0.2, thin) == pytest.approx(-0.2)
+    assert ink._step(-0.2, thin, letter=False) == pytest.approx(-0.1)
 
 
 def test_digits_and_symbols_move_by_their_own_share(made):

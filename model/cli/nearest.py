@@ -1,14 +1,16 @@
 """`python -m model.cli.nearest pack --data DIR [--split train] [--out assets/nearest_outlines.npz]`:
 write the nearest-font outline asset (``model.data.nearest``) from a dataset;
 `python -m model.cli.nearest turning [--out assets/letter_turning.npz]`: the letter-turning
-table (``model.data.letter_turning``) of the shipped style map's fonts, from that asset."""
+table (``model.data.letter_turning``) of the shipped style map's fonts, from that asset;
+`python -m model.cli.nearest ink [--out assets/letter_ink.npz]`: the letter-ink model
+(``model.data.letter_ink``) fitted on the same fonts' outlines."""
 from __future__ import annotations
 
 import argparse
 import sys
 
 from model import DEFAULT_NEAREST, DEFAULT_STYLE_MAP
-from model.data import letter_turning
+from model.data import letter_ink, letter_turning
 from model.data.nearest import DEFAULT_PATH, NearestOutlines, pack
 from model.data.style_map import StyleMap
 
@@ -24,9 +26,13 @@ def main(argv=None):
     t.add_argument("--nearest", default=DEFAULT_NEAREST)
     t.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
     t.add_argument("--out", default=letter_turning.DEFAULT_PATH)
+    i = sub.add_parser("ink", help="fit the letter-ink model on the style map's fonts")
+    i.add_argument("--nearest", default=DEFAULT_NEAREST)
+    i.add_argument("--style-map", default=DEFAULT_STYLE_MAP)
+    i.add_argument("--out", default=letter_ink.DEFAULT_PATH)
     a = p.parse_args(argv)
-    if a.cmd == "turning":
-        return _turning(a)
+    if a.cmd in ("turning", "ink"):
+        return _from_fonts(a)
     try:
         r = pack(a.data, a.out, a.split)
     except FileNotFoundError as e:
@@ -36,7 +42,7 @@ def main(argv=None):
     return 0
 
 
-def _turning(a) -> int:
+def _from_fonts(a) -> int:
     try:
         near, sm = NearestOutlines.load(a.nearest), StyleMap.load(a.style_map)
     except (FileNotFoundError, OSError, ValueError) as e:
@@ -45,6 +51,11 @@ def _turning(a) -> int:
     if not near.matches(sm.meta):
         print(f"error: {a.nearest} holds other fonts than {a.style_map}", file=sys.stderr)
         return 2
+    if a.cmd == "ink":
+        arrays = letter_ink.build(near, sm)
+        letter_ink.save(a.out, arrays)
+        print(f"wrote {a.out}: fitted on {int(arrays['fonts'])} fonts, {len(str(arrays['chars']))} letters")
+        return 0
     arrays = letter_turning.build(near, sm)
     letter_turning.save(a.out, arrays)
     print(f"wrote {a.out}: {len(arrays['names'])} fonts × {len(str(arrays['chars']))} letters")

@@ -24,10 +24,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from model import DEFAULT_CATEGORIES
+from model import DEFAULT_CATEGORIES, DEFAULT_LETTER_INK
 from model.data import licences as L
 from model.data.categories import FontCategories
 from model.data.letter_bank import LetterBank
+from model.data.letter_ink import LetterInk
 from model.data.licence_asset import for_style_map
 from model.data.letter_turning import LetterTurning
 from model.data.nearest import NearestOutlines
@@ -66,6 +67,7 @@ class Library:
     turning: LetterTurning | None = None
     bank: LetterBank | None = None
     categories: FontCategories | None = None  # each font's Google Fonts category (the map's colours)
+    ink: LetterInk | None = None  # the letter-ink model fitted on the fonts (the ink step's prediction)
     problems: dict = field(default_factory=dict)  # asset → why it was left out
     named: set = field(default_factory=set)  # the assets a path was given for
     warnings: list = field(default_factory=list)
@@ -75,7 +77,7 @@ class Library:
     @classmethod
     def load(cls, style_map: str | None, nearest: str | None, letter_turning: str | None = None,
              letter_bank: str | None = None, latent: int | None = None,
-             categories: str | None = DEFAULT_CATEGORIES) -> "Library":
+             categories: str | None = DEFAULT_CATEGORIES, letter_ink: str | None = DEFAULT_LETTER_INK) -> "Library":
         lib = cls()
         lib.named = {what for what, path in (("nearest", nearest), ("letter turning", letter_turning),
                                              ("letter bank", letter_bank)) if path}
@@ -95,6 +97,9 @@ class Library:
             lib.categories, why = None, f"{categories} holds other fonts than the style map"
         if why:
             lib.problems["categories"] = why
+        lib.ink, why = load_optional(letter_ink, "letter-ink model", LetterInk.load)
+        if why:
+            lib.problems["letter ink"] = why
         return lib
 
     def _matching(self, path, what: str, load, key: str):

@@ -12,12 +12,18 @@ over that font's mean ink of the reference letters of its case (A B for a capita
 lowercase letter, all of them for the rest), times the references' own mean ink of the same,
 predicts the letter's ink; the median over the fonts is the prediction (``predicted``; each glyph
 from the nearest ``ink_lenders`` that draw it, as few fonts draw every symbol of a wide character
-set). On 30 fonts of the test split the prediction's drift against the truth is 0.051 with the
-library's lenders, 0.059 with the ranking's (the output's own: 0.092; all four references for
-every letter: 0.063). Each glyph of the result (not the references, not an interpolation's kept
-blends) is then offset along its normals (``model.outline.offset``) so that its ink area moves
-``Settings.ink_match`` of the way (in log ratio) to the prediction (``ink_match_beyond`` for the
-glyphs that are not letters; at most ``ink_leave`` left undone); a move that changes the
+set). For a letter, where the references hold A B a b, that median is blended with the
+letter-ink model fitted on the whole library (``model.data.letter_ink``; ``Settings.ink_fitted``
+of the log from it): the look-alikes are few and err with their own details, the model averages
+those away but knows only four small images, and the two err apart. On 30 fonts of the test
+split the prediction's drift against the truth is 0.051 with the library's lenders alone, 0.059
+with the ranking's, 0.054 with the model alone and 0.048 blended (the output's own: 0.092; all
+four references for every letter: 0.063). Each glyph of the result (not the references, not an
+interpolation's kept blends) is then offset along its normals (``model.outline.offset``) so that
+its ink area moves toward the prediction (in log ratio): ``Settings.ink_match`` of the way for a
+letter lighter than it, ``ink_thin`` for one heavier — a thickened stroke that lies off the
+truth's adds L1 on both its sides, a thinned one takes it away — and ``ink_match_beyond`` for the
+glyphs that are not letters; at most ``ink_leave`` left undone; a move that changes the
 glyph's parts or holes (``letter_check.topology`` at ``check_size``) is tried at the next share of
 ``Settings.ink_shares`` (1, then ½), then given up (``matched``); so is one that folds a contour over
 where ``Settings.ink_fold`` asks (unchecked by default: the second nearest font brought the turning back).
@@ -26,6 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 import pathops
+from model.data.letter_ink import case_refs
 from model.outline.glyph import draw_outline, render_outlines
 from model.outline.offset import to_area
 from model.synthesis.letter_check import topology
@@ -34,12 +41,6 @@ from model.synthesis.retrieval import every_distance, reference_images
 
 def _ink(outlines: list) -> np.ndarray:
     return render_outlines(outlines, 64).reshape(len(outlines), -1).sum(1)
-
-
-def _alike(char: str, given: list) -> list:
-    """The references a letter's ink is predicted from: those of its case, else all of them."""
-    same = [g for g in given if g.isupper() == char.isupper() and g.islower() == char.islower()]
-    return same or given
 
 
 def lenders(brief, library) -> np.ndarray:
@@ -65,14 +66,15 @@ def lenders(brief, library) -> np.ndarray:
 
 def predicted(brief, library, chars: list) -> np.ndarray | None:
     """The predicted ink at 64² of each of ``chars`` (the module text; NaN for a character
-    none of the lenders draws), or None where there are no references, no fonts' outlines or
-    no lender at all."""
+    none of the lenders draws and the letter-ink model does not know), or None where there are
+    no references, no fonts' outlines or no lender at all."""
     s, refs = brief.settings, brief.refs
     if not refs or brief.ranking is None or not library.ready:
         return None
     given = list(refs.chars)
-    own = dict(zip(given, _ink([refs.outlines[c] for c in given])))
-    alike = [_alike(c, given) for c in chars]
+    drawn = render_outlines([refs.outlines[c] for c in given], 64)
+    own = dict(zip(given, drawn.reshape(len(given), -1).sum(1)))
+    alike = [case_refs(c, given) for c in chars]
     preds = [[] for _ in chars]  # per character, the lenders' predictions, nearest first
     # the letters' lenders by how the references look; the rest's by the ranking (fonts whose
     # letters look alike need not draw digits or symbols alike: symbols 0.0401 against 0.0400)
@@ -86,13 +88,25 @@ def predicted(brief, library, chars: list) -> np.ndarray | None:
             if not todo or not all(library.has(row, g) for g in given):
                 continue
             theirs = dict(zip(given, _ink([library.glyph(row, g) for g in given])))
-            drawn = _ink([library.glyph(row, chars[k]) for k in todo])
-            for k, ink in zip(todo, drawn):
+            inks = _ink([library.glyph(row, chars[k]) for k in todo])
+            for k, ink in zip(todo, inks):
                 a = alike[k]
                 preds[k].append(ink * np.mean([own[g] for g in a]) / max(np.mean([theirs[g] for g in a]), 1e-6))
-    if not any(preds):
+    fitted = library.ink.predict(dict(zip(given, drawn))) if library.ink is not None and s.ink_fitted > 0 else {}
+    if not any(preds) and not fitted:
         return None
-    return np.array([np.median(p) if p else np.nan for p in preds])
+    return np.array([_blend(np.median(p) if p else np.nan, fitted.get(c), s.ink_fitted)
+                     for c, p in zip(chars, preds)])
+
+
+def _blend(lent: float, fitted: float | None, share: float) -> float:
+    """The lenders' median and the letter-ink model's prediction, ``share`` of the log from the
+    model's; either alone where the other is missing (NaN where both are)."""
+    if fitted is None or fitted <= 0:
+        return lent
+    if not np.isfinite(lent) or lent <= 0:
+        return fitted
+    return float(np.exp((1.0 - share) * np.log(lent) + share * np.log(fitted)))
 
 
 def matched(brief, library, final: dict, skip) -> dict:
@@ -123,11 +137,12 @@ def matched(brief, library, final: dict, skip) -> dict:
 
 def _step(gap: float, s, letter: bool = True) -> float:
     """The move (log ink) of a glyph ``gap`` away from its prediction: ``ink_match`` of the way
-    for a letter (``ink_match_beyond`` for the rest: fonts draw digits, punctuation and symbols
-    less alike than letters, so their lenders predict them less well), but never leaving more
-    than ``ink_leave`` of it undone — a glyph far off its prediction is off by more than the
-    prediction's own error, a near one within it."""
-    share = s.ink_match if letter else s.ink_match_beyond
+    for a letter lighter than its prediction, ``ink_thin`` for one heavier (``ink_match_beyond``
+    both ways for the rest: fonts draw digits, punctuation and symbols less alike than letters,
+    so their lenders predict them less well), but never leaving more than ``ink_leave`` of it
+    undone — a glyph far off its prediction is off by more than the prediction's own error, a
+    near one within it."""
+    share = (s.ink_match if gap > 0 else s.ink_thin) if letter else s.ink_match_beyond
     if (1.0 - share) * abs(gap) <= s.ink_leave:
         return share * gap
     return gap - float(np.sign(gap)) * s.ink_leave
