@@ -6,9 +6,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from model.outline.glyph import path_data, render, render_outlines
+from conftest import find_font
+from model.outline.glyph import OutlinePen, path_data, render, render_outlines
 from model.outline.fonts import open_font
-from model.outline.offset import to_area
+from model.outline.offset import stroke_width, to_area
 from model.synthesis import ink
 from model.synthesis.letter_check import topology
 from model.synthesis.settings import DEFAULTS
@@ -171,6 +172,35 @@ def test_a_letter_far_off_its_prediction_moves_nearly_all_the_way():
     thin = replace(DEFAULTS, ink_match=0.6, ink_thin=1.0, ink_match_beyond=0.5)
     assert ink._step(0.2, thin) == pytest.approx(0.12) and ink._step(-0.2, thin) == pytest.approx(-0.2)
     assert ink._step(-0.2, thin, letter=False) == pytest.approx(-0.1)
+    # a lighter letter's share by its stroke width: ink_match at ink_stroke, × (ink_stroke / w) ** ½
+    # within [ink_match_least, 1]; a heavier one is thinned by ink_thin whatever its width
+    wide = replace(thin, ink_stroke=0.06, ink_stroke_power=0.5, ink_match_least=0.4)
+    assert ink._step(0.2, wide, width=0.06) == pytest.approx(0.12)
+    assert ink._step(0.2, wide, width=0.06 / 2.25) == pytest.approx(0.2 * 0.9)
+    assert ink._step(0.2, wide, width=0.06 / 16) == pytest.approx(0.2)  # all of it, no more
+    assert ink._step(0.2, wide, width=0.06 * 16) == pytest.approx(0.08)  # at least 0.4 of it
+    assert ink._step(-0.2, wide, width=0.06 / 16) == ink._step(-0.2, wide, width=0.06 * 16) == pytest.approx(-0.2)
+    assert ink._step(0.2, replace(wide, ink_stroke_power=0.0), width=0.01) == pytest.approx(0.12)
+
+
+def test_a_stroke_width_is_twice_the_area_over_the_length(dejavu_sans):
+    """``stroke_width``: a w × h bar gives w h / (w + h), a long thin one nearly w — a bar built
+    here, and DejaVu Sans's and Sans Bold's l (bars of their stems' widths, the bold's twice as
+    wide at the same height)."""
+    pen = OutlinePen()
+    for x, y in ((0.4, 0.2), (0.43, 0.2), (0.43, 0.8), (0.4, 0.8)):
+        (pen.lineTo if x != 0.4 or y != 0.2 else pen.moveTo)((x, y))
+    pen.closePath()
+    assert stroke_width(pen.outline()) == pytest.approx(0.03 * 0.6 / 0.63, rel=1e-6)
+    assert stroke_width([]) == 0.0
+    widths = []
+    for path in (dejavu_sans, find_font("DejaVuSans-Bold.ttf")):
+        bar = open_font(path)[0].outline("l")
+        (x0, y0), (x1, y1) = np.min([p[3] for p in bar[0][1]], 0), np.max([p[3] for p in bar[0][1]], 0)
+        w, h = x1 - x0, y1 - y0
+        assert len(bar) == 1 and stroke_width(bar) == pytest.approx(w * h / (w + h), rel=1e-6)
+        widths.append(w)
+    assert 1.8 < widths[1] / widths[0] < 2.1
 
 
 def test_digits_and_symbols_move_by_their_own_share(made):

@@ -88,6 +88,15 @@ def _measures(outline) -> tuple:
     return abs(a.value), p.value, b.bounds
 
 
+def stroke_width(outline) -> float:
+    """A glyph's mean stroke width in canvas units: twice its ink area over its outline's length
+    (exact for a long even stroke; 0 for an empty glyph)."""
+    if not outline:
+        return 0.0
+    area, perimeter, _ = _measures(outline)
+    return 2.0 * area / perimeter if perimeter > EPS else 0.0
+
+
 def _onto(outline, box):
     """``outline`` scaled and moved onto bounding box ``box``."""
     _, _, b = _measures(outline)

@@ -34,7 +34,7 @@ import numpy as np
 import pathops
 from model.data.letter_ink import case_refs
 from model.outline.glyph import draw_outline, render_outlines
-from model.outline.offset import to_area
+from model.outline.offset import stroke_width, to_area
 from model.synthesis.letter_check import topology
 from model.synthesis.retrieval import every_distance, reference_images
 
@@ -120,8 +120,8 @@ def matched(brief, library, final: dict, skip) -> dict:
     if want is None:
         return {}
     have = _ink([final[c] for c in chars])
-    steps = [(c, _step(float(np.log(w / h)), s, c.isalpha())) for c, w, h in zip(chars, want, have)
-             if h > 0 and w > 0]  # NaN fails both: no lender draws it
+    steps = [(c, _step(float(np.log(w / h)), s, c.isalpha(), stroke_width(final[c])))
+             for c, w, h in zip(chars, want, have) if h > 0 and w > 0]  # NaN fails both: no lender draws it
     steps = [(c, step) for c, step in steps if abs(step) >= s.ink_min_log]
     before = _structures([final[c] for c, _ in steps], s)
     allowed = {c: _folded(final[c]) + s.ink_fold for c, _ in steps} if s.ink_fold < 1 else None
@@ -135,17 +135,29 @@ def matched(brief, library, final: dict, skip) -> dict:
     return {c: out[c] for c, _ in steps if c in out}
 
 
-def _step(gap: float, s, letter: bool = True) -> float:
-    """The move (log ink) of a glyph ``gap`` away from its prediction: ``ink_match`` of the way
-    for a letter lighter than its prediction, ``ink_thin`` for one heavier (``ink_match_beyond``
-    both ways for the rest: fonts draw digits, punctuation and symbols less alike than letters,
-    so their lenders predict them less well), but never leaving more than ``ink_leave`` of it
-    undone — a glyph far off its prediction is off by more than the prediction's own error, a
-    near one within it."""
-    share = (s.ink_match if gap > 0 else s.ink_thin) if letter else s.ink_match_beyond
+def _step(gap: float, s, letter: bool = True, width: float | None = None) -> float:
+    """The move (log ink) of a glyph ``gap`` away from its prediction: for a letter lighter than
+    its prediction ``ink_match`` of the way at a stroke ``width`` of ``ink_stroke``, more for a
+    thinner one, less for a thicker (``_thickening``), ``ink_thin`` for one heavier
+    (``ink_match_beyond`` both ways for the rest: fonts draw digits, punctuation and symbols less
+    alike than letters, so their lenders predict them less well), but never leaving more than
+    ``ink_leave`` of it undone — a glyph far off its prediction is off by more than the
+    prediction's own error, a near one within it."""
+    share = (_thickening(s, width) if gap > 0 else s.ink_thin) if letter else s.ink_match_beyond
     if (1.0 - share) * abs(gap) <= s.ink_leave:
         return share * gap
     return gap - float(np.sign(gap)) * s.ink_leave
+
+
+def _thickening(s, width: float | None) -> float:
+    """The share of its gap a letter lighter than its prediction moves: where the prediction
+    errs, a thickened stroke that lies off the truth's adds L1 along its whole length while the
+    weight it corrects is the more of the stroke the thinner it is — so a thin stroke moves further
+    for the same L1 (``ink_match`` × (``ink_stroke`` / width) ** ``ink_stroke_power``, within
+    [``ink_match_least``, 1])."""
+    if not width or width <= 0 or s.ink_stroke_power == 0:
+        return s.ink_match
+    return float(np.clip(s.ink_match * (s.ink_stroke / width) ** s.ink_stroke_power, s.ink_match_least, 1.0))
 
 
 def _structures(outlines: list, s) -> list:

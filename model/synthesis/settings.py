@@ -41,7 +41,10 @@ class Settings:
     check_letters: bool = True  # candidates that break their letter's structure rank last [The letter check of the selection]
     blend: bool = True  # with references, judge against the synthesized images blended with retrieved fonts
     own_share: float = 0.65  # the synthesized images' own share of that target beside the blend (1: them alone) [A target that keeps the design: the synthesized images' own share]
-    ink_match: float = 0.7  # how far each refined letter lighter than its predicted ink moves toward it (log ratio; 0: off) [Each letter's weight from the fonts that lent it]
+    ink_match: float = 0.6  # how far each refined letter lighter than its predicted ink moves toward it (log ratio; 0: off), at a stroke width of ink_stroke [Each letter's weight from the fonts that lent it]
+    ink_stroke: float = 0.0625  # the stroke width (canvas units, 2 × area / perimeter) at which a lighter letter moves ink_match of the way: one of width w moves ink_match × (ink_stroke / w) ** ink_stroke_power [Each letter's weight from the fonts that lent it]
+    ink_stroke_power: float = 0.5  # … (0: every lighter letter moves ink_match of the way) [Each letter's weight from the fonts that lent it]
+    ink_match_least: float = 0.4  # … but at least this share and at most all of it [Each letter's weight from the fonts that lent it]
     ink_thin: float = 1.0  # … and for a letter heavier than its prediction (thinning a misplaced stroke costs no L1) [Each letter's weight from the fonts that lent it]
     ink_fitted: float = 0.4  # the share (log) of each letter's predicted ink from the letter-ink model fitted on the library, the lenders' median the rest (0: lenders alone) [Each letter's weight from the fonts that lent it]
     ink_match_beyond: float = 0.5  # the same for the glyphs beyond the letters (digits, punctuation, symbols) [Each letter's weight from the fonts that lent it]
