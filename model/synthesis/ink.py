@@ -20,10 +20,12 @@ split the prediction's drift against the truth is 0.051 with the library's lende
 with the ranking's, 0.054 with the model alone and 0.048 blended (the output's own: 0.092; all
 four references for every letter: 0.063). Each glyph of the result (not the references, not an
 interpolation's kept blends) is then offset along its normals (``model.outline.offset``) so that
-its ink area moves toward the prediction (in log ratio): ``Settings.ink_match`` of the way for a
-letter lighter than it, ``ink_thin`` for one heavier — a thickened stroke that lies off the
-truth's adds L1 on both its sides, a thinned one takes it away — and ``ink_match_beyond`` for the
-glyphs that are not letters; at most ``ink_leave`` left undone; a move that changes the
+its ink area moves toward the prediction (in log ratio): for a letter lighter than it
+``Settings.ink_match`` of the way at a stroke width of ``ink_stroke``, further the thinner its
+strokes (``_thickening``), ``ink_thin`` for one heavier — a thickened stroke that lies off the
+truth's adds L1 along its length, a thinned one takes some away — and ``ink_match_beyond`` for the
+glyphs that are not letters (on the test split drift 0.058 → 0.0499 at L1 0.8875 × retrieval;
+docs/measurements.md "A letter-ink model beside the lenders"); at most ``ink_leave`` left undone; a move that changes the
 glyph's parts or holes (``letter_check.topology`` at ``check_size``) is tried at the next share of
 ``Settings.ink_shares`` (1, then ½), then given up (``matched``); so is one that folds a contour over
 where ``Settings.ink_fold`` asks (unchecked by default: the second nearest font brought the turning back).
